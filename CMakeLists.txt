@@ -1,0 +1,34 @@
+cmake_minimum_required(VERSION 3.25)
+project(tasc VERSION 0.1.0 DESCRIPTION "Constraint-based robot task specification: real-time control kernel"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(TASC_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
+option(TASC_BUILD_TESTS "Build the test suite" ON)
+option(TASC_BUILD_BENCH "Build the benchmarks" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(TascWarnings)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(kernel)
+add_subdirectory(tasks)
+add_subdirectory(bindings)
+
+if(TASC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TASC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

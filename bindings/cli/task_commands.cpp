@@ -1,0 +1,135 @@
+#include "task_commands.hpp"
+
+#include <tasc/jacobian_check.hpp>
+#include <tasc/task_model.hpp>
+
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace tasc::cli {
+
+namespace {
+
+std::string json_string(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\')
+      out += '\\', out += c;
+    else if (c == '\n')
+      out += "\\n";
+    else
+      out += c;
+  }
+  return out + "\"";
+}
+
+void print_group(const char* title, std::span<const CoordinateInfo> coords,
+                 std::span<const CoordinateGroupInfo> groups) {
+  std::printf("%s coordinates (%zu):\n", title, coords.size());
+  for (const auto& g : groups) {
+    std::printf("  %-22s [%2d..%2d]  ", g.name, g.offset, g.offset + g.size - 1);
+    for (int i = 0; i < g.size; ++i) {
+      const auto& c = coords[static_cast<size_t>(g.offset + i)];
+      std::printf("%s%s", i ? ", " : "", c.name + std::string(g.name).size() + 1);
+      if (c.nominal != 0) std::printf("=%.6g", c.nominal);
+    }
+    std::printf("\n");
+  }
+}
+
+void info(const std::string& name) {
+  const TaskModel& task = find_task(name);
+  const TaskInfo& t = task.info();
+  std::printf("task %s: %s\nsource: %s\n\n", t.name, t.description, t.source_file);
+  std::printf("sizes: chi_q %d, chi_f %d, chi_u %d, l %d (%zu loops), y %d, z %d, tunable parameters %d\n\n",
+              task.nq(), task.nf(), task.nu(), task.nl(), t.loops.size(), task.ny(), task.nz(), task.np());
+  print_group("robot", t.robot, t.robot_groups);
+  print_group("feature", t.feature, t.feature_groups);
+  print_group("uncertainty", t.uncertainty, t.uncertainty_groups);
+  std::printf("\nparameters (%zu):\n", t.parameters.size());
+  for (const auto& p : t.parameters)
+    std::printf("  %-22s %12.6g %-8s %s\n", p.name, p.value, p.unit, p.tunable ? "tunable" : "constant");
+  std::printf("\nloops (%zu):\n", t.loops.size());
+  for (const auto& l : t.loops) {
+    std::printf("  %s: rows %d..%d, feature group '%s' (chi_f %d..%d), direct resolution: %s\n", l.name,
+                l.row, l.row + 5, l.feature_group, l.feature_offset, l.feature_offset + 5,
+                l.direct ? "yes" : "no");
+    std::istringstream chain(l.chain);
+    for (std::string hop; std::getline(chain, hop);) std::printf("      %s\n", hop.c_str());
+  }
+  std::printf("\noutputs y (%zu):\n", t.outputs.size());
+  for (size_t i = 0; i < t.outputs.size(); ++i)
+    std::printf("  y%-3zu %-16s = %s\n", i + 1, t.outputs[i].name, t.outputs[i].expression);
+  std::printf("\nmeasurements z (%zu):\n", t.measurements.size());
+  for (size_t i = 0; i < t.measurements.size(); ++i)
+    std::printf("  z%-3zu %-16s = %s\n", i + 1, t.measurements[i].name, t.measurements[i].expression);
+  if (t.drive.present)
+    std::printf("\ndifferential drive (eq. (15)): x_r = %s, y_r = %s, psi_r = %s, R = %s, B = %s\n",
+                t.robot[static_cast<size_t>(t.drive.x)].name, t.robot[static_cast<size_t>(t.drive.y)].name,
+                t.robot[static_cast<size_t>(t.drive.psi)].name, t.drive.radius_param, t.drive.track_param);
+}
+
+constexpr double kCheckTolerance = 1e-6;
+
+int check(const std::string& name, int points, std::uint64_t seed, bool json) {
+  const TaskModel& task = find_task(name);
+  JacobianCheckSettings s;
+  s.points = points;
+  s.seed = seed;
+  JacobianCheckReport r = check_jacobians(task, s);
+  bool ok = r.max_rel_error <= kCheckTolerance;
+  if (json) {
+    std::printf(
+        "{\"task\": %s, \"points\": %d, \"seed\": %llu, \"tolerance\": %.1e, \"max_rel_error\": %.3e, "
+        "\"ok\": %s, \"blocks\": {",
+        json_string(r.task).c_str(), r.points, static_cast<unsigned long long>(seed), kCheckTolerance,
+        r.max_rel_error, ok ? "true" : "false");
+    for (size_t i = 0; i < r.blocks.size(); ++i)
+      std::printf("%s%s: %.3e", i ? ", " : "", json_string(r.blocks[i].block).c_str(),
+                  r.blocks[i].max_rel_error);
+    std::printf("}}\n");
+  } else {
+    std::printf("task %s: exact Jacobians against central finite differences at %d random configurations\n",
+                r.task.c_str(), r.points);
+    std::printf("near the nominal one (seed %llu); relative error |J - J_fd| / max(1, |J_fd|):\n",
+                static_cast<unsigned long long>(seed));
+    for (const auto& b : r.blocks) std::printf("  %-3s %.3e\n", b.block.c_str(), b.max_rel_error);
+    std::printf("worst %.3e: %s (tolerance %.0e)\n", r.max_rel_error, ok ? "ok" : "FAILED", kCheckTolerance);
+  }
+  return ok ? 0 : 1;
+}
+
+}  // namespace
+
+void add_task_commands(CLI::App& app) {
+  CLI::App* task = app.add_subcommand("task", "inspect and check compiled tasks");
+  task->require_subcommand(1);
+
+  task->add_subcommand("list", "list the compiled tasks")->callback([] {
+    for (const TaskModel* t : compiled_tasks())
+      std::printf("%-16s %s\n", t->info().name, t->info().description);
+  });
+
+  auto name = std::make_shared<std::string>();
+  CLI::App* inf = task->add_subcommand("info", "coordinates, parameters, loops, outputs and sizes of a task");
+  inf->add_option("task", *name, "task name (see `tasc task list`)")->required();
+  inf->callback([name] { info(*name); });
+
+  auto points = std::make_shared<int>(100);
+  auto seed = std::make_shared<std::uint64_t>(1);
+  auto json = std::make_shared<bool>(false);
+  CLI::App* chk = task->add_subcommand("check", "exact Jacobians against central finite differences");
+  chk->add_option("task", *name, "task name")->required();
+  chk->add_option("--points", *points, "random configurations near the nominal one")
+      ->check(CLI::PositiveNumber);
+  chk->add_option("--seed", *seed, "random seed");
+  chk->add_flag("--json", *json, "print one JSON object");
+  chk->callback([name, points, seed, json] {
+    int rc = check(*name, *points, *seed, *json);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace tasc::cli

@@ -1,0 +1,72 @@
+# The RoSta reference task (Olsson 2007, after De Schutter et al., IJRR 2007):
+# a Puma 560 on a differential-drive cart, a tripod pressure foot with a force/torque
+# sensor, a camera on two drilled holes and a laser range sensor on the workpiece.
+# 9 robot, 24 feature, 30 uncertainty coordinates, 4 loops, 11 outputs.
+# Geometry and the coordinate layout: docs/rosta.md.
+task: rosta
+description: RoSta case study - Puma 560 on a differential-drive cart, tripod force/torque, camera on two holes, laser range
+
+include:
+  - ../templates/puma560.yaml
+  - ../templates/diff_drive_cart.yaml
+  - ../templates/spring_contact.yaml
+  - ../templates/camera_point.yaml
+  - ../templates/laser_plane.yaml
+
+layout:
+  robot: [arm, cart]                          # Xq: 6 arm joints, then x_r, y_r, psi_r
+  feature: [a, b, c, d]                       # Xf 1-6, 7-12, 13-18, 19-24
+  uncertainty: [workpiece, tool, camera, arm.flange_error, mount]
+  outputs: [a, b, c, d, cart]                 # the seed's h list
+
+parameters:
+  tool_length: {value: 0.3, unit: m}           # flange to tripod centre (TCP), along the approach axis
+  camera_offset: {value: -0.1, unit: m}        # camera centre beside the TCP, along the flange x axis
+  camera_height: {value: 0.25, unit: m}        # camera centre above the surface when aligned
+
+coordinates:
+  uncertainty:
+    workpiece: [yaw, pitch, roll, x, y, z]    # chi_uI: modelled o1' -> true o1
+    tool: [yaw, pitch, roll, x, y, z]         # chi_uIII^a: TCP calibration error
+    camera: [yaw, pitch, roll, x, y, z]       # chi_uIII^bc: hand-eye calibration error
+    mount: [yaw, pitch, roll, x, y, z]        # arm base on the cart (tasc's fifth group)
+
+objects:
+  workpiece:                                  # o1, nominally at (-1, 0, 1) in the world
+    parent: world
+    pose: [{trans: [-1, 0, 1]}, {inv: {rpy: workpiece}}]
+    handles:
+      f1a: {trans: [0.2, 0, 0]}                               # desired TCP alignment
+      hole_b: [{trans: [0.1, -0.1, 0.001]}, {rot_x: pi}]      # z flipped to face the camera
+      hole_c: [{trans: [0.1, 0.1, 0.001]}, {rot_x: pi}]
+  tool:                                       # bolted to the flange (the seed's dummy joint5)
+    parent: arm.flange
+    handles:
+      tcp: [{trans: [0, 0, tool_length]}, {rot_x: pi}, {inv: {rpy: tool}}]                       # f2a
+      camera: [{trans: [camera_offset, 0, tool_length - camera_height]}, {inv: {rpy: camera}}]   # f2bc
+
+use:
+  - template: diff_drive_cart
+    as: cart
+    with: {wheel_radius: 0.1, track: 0.5, mount: [0, 0.2, 0.9]}
+  - template: puma560
+    as: arm
+    with:
+      parent: cart.top
+      base_pose: {inv: {rpy: mount}}
+  - {template: spring_contact, as: a, with: {surface: workpiece.f1a, tool: tool.tcp}}
+  - {template: camera_point, as: b, with: {point: workpiece.hole_b, camera: tool.camera}}
+  - {template: camera_point, as: c, with: {point: workpiece.hole_c, camera: tool.camera}}
+  - {template: laser_plane, as: d, with: {plane: workpiece, sensor: arm.flange}}
+
+# The aligned configuration (tool on f1a, all uncertainties zero); see docs/rosta.md.
+nominal:
+  cart.x_r: 0
+  cart.y_r: -0.15
+  cart.psi_r: -pi/2
+  arm.q1: 1.91075108984
+  arm.q2: 1.58669160564
+  arm.q3: 3.09917135233
+  arm.q4: 0
+  arm.q5: -1.54427030438
+  arm.q6: 0.33995476304

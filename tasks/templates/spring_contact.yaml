@@ -1,0 +1,28 @@
+template: spring_contact
+description: >
+  A compliant contact with all six degrees of freedom between a surface frame f1 and a
+  tool frame f2 (the seed's feature a, the tripod pressure foot). The feature
+  coordinates are the rpy/translation of the pose of f2 in f1 (eq. (1)); the
+  force/torque sensor sees linear springs on them (eqs. (7)-(8)), measured in f2.
+arguments:
+  surface: ~    # f1: frame on the workpiece at the desired alignment of the tool centre point
+  tool: ~       # f2: frame on the tool at its centre point, oriented like f1 when aligned
+  kz: 2000      # axial stiffness, N/m
+  kphi: 20      # roll (x) stiffness, N m/rad
+  ktheta: 20    # pitch (y) stiffness, N m/rad
+parameters:
+  ${as}.kz: {value: "${kz}", tunable: true, unit: N/m, min: 0}
+  ${as}.kphi: {value: "${kphi}", tunable: true, unit: N m/rad, min: 0}
+  ${as}.ktheta: {value: "${ktheta}", tunable: true, unit: N m/rad, min: 0}
+coordinates:
+  feature:
+    # The seed's Xf layout: rpy2Rt(yaw, pitch, roll, x, y, z)
+    ${as}: [yaw, pitch, roll, x, y, z]
+joints:
+  ${as}.contact: {from: "${surface}", to: "${tool}", pose: {rpy: "${as}"}}
+loops:
+  ${as}: [world, "${surface}", "${as}.contact", "${tool}", world]
+outputs:
+  - {name: "${as}.force_z", expr: "${as}.kz * ${as}.z", measured: true, unit: N}            # eq. (7)
+  - {name: "${as}.torque_x", expr: "${as}.kphi * ${as}.roll", measured: true, unit: N m}    # eq. (8)
+  - {name: "${as}.torque_y", expr: "${as}.ktheta * ${as}.pitch", measured: true, unit: N m} # eq. (8)
