@@ -32,3 +32,12 @@ use:
   - {template: puma560, as: arm, with: {parent: world}}
   - {template: spring_contact, as: a, with: {surface: plate.target, tool: foot.tcp, kz: 5000}}
   - {template: laser_plane, as: d, with: {plane: plate, sensor: arm.flange}}
+
+# The aligned configuration (foot on plate.target, all uncertainties zero).
+nominal:
+  arm.q1: 0.414402263255
+  arm.q2: 0.541240652219
+  arm.q3: -3.10353380695
+  arm.q4: 0
+  arm.q5: -0.579299498857
+  arm.q6: -2.72719039034
