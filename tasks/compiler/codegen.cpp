@@ -104,6 +104,33 @@ class Generator {
     index_enum("ParameterIndex", pn);
     index_enum("OutputIndex", yn);
     index_enum("MeasurementIndex", zn);
+    // Actuation (eq. (15)): with a differential drive the cart's three robot coordinates
+    // are driven by two wheels, so there is one actuated velocity fewer than chi_q.
+    const auto& dd = s_.drive;
+    auto param_code = [&](const std::string& name) {
+      for (const auto& p : s_.parameters)
+        if (p.name == name) return p.tunable ? "P[" + std::to_string(p.index) + "]" : lit(p.value);
+      return std::string("0.0");
+    };
+    h << "\n  static constexpr bool has_differential_drive = " << (dd.present ? "true" : "false") << ";\n"
+      << "  static constexpr int drive_x = " << dd.x << ", drive_y = " << dd.y << ", drive_psi = " << dd.psi
+      << ";\n"
+      << "  /// Actuated velocities: the robot coordinates other than the cart's, then left and right "
+         "wheel.\n"
+      << "  static constexpr int na = nq" << (dd.present ? " - 1" : "") << ";\n"
+      << "  static double wheel_radius([[maybe_unused]] const VectorP& P) { return "
+      << (dd.present ? param_code(dd.radius) : "0.0") << "; }\n"
+      << "  static double track([[maybe_unused]] const VectorP& P) { return "
+      << (dd.present ? param_code(dd.track) : "0.0") << "; }\n\n";
+    h << "  /// For each output, the measurement of the same name (-1: not measured).\n"
+      << "  static constexpr std::array<int, " << s_.outputs.size() << "> output_measurement{{";
+    for (size_t i = 0; i < s_.outputs.size(); ++i) {
+      int m = -1;
+      for (size_t j = 0; j < s_.measurements.size(); ++j)
+        if (s_.measurements[j].name == s_.outputs[i].name) m = static_cast<int>(j);
+      h << (i ? ", " : "") << m;
+    }
+    h << "}};\n";
     h << "\n  static const tasc::TaskInfo& info();\n"
       << "  static VectorP default_parameters();\n\n"
       << "  static void loop_constraints(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
@@ -118,6 +145,9 @@ class Generator {
       << "  static void measurements(const VectorP& P, const VectorQ& q, const VectorF& f, VectorZ& z);\n"
       << "  static void measurement_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
       << "                                    VectorZ& z, MeasurementJacobians& H);\n"
+      << "  /// Whether each measurement's model holds here (its 'domain' in the task file).\n"
+      << "  static void measurement_domain(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
+      << "                                 std::array<bool, nz>& inside);\n"
       << "  /// chi_f of every loop with a direct solution, from the true chain (no iteration).\n"
       << "  /// Returns false if some loop has none or is degenerate here (its block is untouched).\n"
       << "  static bool features_direct(const VectorP& P, const VectorQ& q, const VectorU& u, VectorF& f);\n"
@@ -498,6 +528,21 @@ class Generator {
     emit_equations(o, s_.outputs, "outputs", "output_jacobians", "VectorY", "y", "OutputJacobians", "F");
     emit_equations(o, s_.measurements, "measurements", "measurement_jacobians", "VectorZ", "z",
                    "MeasurementJacobians", "H");
+
+    o << "void Task::measurement_domain([[maybe_unused]] const VectorP& P, [[maybe_unused]] const VectorQ& "
+         "q,\n"
+      << "    [[maybe_unused]] const VectorF& f, std::array<bool, nz>& inside) {\n";
+    for (size_t i = 0; i < s_.measurements.size(); ++i) {
+      std::string cond;
+      for (const auto& b : s_.measurements[i].domain) {
+        std::string e = "(" + code(b.expr) + ")";
+        if (b.min > -1e299) cond += std::string(cond.empty() ? "" : " && ") + e + " >= " + lit(b.min);
+        if (b.max < 1e299) cond += std::string(cond.empty() ? "" : " && ") + e + " <= " + lit(b.max);
+      }
+      o << "  inside[" << i << "] = " << (cond.empty() ? "true" : cond) << ";  // " << s_.measurements[i].name
+        << "\n";
+    }
+    o << "}\n\n";
 
     // Parameters and metadata.
     o << "Task::VectorP Task::default_parameters() {\n  VectorP P;\n";

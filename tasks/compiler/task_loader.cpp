@@ -681,7 +681,7 @@ class Loader {
     os->expect_sequence(std::string("'") + section + "'");
     for (const auto& o : os->items) {
       std::string what = is_output ? "an output" : "a measurement";
-      o->expect_keys({"name", "expr", "measured", "unit", "description"}, what);
+      o->expect_keys({"name", "expr", "measured", "domain", "unit", "description"}, what);
       OutputEquation eq;
       NodePtr name = o->require("name", what);
       eq.name = name->as_scalar("'name'");
@@ -698,6 +698,30 @@ class Loader {
                                          "' depends on the uncertainty coordinate '" + spec_.var_name(v) +
                                          "'; outputs and measurements are functions of robot and feature "
                                          "coordinates only");
+      if (auto dom = o->get("domain")) {
+        dom->expect_sequence("'domain' of '" + eq.name + "' (a list of {expr, min, max})");
+        for (const auto& d : dom->items) {
+          d->expect_keys({"expr", "min", "max"}, "a domain bound of '" + eq.name + "'");
+          DomainBound bound;
+          NodePtr be = d->require("expr", "a domain bound of '" + eq.name + "'");
+          bound.text = be->as_scalar("'expr'");
+          bound.expr = expression(be, "'expr'");
+          std::set<Var> bvars;
+          collect_vars(bound.expr, bvars);
+          for (const Var& v : bvars)
+            if (v.kind == VarKind::Uncertainty)
+              throw TaskError(be->where, "the domain of '" + eq.name +
+                                             "' depends on the uncertainty coordinate '" + spec_.var_name(v) +
+                                             "'");
+          if (auto m = d->get("min")) bound.min = constant(m, "'min'");
+          if (auto m = d->get("max")) bound.max = constant(m, "'max'");
+          if (!d->get("min") && !d->get("max"))
+            throw TaskError(d->where, "a domain bound of '" + eq.name + "' needs 'min', 'max' or both");
+          if (bound.min > bound.max)
+            throw TaskError(d->where, "domain bound of '" + eq.name + "' has min > max");
+          eq.domain.push_back(bound);
+        }
+      }
       auto add_to = [&](std::vector<OutputEquation>& list, const char* kind) {
         for (const auto& e : list)
           if (e.name == eq.name)

@@ -81,10 +81,19 @@ struct Loop {
   SourceLocation where;
 };
 
+/// Where a measurement model holds (the camera sees the point, the foot touches, the
+/// beam hits): each bound is min <= expr <= max. Outside it the sensor reads "not valid".
+struct DomainBound {
+  ExprPtr expr;
+  std::string text;
+  double min = -1e300, max = 1e300;
+};
+
 struct OutputEquation {
   std::string name;
   ExprPtr expr;
   std::string text;
+  std::vector<DomainBound> domain;
   SourceLocation where;
 };
 

@@ -57,7 +57,9 @@ use:
   - {template: spring_contact, as: a, with: {surface: workpiece.f1a, tool: tool.tcp}}
   - {template: camera_point, as: b, with: {point: workpiece.hole_b, camera: tool.camera}}
   - {template: camera_point, as: c, with: {point: workpiece.hole_c, camera: tool.camera}}
-  - {template: laser_plane, as: d, with: {plane: workpiece, sensor: arm.flange}}
+  - template: laser_plane
+    as: d
+    with: {plane: workpiece, sensor: arm.flange, x_min: -0.1, x_max: 0.4, y_min: -0.25, y_max: 0.25}
 
 # The aligned configuration (tool on f1a, all uncertainties zero); see docs/rosta.md.
 nominal:

@@ -8,6 +8,8 @@ arguments:
   point: ~      # f1: frame at the point, oriented like the camera when aligned
   camera: ~     # f2: camera frame
   focal: 1      # image scale (1: normalised image coordinates)
+  fov: 0.6      # half width of the image in normalised coordinates (tan of the half angle)
+  near: 0.02    # closest visible distance, m
 parameters:
   ${as}.focal: {value: "${focal}", tunable: true, min: 0}
 coordinates:
@@ -18,6 +20,16 @@ joints:
   ${as}.sight: {from: "${point}", to: "${camera}", pose: {inv: {rpy: "${as}"}}}
 loops:
   ${as}: [world, "${point}", "${as}.sight", "${camera}", world]
+# The point is seen while it is in front of the camera and inside the image.
 outputs:
-  - {name: "${as}.u", expr: "${as}.focal * ${as}.x / ${as}.z", measured: true}
-  - {name: "${as}.v", expr: "${as}.focal * ${as}.y / ${as}.z", measured: true}
+  - name: "${as}.u"
+    expr: "${as}.focal * ${as}.x / ${as}.z"
+    measured: true
+    domain: &in_view
+      - {expr: "${as}.z", min: "${near}"}
+      - {expr: "${as}.x / ${as}.z", min: "-${fov}", max: "${fov}"}
+      - {expr: "${as}.y / ${as}.z", min: "-${fov}", max: "${fov}"}
+  - name: "${as}.v"
+    expr: "${as}.focal * ${as}.y / ${as}.z"
+    measured: true
+    domain: *in_view

@@ -9,6 +9,11 @@ description: >
 arguments:
   plane: ~      # frame whose xy-plane is the surface
   sensor: ~     # frame whose +z axis is the beam
+  x_min: -1e9   # extent of the surface in the plane frame, m
+  x_max: 1e9
+  y_min: -1e9
+  y_max: 1e9
+  max_range: 2  # m
 coordinates:
   feature:
     # The seed's Xf layout for feature d: x, y (19-20), rpy (21-23), z (24)
@@ -28,4 +33,11 @@ joints:
 loops:
   ${as}: [world, "${as}.on_plane", "${as}.hit", "${as}.on_beam", world]
 outputs:
-  - {name: "${as}.range", expr: "${as}.z", measured: true, unit: m}   # eq. (11)
+  - name: "${as}.range"     # eq. (11)
+    expr: "${as}.z"
+    measured: true
+    unit: m
+    domain:   # the beam hits the surface in front of the sensor
+      - {expr: "${as}.x", min: "${x_min}", max: "${x_max}"}
+      - {expr: "${as}.y", min: "${y_min}", max: "${y_max}"}
+      - {expr: "${as}.z", min: 0, max: "${max_range}"}

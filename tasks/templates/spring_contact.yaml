@@ -10,6 +10,7 @@ arguments:
   kz: 2000      # axial stiffness, N/m
   kphi: 20      # roll (x) stiffness, N m/rad
   ktheta: 20    # pitch (y) stiffness, N m/rad
+  reach: 0.05   # spring travel, m: the foot touches while -reach <= z <= 0
 parameters:
   ${as}.kz: {value: "${kz}", tunable: true, unit: N/m, min: 0}
   ${as}.kphi: {value: "${kphi}", tunable: true, unit: N m/rad, min: 0}
@@ -22,7 +23,12 @@ joints:
   ${as}.contact: {from: "${surface}", to: "${tool}", pose: {rpy: "${as}"}}
 loops:
   ${as}: [world, "${surface}", "${as}.contact", "${tool}", world]
+# The spring model holds while the foot touches the surface (z <= 0): in free space the
+# sensor reads zero force and is "not valid" for the task.
 outputs:
-  - {name: "${as}.force_z", expr: "${as}.kz * ${as}.z", measured: true, unit: N}            # eq. (7)
-  - {name: "${as}.torque_x", expr: "${as}.kphi * ${as}.roll", measured: true, unit: N m}    # eq. (8)
-  - {name: "${as}.torque_y", expr: "${as}.ktheta * ${as}.pitch", measured: true, unit: N m} # eq. (8)
+  - {name: "${as}.force_z", expr: "${as}.kz * ${as}.z", measured: true, unit: N,              # eq. (7)
+     domain: [{expr: "${as}.z", min: "-${reach}", max: 0}]}
+  - {name: "${as}.torque_x", expr: "${as}.kphi * ${as}.roll", measured: true, unit: N m,      # eq. (8)
+     domain: [{expr: "${as}.z", min: "-${reach}", max: 0}]}
+  - {name: "${as}.torque_y", expr: "${as}.ktheta * ${as}.pitch", measured: true, unit: N m,   # eq. (8)
+     domain: [{expr: "${as}.z", min: "-${reach}", max: 0}]}
