@@ -22,6 +22,7 @@ find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 
 add_subdirectory(kernel)
+add_subdirectory(hal)
 add_subdirectory(tasks)
 add_subdirectory(bindings)
 

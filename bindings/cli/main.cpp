@@ -4,12 +4,14 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "run_command.hpp"
 #include "task_commands.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"tasc - constraint-based robot task specification, real-time control kernel"};
   app.require_subcommand(1);
   tasc::cli::add_task_commands(app);
+  tasc::cli::add_run_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -85,10 +85,15 @@ class Generator {
     h << "struct Task : " << dims() << " {\n"
       << "  static constexpr const char* name = " << quote(s_.name) << ";\n\n";
     auto index_enum = [&](const char* type, const std::vector<std::string>& names) {
-      h << "  struct " << type << " {\n    enum : int {";
-      for (size_t i = 0; i < names.size(); ++i)
-        h << (i ? "," : "") << "\n      " << identifier(names[i]) << " = " << i;
-      h << (names.empty() ? "" : "\n    ") << "};\n  };\n";
+      // No enum at all when there are no names: ISO C++ forbids an empty unnamed enum.
+      h << "  struct " << type << " {";
+      if (!names.empty()) {
+        h << "\n    enum : int {";
+        for (size_t i = 0; i < names.size(); ++i)
+          h << (i ? "," : "") << "\n      " << identifier(names[i]) << " = " << i;
+        h << "\n    };\n  ";
+      }
+      h << "};\n";
     };
     const char* kinds[3] = {"RobotIndex", "FeatureIndex", "UncertaintyIndex"};
     for (int k = 0; k < 3; ++k) {
@@ -472,9 +477,8 @@ class Generator {
       << "#include \"" << s_.name
       << ".hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <Eigen/LU>\n#include <cmath>\n\n"
       << "namespace tasc::tasks::" << s_.name << " {\n\nnamespace {\n\n"
-      << "tasc::Pose<double> make_pose(double r00, double r01, double r02, double r10, double r11, double "
-         "r12,\n"
-      << "                             double r20, double r21, double r22, double x, double y, double z) {\n"
+      << "[[maybe_unused]] tasc::Pose<double> make_pose(double r00, double r01, double r02, double r10,\n"
+      << "    double r11, double r12, double r20, double r21, double r22, double x, double y, double z) {\n"
       << "  tasc::Pose<double> T;\n  T.R << r00, r01, r02, r10, r11, r12, r20, r21, r22;\n"
       << "  T.p << x, y, z;\n  return T;\n}\n\n";
     // Constant poses, folded at compile time.
@@ -531,7 +535,7 @@ class Generator {
 
     o << "void Task::measurement_domain([[maybe_unused]] const VectorP& P, [[maybe_unused]] const VectorQ& "
          "q,\n"
-      << "    [[maybe_unused]] const VectorF& f, std::array<bool, nz>& inside) {\n";
+      << "    [[maybe_unused]] const VectorF& f, [[maybe_unused]] std::array<bool, nz>& inside) {\n";
     for (size_t i = 0; i < s_.measurements.size(); ++i) {
       std::string cond;
       for (const auto& b : s_.measurements[i].domain) {
@@ -582,7 +586,9 @@ class Generator {
     auto equations = [&](const char* var, const std::vector<OutputEquation>& eqs) {
       if (eqs.empty()) return;
       o << "const tasc::EquationInfo " << var << "[] = {\n";
-      for (const auto& e : eqs) o << "    {" << quote(e.name) << ", " << quote(e.text) << "},\n";
+      for (const auto& e : eqs)
+        o << "    {" << quote(e.name) << ", " << quote(e.text) << ", " << quote(e.unit) << ", " << lit(e.tolerance)
+          << "},\n";
       o << "};\n";
     };
     equations("k_outputs", s_.outputs);

@@ -247,6 +247,9 @@ class Loader {
             return num(spec_.parameters[it->second].value);
           throw TaskError(at, what + " must be constant; '" + name + "' is not a constant parameter");
         });
+    // Everything but a division by zero folds to a number.
+    if (!e->is_num())
+      throw TaskError(n->where, what + " is not a finite number ('" + n->scalar + "' divides by zero)");
     return constant_value(e);
   }
 
@@ -681,7 +684,7 @@ class Loader {
     os->expect_sequence(std::string("'") + section + "'");
     for (const auto& o : os->items) {
       std::string what = is_output ? "an output" : "a measurement";
-      o->expect_keys({"name", "expr", "measured", "domain", "unit", "description"}, what);
+      o->expect_keys({"name", "expr", "measured", "domain", "tolerance", "unit", "description"}, what);
       OutputEquation eq;
       NodePtr name = o->require("name", what);
       eq.name = name->as_scalar("'name'");
@@ -698,6 +701,11 @@ class Loader {
                                          "' depends on the uncertainty coordinate '" + spec_.var_name(v) +
                                          "'; outputs and measurements are functions of robot and feature "
                                          "coordinates only");
+      if (auto t = o->get("tolerance")) {
+        eq.tolerance = constant(t, "'tolerance' of '" + eq.name + "'");
+        if (!(eq.tolerance > 0)) throw TaskError(t->where, "'tolerance' of '" + eq.name + "' must be > 0");
+      }
+      if (auto un = o->get("unit")) eq.unit = un->as_scalar("'unit'");
       if (auto dom = o->get("domain")) {
         dom->expect_sequence("'domain' of '" + eq.name + "' (a list of {expr, min, max})");
         for (const auto& d : dom->items) {

@@ -94,6 +94,8 @@ struct OutputEquation {
   ExprPtr expr;
   std::string text;
   std::vector<DomainBound> domain;
+  double tolerance = 1e-3;  // |y - y_d| that counts as converged (tasc run, tests)
+  std::string unit;
   SourceLocation where;
 };
 

@@ -48,7 +48,7 @@ objects:
 use:
   - template: diff_drive_cart
     as: cart
-    with: {wheel_radius: 0.1, track: 0.5, mount: [0, 0.2, 0.9]}
+    with: {wheel_radius: 0.1, track: 0.5, mount: [0.25, 0, 0.9]}
   - template: puma560
     as: arm
     with:
@@ -62,13 +62,9 @@ use:
     with: {plane: workpiece, sensor: arm.flange, x_min: -0.1, x_max: 0.4, y_min: -0.25, y_max: 0.25}
 
 # The aligned configuration (tool on f1a, all uncertainties zero); see docs/rosta.md.
+# The cart stands 1.6 m behind the world origin facing +x (so x_r = 1.6, y_r = 0,
+# psi_r = 0): the arm base is at (-1.35, 0, 0.9) in the world, 0.55 m from f1a.
 nominal:
-  cart.x_r: 0
-  cart.y_r: -0.15
-  cart.psi_r: -pi/2
-  arm.q1: 1.91075108984
-  arm.q2: 1.58669160564
-  arm.q3: 3.09917135233
-  arm.q4: 0
-  arm.q5: -1.54427030438
-  arm.q6: 0.33995476304
+  cart.x_r: 1.6
+  cart.y_r: 0
+  cart.psi_r: 0

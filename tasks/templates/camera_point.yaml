@@ -25,6 +25,7 @@ outputs:
   - name: "${as}.u"
     expr: "${as}.focal * ${as}.x / ${as}.z"
     measured: true
+    tolerance: 0.001
     domain: &in_view
       - {expr: "${as}.z", min: "${near}"}
       - {expr: "${as}.x / ${as}.z", min: "-${fov}", max: "${fov}"}
@@ -32,4 +33,5 @@ outputs:
   - name: "${as}.v"
     expr: "${as}.focal * ${as}.y / ${as}.z"
     measured: true
+    tolerance: 0.001
     domain: *in_view

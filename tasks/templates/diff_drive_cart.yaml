@@ -5,6 +5,7 @@ description: >
   z-rotation), which is what makes the seed's eq. (15) linear in the wheel speeds.
   The cart pose is measured directly (eq. (14)).
 arguments:
+  tolerance: 0.05      # how close to its reference the cart counts as arrived (m, rad)
   wheel_radius: 0.1     # R of eq. (15), m
   track: 0.5            # B of eq. (15), distance between the wheels, m
   mount: [0, 0, 0.5]    # position of the `top` handle (where an arm is bolted) in r
@@ -22,9 +23,9 @@ objects:
     handles:
       top: {trans: "${mount}"}
 outputs:   # eq. (14)
-  - {name: "${as}.x_r", expr: "${as}.x_r", measured: true, unit: m}
-  - {name: "${as}.y_r", expr: "${as}.y_r", measured: true, unit: m}
-  - {name: "${as}.psi_r", expr: "${as}.psi_r", measured: true, unit: rad}
+  - {name: "${as}.x_r", expr: "${as}.x_r", measured: true, unit: m, tolerance: "${tolerance}"}
+  - {name: "${as}.y_r", expr: "${as}.y_r", measured: true, unit: m, tolerance: "${tolerance}"}
+  - {name: "${as}.psi_r", expr: "${as}.psi_r", measured: true, unit: rad, tolerance: "${tolerance}"}
 platform:
   differential_drive:
     x: "${as}.x_r"

@@ -37,6 +37,7 @@ outputs:
     expr: "${as}.z"
     measured: true
     unit: m
+    tolerance: 0.0005
     domain:   # the beam hits the surface in front of the sensor
       - {expr: "${as}.x", min: "${x_min}", max: "${x_max}"}
       - {expr: "${as}.y", min: "${y_min}", max: "${y_max}"}

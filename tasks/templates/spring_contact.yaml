@@ -26,9 +26,9 @@ loops:
 # The spring model holds while the foot touches the surface (z <= 0): in free space the
 # sensor reads zero force and is "not valid" for the task.
 outputs:
-  - {name: "${as}.force_z", expr: "${as}.kz * ${as}.z", measured: true, unit: N,              # eq. (7)
+  - {name: "${as}.force_z", expr: "${as}.kz * ${as}.z", measured: true, unit: N, tolerance: 0.2,   # eq. (7)
      domain: [{expr: "${as}.z", min: "-${reach}", max: 0}]}
-  - {name: "${as}.torque_x", expr: "${as}.kphi * ${as}.roll", measured: true, unit: N m,      # eq. (8)
+  - {name: "${as}.torque_x", expr: "${as}.kphi * ${as}.roll", measured: true, unit: N m, tolerance: 0.01,   # eq. (8)
      domain: [{expr: "${as}.z", min: "-${reach}", max: 0}]}
-  - {name: "${as}.torque_y", expr: "${as}.ktheta * ${as}.pitch", measured: true, unit: N m,   # eq. (8)
+  - {name: "${as}.torque_y", expr: "${as}.ktheta * ${as}.pitch", measured: true, unit: N m, tolerance: 0.01,   # eq. (8)
      domain: [{expr: "${as}.z", min: "-${reach}", max: 0}]}

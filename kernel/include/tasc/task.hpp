@@ -55,6 +55,8 @@ struct LoopInfo {
 struct EquationInfo {
   const char* name;
   const char* expression;
+  const char* unit;
+  double tolerance;  // |y - y_d| counted as converged
 };
 
 /// Eq. (15): the cart coordinates (robot-coordinate indices) and the wheel parameters.

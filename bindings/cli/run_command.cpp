@@ -1,0 +1,113 @@
+#include "run_command.hpp"
+
+#include <tasc/runtime/simulation.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#ifndef TASC_PLOT_SCRIPT
+#define TASC_PLOT_SCRIPT ""
+#endif
+#ifndef TASC_PYTHON
+#define TASC_PYTHON "/usr/bin/python3"
+#endif
+
+namespace tasc::cli {
+
+namespace {
+
+struct RunOptions {
+  runtime::RunSettings settings;
+  std::string out = "out/run";
+  bool json = false;
+  bool plots = true;
+  std::vector<std::string> teach, gains, blackouts;
+};
+
+std::pair<std::string, double> key_value(const std::string& s, const char* option) {
+  auto eq = s.find('=');
+  if (eq == std::string::npos) throw CLI::ValidationError(option, "expected NAME=VALUE, got '" + s + "'");
+  try {
+    return {s.substr(0, eq), std::stod(s.substr(eq + 1))};
+  } catch (const std::exception&) {
+    throw CLI::ValidationError(option, "'" + s.substr(eq + 1) + "' is not a number");
+  }
+}
+
+int run(RunOptions& o) {
+  for (const auto& t : o.teach) o.settings.teach.insert(key_value(t, "--teach"));
+  for (const auto& g : o.gains) o.settings.gains.insert(key_value(g, "--gain"));
+  for (const auto& b : o.blackouts) {  // NAME:FROM:TO
+    auto a = b.find(':'), c = b.rfind(':');
+    if (a == std::string::npos || a == c) throw CLI::ValidationError("--blackout", "expected NAME:FROM:TO");
+    runtime::Blackout bo;
+    bo.measurements.push_back(b.substr(0, a));
+    bo.from = std::stod(b.substr(a + 1, c - a - 1));
+    bo.to = std::stod(b.substr(c + 1));
+    o.settings.blackouts.push_back(bo);
+  }
+  if (!o.json)
+    std::printf("tasc run: task %s, %.0f Hz, %.1f s simulated, disturbance %.4g, seed %llu\n",
+                o.settings.task.c_str(), o.settings.rate, o.settings.seconds, o.settings.disturbance,
+                static_cast<unsigned long long>(o.settings.seed));
+  runtime::RunResult r = runtime::run_simulation(o.settings);
+  std::filesystem::create_directories(o.out);
+  const std::string csv = (std::filesystem::path(o.out) / "run.csv").string();
+  runtime::write_csv(r, csv);
+  std::string plot_status = "plots skipped (--no-plots)";
+  if (o.plots) {
+    const std::string script = TASC_PLOT_SCRIPT;
+    if (script.empty() || !std::filesystem::exists(script)) {
+      plot_status = "plots NOT made: plotting script not found at '" + script + "'";
+    } else {
+      const std::string cmd = std::string(TASC_PYTHON) + " '" + script + "' '" + csv + "' '" + o.out +
+                              "' --task " + r.task + (o.json ? " >/dev/null" : "");
+      const int rc = std::system(cmd.c_str());
+      plot_status = rc == 0 ? "plots: " + o.out + "/fig4_outputs.png, " + o.out + "/fig5_cart.png"
+                            : "plots NOT made: '" + cmd + "' failed";
+    }
+  }
+  if (o.json) {
+    std::printf("%s\n", runtime::summary_json(r).c_str());
+  } else {
+    std::printf("%s", runtime::summary_text(r).c_str());
+    std::printf("time series: %s (%zu rows)\n%s\n", csv.c_str(), r.rows(), plot_status.c_str());
+  }
+  return r.converged ? 0 : 1;
+}
+
+}  // namespace
+
+void add_run_command(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  CLI::App* cmd = app.add_subcommand("run", "run a task's closed loop on the built-in simulated robot");
+  cmd->add_option("--task", o->settings.task, "compiled task")->capture_default_str();
+  cmd->add_option("--seconds", o->settings.seconds, "simulated time")->capture_default_str();
+  cmd->add_option("--rate", o->settings.rate, "control rate, Hz")->capture_default_str();
+  cmd->add_option("--log-rate", o->settings.log_rate, "rows per second in the time series")
+      ->capture_default_str();
+  cmd->add_option("--disturbance", o->settings.disturbance, "true chi_u = nominal + U(-d, d)")
+      ->capture_default_str();
+  cmd->add_option("--seed", o->settings.seed, "random seed")->capture_default_str();
+  cmd->add_option("--estimate", o->settings.estimate, "estimated chi_u groups/coordinates, or 'none'")
+      ->capture_default_str();
+  cmd->add_option("--noise", o->settings.noise, "measurement noise std, in units of each output's tolerance")
+      ->capture_default_str();
+  cmd->add_option("--teach", o->teach,
+                  "feature coordinate of the taught pose, NAME=VALUE (default a.z=-0.005)");
+  cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)");
+  cmd->add_option("--blackout", o->blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)");
+  cmd->add_option("--out", o->out, "output folder (run.csv, fig4_outputs.png, fig5_cart.png)")
+      ->capture_default_str();
+  cmd->add_flag("--json", o->json, "print the summary as one JSON object");
+  cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");
+  cmd->callback([o] {
+    const int rc = run(*o);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace tasc::cli

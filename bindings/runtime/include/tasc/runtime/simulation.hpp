@@ -1,0 +1,68 @@
+// The simulated closed loop (`tasc run`): the seed's section 1 "Simulations" made real.
+// A compiled task's kernel drives the built-in simulated robot; the sensors are computed
+// from the true robot positions and a true world with small constant unmodelled
+// disturbances in chi_u (the study's "imperfect calibration"); the references are taught
+// in that true world (compute_ref.m).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace tasc::runtime {
+
+struct Blackout {
+  std::vector<std::string> measurements;  // names, or a prefix such as "b" for b.u and b.v
+  double from = 0, to = 0;                // seconds
+};
+
+struct RunSettings {
+  std::string task = "rosta";
+  double seconds = 20;
+  double rate = 1000;          // Hz, kernel and simulation
+  double log_rate = 100;       // Hz, rows in the time series
+  double disturbance = 0.005;  // true chi_u = nominal + U(-d, d) per coordinate (m, rad)
+  std::uint64_t seed = 1;
+  std::vector<std::string> estimate{
+      "default"};                       // chi_u groups or coordinates; "default": the first group; "none"
+  double noise = 0;                     // measurement noise, in units of each output's tolerance (std)
+  std::map<std::string, double> teach;  // feature coordinates of the taught pose (default a.z = -0.005)
+  std::map<std::string, double> gains;  // K_p per output name (default 2)
+  std::vector<double> start_offset;     // added to the taught chi_q (default: a fixed offset)
+  std::vector<Blackout> blackouts;      // sensors that cannot see for a while
+};
+
+struct OutputSummary {
+  std::string name, unit;
+  double reference = 0, final = 0, error = 0, tolerance = 0;
+  bool converged = false;
+  double time_to_converge = -1;  // last time it was outside tolerance (s), -1 if never inside
+};
+
+struct RunResult {
+  std::string task;
+  bool converged = false;
+  double seconds = 0;
+  int cycles = 0;
+  std::vector<OutputSummary> outputs;
+  std::uint32_t faults = 0;
+  double max_loop_residual = 0;        // worst |l| of the kernel's chi_f along the run
+  double max_true_loop_residual = 0;   // worst |l(chi_q, chi_f_true, chi_u_true)| of the simulated world
+  std::vector<std::string> estimated;  // names of the estimated chi_u entries
+  std::vector<double> estimate_final, estimate_true;
+  std::vector<std::string> columns;  // time series, row-major
+  std::vector<double> data;
+  size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
+  double at(size_t row, const std::string& column) const;
+  std::vector<double> column(const std::string& name) const;
+};
+
+/// Runs the closed loop of `settings.task`; throws std::invalid_argument on bad settings.
+RunResult run_simulation(const RunSettings& settings);
+
+void write_csv(const RunResult& r, const std::string& path);
+std::string summary_json(const RunResult& r);
+std::string summary_text(const RunResult& r);
+
+}  // namespace tasc::runtime

@@ -1,0 +1,250 @@
+// One control cycle of the constraint-based task (the seed's Fig. 6), on a compiled task:
+//
+//   inputs chi_q (drives, cart pose) and z (sensors, each with validity)
+//   -> input guard (non-finite or implausible values: fault)
+//   -> chi_f resolution from the loop constraints (Newton, block diagonal L_f)
+//   -> reduced-order estimator update of the chi_u subset, then chi_f re-resolved
+//   -> Jacobians at (chi_q, chi_f_hat, chi_u_hat), A and B of the task controller
+//   -> reference generator, ydot° = ydot_d + K_p (y_d - z), constraints of sensors that
+//      cannot see switched off
+//   -> weighted damped least squares for the actuated velocities (eq. (15) for the cart)
+//   -> velocity / acceleration limits, NaN guard -> actuator commands.
+//
+// Everything is sized by the compiled task and allocated at construction: step() does
+// not allocate, lock or block (tests/test_kernel_no_allocation.cpp). Faults latch: after
+// one, every command is zero until reset_faults().
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include "command_limiter.hpp"
+#include "feature_resolver.hpp"
+#include "reduced_order_estimator.hpp"
+#include "reference_generator.hpp"
+#include "task_controller.hpp"
+
+namespace tasc {
+
+/// Fault bits reported by a cycle.
+enum KernelFault : std::uint32_t {
+  kFaultNone = 0,
+  kFaultNonFiniteInput = 1u << 0,          // NaN/Inf in chi_q or in a valid measurement
+  kFaultImplausibleMeasurement = 1u << 1,  // |z_i| above its plausibility limit
+  kFaultResolution = 1u << 2,              // chi_f did not converge
+  kFaultSingularLoop = 1u << 3,            // an L_f block is singular
+  kFaultNonFiniteCommand = 1u << 4,        // the solve produced NaN/Inf
+};
+
+/// Human-readable names of the fault bits set in `faults`, e.g. "resolution|non-finite input".
+inline const char* fault_name(std::uint32_t bit) {
+  switch (bit) {
+    case kFaultNonFiniteInput: return "non-finite input";
+    case kFaultImplausibleMeasurement: return "implausible measurement";
+    case kFaultResolution: return "feature resolution did not converge";
+    case kFaultSingularLoop: return "singular loop Jacobian";
+    case kFaultNonFiniteCommand: return "non-finite command";
+    default: return "unknown";
+  }
+}
+
+template <class Task>
+class TaskKernel {
+ public:
+  static constexpr int nq = Task::nq, nf = Task::nf, nu = Task::nu, ny = Task::ny, nz = Task::nz,
+                       na = Task::na;
+  using VectorP = typename Task::VectorP;
+  using VectorQ = typename Task::VectorQ;
+  using VectorF = typename Task::VectorF;
+  using VectorU = typename Task::VectorU;
+  using VectorY = typename Task::VectorY;
+  using VectorZ = typename Task::VectorZ;
+  using VectorA = Eigen::Matrix<double, na, 1>;
+
+  struct Settings {
+    VectorY gain = VectorY::Constant(1.0);           // K_p, 1/s
+    VectorY output_weight = VectorY::Constant(1.0);  // W_y; 0 switches a constraint off
+    VectorA actuator_weight = VectorA::Constant(1.0);
+    VectorA max_velocity = VectorA::Constant(1.0);       // rad/s (joints, wheels)
+    VectorA max_acceleration = VectorA::Constant(10.0);  // rad/s^2
+    VectorZ measurement_limit = VectorZ::Constant(1e6);  // |z_i| above this is implausible
+    ResolutionSettings resolution;
+    typename TaskController<Task>::Settings controller;
+    bool estimate = false;
+    std::array<int, nu> estimated{};  // chi_u indices, the first `estimated_count` used
+    int estimated_count = 0;
+    typename ReducedOrderEstimator<Task>::Settings estimator;
+  };
+
+  struct Inputs {
+    VectorQ q;
+    VectorZ z;
+    std::array<bool, nz> valid{};
+  };
+
+  struct CycleReport {
+    std::uint32_t faults = 0;   // raised in this cycle
+    std::uint32_t latched = 0;  // all faults since the last reset
+    ResolutionResult resolution;
+    EstimatorUpdateInfo estimator;
+    ControllerSolveInfo solve;
+    LimitInfo limits;
+    int active_outputs = 0;
+  };
+
+  explicit TaskKernel(const Settings& s = {})
+      : settings_(s), resolver_(s.resolution), controller_(s.controller) {
+    P_ = Task::default_parameters();
+    u_hat_ = nominal_uncertainty();
+    u_rate_.setZero();
+    f_hat_.setZero();
+    limiter_.set_limits(s.max_velocity, s.max_acceleration);
+    configure_estimator();
+    y_model_.setZero();
+    z_model_.setZero();
+  }
+
+  // ----- set-up (not real-time) --------------------------------------------------------
+  /// Resolves chi_f for the first time from `f_guess` (e.g. the nominal or directly
+  /// computed features) and starts the references at `y_start`.
+  bool start(const VectorQ& q, const VectorF& f_guess, const VectorY& y_start) {
+    f_hat_ = f_guess;
+    const bool ok = resolver_.resolve(P_, q, u_hat_, f_hat_).converged;
+    references_.reset(y_start);
+    limiter_.reset();
+    return ok;
+  }
+  void reset_faults() {
+    latched_ = 0;
+    limiter_.reset();
+  }
+
+  // ----- run-time changes, applied between cycles ---------------------------------------
+  ReferenceGenerator<ny>& references() { return references_; }
+  const ReferenceGenerator<ny>& references() const { return references_; }
+  void set_gain(int output, double kp) { settings_.gain[output] = kp; }
+  void set_output_weight(int output, double w) { settings_.output_weight[output] = w; }
+  void set_actuator_weight(int actuator, double w) { settings_.actuator_weight[actuator] = w; }
+  void set_parameter(int index, double value) { P_[index] = value; }
+  void set_uncertainty_estimate(const VectorU& u) { u_hat_ = u; }
+  /// Known motion of the uncertain geometry (e.g. a conveyor), for the -B chi_u' term.
+  void set_uncertainty_rate(const VectorU& rate) { u_rate_ = rate; }
+  const Settings& settings() const { return settings_; }
+  const VectorP& parameters() const { return P_; }
+
+  // ----- the cycle ----------------------------------------------------------------------
+  CycleReport step(const Inputs& in, double dt, VectorA& command) {
+    CycleReport r;
+    r.faults = cycle(in, dt, command, r);
+    if (r.faults) latched_ |= r.faults;
+    if (latched_) {
+      command.setZero();
+      limiter_.reset();
+    }
+    r.latched = latched_;
+    return r;
+  }
+
+  // ----- state ----------------------------------------------------------------------------
+  const VectorF& feature_estimate() const { return f_hat_; }
+  const VectorU& uncertainty_estimate() const { return u_hat_; }
+  const VectorY& model_outputs() const { return y_model_; }
+  const VectorY& desired_rates() const { return ydot_desired_; }
+  const std::array<bool, ny>& output_active() const { return active_; }
+  const TaskController<Task>& controller() const { return controller_; }
+  const ReducedOrderEstimator<Task>& estimator() const { return estimator_; }
+  std::uint32_t latched_faults() const { return latched_; }
+
+  static VectorU nominal_uncertainty() {
+    VectorU u;
+    const auto& info = Task::info().uncertainty;
+    for (int i = 0; i < nu; ++i) u[i] = info[static_cast<size_t>(i)].nominal;
+    return u;
+  }
+
+ private:
+  void configure_estimator() {
+    const int n = settings_.estimate ? settings_.estimated_count : 0;
+    estimator_.configure(std::span<const int>(settings_.estimated.data(), static_cast<size_t>(n)),
+                         settings_.estimator);
+  }
+
+  std::uint32_t cycle(const Inputs& in, double dt, VectorA& command, CycleReport& r) {
+    command.setZero();
+    // 1. Input guard.
+    if (!std::isfinite(in.q.sum()) || !(dt > 0) || !std::isfinite(dt)) return kFaultNonFiniteInput;
+    for (int i = 0; i < nz; ++i) {
+      if (!in.valid[static_cast<size_t>(i)]) continue;
+      if (!std::isfinite(in.z[i])) return kFaultNonFiniteInput;
+      if (std::abs(in.z[i]) > settings_.measurement_limit[i]) return kFaultImplausibleMeasurement;
+    }
+    // 2. chi_f from the loop constraints.
+    r.resolution = resolver_.resolve(P_, in.q, u_hat_, f_hat_);
+    if (!r.resolution.converged) return kFaultResolution;
+    // 3. Estimator: update the chi_u subset through H_u = -H_f L_f^-1 L_u, then re-resolve
+    //    chi_f so that l(chi_q, chi_f_hat, chi_u_hat) = 0 holds again.
+    Task::loop_jacobians(P_, in.q, f_hat_, u_hat_, l_, J_);
+    if (!controller_.factor_loops(J_)) return kFaultSingularLoop;
+    if (estimator_.size() > 0) {
+      estimator_.predict(dt);
+      Task::measurement_jacobians(P_, in.q, f_hat_, z_model_, H_);
+      r.estimator = estimator_.update(in.z, in.valid, z_model_, H_.df, controller_.Lf_inv_Lu(), u_hat_);
+      if (r.estimator.used > 0) {
+        r.resolution = resolver_.resolve(P_, in.q, u_hat_, f_hat_);
+        if (!r.resolution.converged) return kFaultResolution;
+        Task::loop_jacobians(P_, in.q, f_hat_, u_hat_, l_, J_);
+        if (!controller_.factor_loops(J_)) return kFaultSingularLoop;
+      }
+    }
+    // 4. The controller's linearization at (chi_q, chi_f_hat, chi_u_hat).
+    Task::output_jacobians(P_, in.q, f_hat_, y_model_, F_);
+    controller_.linearize(F_);
+    // 5. References and desired output rates; outputs without a valid measurement drop out.
+    references_.advance(dt);
+    const VectorY& yd = references_.position();
+    for (int i = 0; i < ny; ++i) {
+      const int m = Task::output_measurement[static_cast<size_t>(i)];
+      const bool seen = m < 0 || in.valid[static_cast<size_t>(m)];
+      const double y = m < 0 ? y_model_[i] : in.z[m];
+      active_[static_cast<size_t>(i)] = seen && settings_.output_weight[i] > 0;
+      weight_[i] = active_[static_cast<size_t>(i)] ? settings_.output_weight[i] : 0.0;
+      ydot_desired_[i] = seen ? references_.rate()[i] + settings_.gain[i] * (yd[i] - y) : 0.0;
+      if (active_[static_cast<size_t>(i)]) ++r.active_outputs;
+    }
+    rhs_ = ydot_desired_;
+    rhs_.noalias() -= controller_.B() * u_rate_;
+    // 6. Solve for the actuated velocities.
+    controller_.update_actuation(P_, in.q);
+    r.solve = controller_.solve(rhs_, weight_, settings_.actuator_weight, command);
+    if (!std::isfinite(command.sum())) {
+      command.setZero();
+      return kFaultNonFiniteCommand;
+    }
+    // 7. Limits and the last guard.
+    r.limits = limiter_.apply(command, dt);
+    if (!r.limits.finite) return kFaultNonFiniteCommand;
+    return kFaultNone;
+  }
+
+  Settings settings_;
+  VectorP P_;
+  VectorF f_hat_;
+  VectorU u_hat_, u_rate_;
+  FeatureResolver<Task> resolver_;
+  TaskController<Task> controller_;
+  ReducedOrderEstimator<Task> estimator_;
+  ReferenceGenerator<ny> references_;
+  CommandLimiter<na> limiter_;
+  typename Task::VectorL l_;
+  typename Task::LoopJacobians J_;
+  typename Task::OutputJacobians F_;
+  typename Task::MeasurementJacobians H_;
+  VectorY y_model_, ydot_desired_, weight_, rhs_;
+  VectorZ z_model_;
+  std::array<bool, ny> active_{};
+  std::uint32_t latched_ = 0;
+};
+
+}  // namespace tasc
