@@ -3,6 +3,7 @@
 #include <tasc/jacobian_check.hpp>
 #include <tasc/task_model.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -101,6 +102,71 @@ int check(const std::string& name, int points, std::uint64_t seed, bool json) {
   return ok ? 0 : 1;
 }
 
+/// Indices of chi_u named by group or coordinate names ("all" for every coordinate).
+std::vector<int> uncertainty_subset(const TaskInfo& t, const std::vector<std::string>& names) {
+  std::vector<int> subset;
+  for (const auto& n : names) {
+    bool found = false;
+    if (n == "all") {
+      for (size_t i = 0; i < t.uncertainty.size(); ++i) subset.push_back(static_cast<int>(i));
+      found = true;
+    }
+    for (const auto& g : t.uncertainty_groups)
+      if (n == g.name) {
+        for (int j = 0; j < g.size; ++j) subset.push_back(g.offset + j);
+        found = true;
+      }
+    for (size_t i = 0; i < t.uncertainty.size() && !found; ++i)
+      if (n == t.uncertainty[i].name) {
+        subset.push_back(static_cast<int>(i));
+        found = true;
+      }
+    if (!found) {
+      std::string known;
+      for (const auto& g : t.uncertainty_groups) known += std::string(known.empty() ? "" : ", ") + g.name;
+      throw std::invalid_argument("--subset names '" + n +
+                                  "', which is no uncertainty group or coordinate of task '" + t.name +
+                                  "' (groups: " + known + ")");
+    }
+  }
+  return subset;
+}
+
+int observability(const std::string& name, const std::vector<std::string>& names, double tolerance,
+                  bool only_valid) {
+  const TaskModel& task = find_task(name);
+  const TaskInfo& t = task.info();
+  const std::vector<int> subset = uncertainty_subset(t, names);
+  const Eigen::VectorXd P = task.default_parameters(), q = task.nominal_robot(),
+                        u = task.nominal_uncertainty();
+  Eigen::VectorXd f = task.nominal_feature();
+  if (!task.features_direct(P, q, u, f))
+    throw std::runtime_error("task '" + name +
+                             "': chi_f cannot be computed directly at the nominal configuration");
+  const ObservabilityReport r = task.observability(P, q, f, u, subset, only_valid);
+  std::printf("task %s: observability of %zu uncertainty coordinates at the nominal configuration\n", t.name,
+              subset.size());
+  std::printf("from %d %smeasurements (H_u = -H_f L_f^-1 L_u); tolerance %.0e x largest singular value\n\n",
+              r.measurements_used, only_valid ? "valid " : "", tolerance);
+  std::printf("singular values:");
+  for (Eigen::Index i = 0; i < r.singular_values.size(); ++i) std::printf(" %.3g", r.singular_values[i]);
+  std::printf("\nrank %d of %zu: ", r.rank, subset.size());
+  if (r.rank == static_cast<int>(subset.size())) {
+    std::printf("every direction is observable\n");
+    return 0;
+  }
+  std::printf("%zu direction(s) not observable:\n", subset.size() - static_cast<size_t>(r.rank));
+  for (Eigen::Index k = r.rank; k < static_cast<Eigen::Index>(subset.size()); ++k) {
+    std::printf("  sigma %.2e:", r.singular_values[k]);
+    for (size_t j = 0; j < subset.size(); ++j) {
+      const double c = r.directions(static_cast<Eigen::Index>(j), k);
+      if (std::abs(c) > 0.05) std::printf(" %+.2f %s", c, t.uncertainty[static_cast<size_t>(subset[j])].name);
+    }
+    std::printf("\n");
+  }
+  return 0;
+}
+
 }  // namespace
 
 void add_task_commands(CLI::App& app) {
@@ -129,6 +195,22 @@ void add_task_commands(CLI::App& app) {
   chk->callback([name, points, seed, json] {
     int rc = check(*name, *points, *seed, *json);
     if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+
+  auto subset = std::make_shared<std::vector<std::string>>();
+  auto tolerance = std::make_shared<double>(1e-6);
+  CLI::App* obs = task->add_subcommand(
+      "observability",
+      "singular values of the measurement Jacobian over a chi_u subset; unobservable directions");
+  obs->add_option("task", *name, "task name")->required();
+  obs->add_option("--subset", *subset, "uncertainty groups or coordinates (default: the first group; 'all')");
+  obs->add_option("--tolerance", *tolerance, "relative singular-value threshold")->capture_default_str();
+  auto only_valid = std::make_shared<bool>(false);
+  obs->add_flag("--valid-only", *only_valid, "only measurements whose model holds at the nominal point");
+  obs->callback([name, subset, tolerance, only_valid] {
+    std::vector<std::string> names = *subset;
+    if (names.empty()) names.push_back(find_task(*name).info().uncertainty_groups[0].name);
+    observability(*name, names, *tolerance, *only_valid);
   });
 }
 

@@ -1,6 +1,6 @@
 // Observability of a chi_u subset at an operating point: the singular values of the
 // stacked measurement Jacobian H_u = -H_f L_f^-1 L_u over the subset (valid measurements
-// only) and the directions that measurements cannot see — the analysis the seed calls
+// only, or all of them) and the directions that measurements cannot see — the analysis the seed calls
 // non-trivial and leaves to the user. Not real-time.
 #pragma once
 
@@ -20,7 +20,8 @@ struct ObservabilityReport {
 template <class Task>
 ObservabilityReport observability(const typename Task::VectorP& P, const typename Task::VectorQ& q,
                                   const typename Task::VectorF& f, const typename Task::VectorU& u,
-                                  const std::vector<int>& subset, double tolerance = 1e-6) {
+                                  const std::vector<int>& subset, bool only_valid = false,
+                                  double tolerance = 1e-6) {
   typename Task::LoopJacobians J;
   typename Task::VectorL l;
   typename Task::MeasurementJacobians H;
@@ -29,6 +30,7 @@ ObservabilityReport observability(const typename Task::VectorP& P, const typenam
   Task::loop_jacobians(P, q, f, u, l, J);
   Task::measurement_jacobians(P, q, f, z, H);
   Task::measurement_domain(P, q, f, valid);
+  if (!only_valid) valid.fill(true);  // the model's structure, as in operation (in contact, in view)
   Eigen::MatrixXd Xu(Task::nl, Task::nu);
   for (int i = 0; i < Task::nloops; ++i)
     Xu.middleRows(6 * i, 6) = J.Lf[static_cast<size_t>(i)].partialPivLu().solve(J.Lu.middleRows(6 * i, 6));

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "observability.hpp"
 #include "task.hpp"
 
 namespace tasc {
@@ -38,6 +39,10 @@ class TaskModel {
                         const Eigen::VectorXd& u, TaskEvaluation& out, bool jacobians) const = 0;
   virtual bool features_direct(const Eigen::VectorXd& P, const Eigen::VectorXd& q, const Eigen::VectorXd& u,
                                Eigen::VectorXd& f) const = 0;
+  /// Singular values of H_u over `subset` (chi_u indices) at (q, f, u); see observability.hpp.
+  virtual ObservabilityReport observability(const Eigen::VectorXd& P, const Eigen::VectorXd& q,
+                                            const Eigen::VectorXd& f, const Eigen::VectorXd& u,
+                                            const std::vector<int>& subset, bool only_valid) const = 0;
 
   Eigen::VectorXd nominal_robot() const { return nominal(info().robot); }
   Eigen::VectorXd nominal_feature() const { return nominal(info().feature); }
@@ -116,6 +121,19 @@ class CompiledTaskModel final : public TaskModel {
     bool ok = Task::features_direct(P, q, u, ff);
     f = ff;
     return ok;
+  }
+
+  ObservabilityReport observability(const Eigen::VectorXd& P, const Eigen::VectorXd& q,
+                                    const Eigen::VectorXd& f, const Eigen::VectorXd& u,
+                                    const std::vector<int>& subset, bool only_valid) const override {
+    check_size(P, Task::np, "the tunable-parameter vector");
+    check_size(q, Task::nq, "chi_q");
+    check_size(f, Task::nf, "chi_f");
+    check_size(u, Task::nu, "chi_u");
+    for (int k : subset)
+      if (k < 0 || k >= Task::nu)
+        throw std::invalid_argument("uncertainty index " + std::to_string(k) + " is outside chi_u");
+    return tasc::observability<Task>(P, q, f, u, subset, only_valid);
   }
 };
 
