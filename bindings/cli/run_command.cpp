@@ -24,7 +24,7 @@ struct RunOptions {
   std::string out = "out/run";
   bool json = false;
   bool plots = true;
-  std::vector<std::string> teach, gains, blackouts;
+  std::vector<std::string> teach, gains, blackouts, uncertainty;
 };
 
 std::pair<std::string, double> key_value(const std::string& s, const char* option) {
@@ -40,6 +40,7 @@ std::pair<std::string, double> key_value(const std::string& s, const char* optio
 int run(RunOptions& o) {
   for (const auto& t : o.teach) o.settings.teach.insert(key_value(t, "--teach"));
   for (const auto& g : o.gains) o.settings.gains.insert(key_value(g, "--gain"));
+  for (const auto& u : o.uncertainty) o.settings.uncertainty.insert(key_value(u, "--uncertainty"));
   for (const auto& b : o.blackouts) {  // NAME:FROM:TO
     auto a = b.find(':'), c = b.rfind(':');
     if (a == std::string::npos || a == c) throw CLI::ValidationError("--blackout", "expected NAME:FROM:TO");
@@ -98,6 +99,8 @@ void add_run_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--teach", o->teach,
                   "feature coordinate of the taught pose, NAME=VALUE (default a.z=-0.005)");
+  cmd->add_option("--uncertainty", o->uncertainty,
+                  "true chi_u offset from nominal, NAME=VALUE (replaces the random one)");
   cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)");
   cmd->add_option("--blackout", o->blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)");
   cmd->add_option("--out", o->out, "output folder (run.csv, fig4_outputs.png, fig5_cart.png)")

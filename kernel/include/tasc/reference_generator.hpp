@@ -47,9 +47,12 @@ class ReferenceGenerator {
         v_[i] = 0;
         continue;
       }
-      double v_wanted =
-          std::copysign(std::min(max_rate_[i], std::sqrt(2.0 * max_accel_[i] * std::abs(e))), e);
-      if (std::abs(e) <= max_accel_[i] * dt * dt) v_wanted = e / dt;  // final approach
+      // The fastest rate from which the target can still be reached with steps of at most
+      // a dt of deceleration per period (the discrete form of sqrt(2 a |e|)).
+      const double adt = max_accel_[i] * dt;
+      const double stoppable =
+          std::isfinite(adt) ? adt * (std::sqrt(0.25 + 2.0 * std::abs(e) / (adt * dt)) - 0.5) : INFINITY;
+      const double v_wanted = std::copysign(std::min({max_rate_[i], stoppable, std::abs(e) / dt}), e);
       const double dv = std::clamp(v_wanted - v_[i], -max_accel_[i] * dt, max_accel_[i] * dt);
       v_[i] += dv;
       v_[i] = std::clamp(v_[i], -max_rate_[i], max_rate_[i]);

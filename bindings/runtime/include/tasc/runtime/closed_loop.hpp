@@ -48,6 +48,13 @@ class ClosedLoop {
     std::uniform_real_distribution<double> unit(-1.0, 1.0);
     VectorU u_nominal = Kernel::nominal_uncertainty(), u_true = u_nominal;
     for (int i = 0; i < nu; ++i) u_true[i] += s_.disturbance * unit(rng);
+    for (const auto& [name, value] : s_.uncertainty) {
+      int k = -1;
+      for (int i = 0; i < nu; ++i)
+        if (name == info.uncertainty[static_cast<size_t>(i)].name) k = i;
+      if (k < 0) throw std::invalid_argument("run: no uncertainty coordinate named '" + name + "'");
+      u_true[k] = u_nominal[k] + value;
+    }
 
     // Teaching in the true world: the first loop's features at the desired pose.
     VectorQ q_nominal;
@@ -141,7 +148,7 @@ class ClosedLoop {
     ks.estimate = !subset.empty();
     ks.estimated_count = static_cast<int>(subset.size());
     for (size_t k = 0; k < subset.size(); ++k) ks.estimated[k] = subset[k];
-    ks.estimator.initial_std = std::max(s_.disturbance, 1e-4);
+    ks.estimator.initial_std = 0.02;  // prior: a few cm / degrees of calibration error
     for (int i = 0; i < nz; ++i)
       ks.estimator.measurement_std[i] =
           std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);

@@ -20,9 +20,10 @@ struct Blackout {
 struct RunSettings {
   std::string task = "rosta";
   double seconds = 20;
-  double rate = 1000;          // Hz, kernel and simulation
-  double log_rate = 100;       // Hz, rows in the time series
-  double disturbance = 0.005;  // true chi_u = nominal + U(-d, d) per coordinate (m, rad)
+  double rate = 1000;                         // Hz, kernel and simulation
+  double log_rate = 100;                      // Hz, rows in the time series
+  double disturbance = 0.005;                 // true chi_u = nominal + U(-d, d) per coordinate (m, rad)
+  std::map<std::string, double> uncertainty;  // true chi_u offsets by name, replacing the random ones
   std::uint64_t seed = 1;
   std::vector<std::string> estimate{
       "default"};                       // chi_u groups or coordinates; "default": the first group; "none"

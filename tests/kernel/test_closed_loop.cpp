@@ -1,0 +1,152 @@
+// The simulated RoSta closed loop (the seed's Fig. 4 and Fig. 5), end to end through
+// tasc::runtime::run_simulation: the same code path as `tasc run`.
+#include <gtest/gtest.h>
+#include <tasc/runtime/simulation.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace {
+
+using tasc::runtime::RunResult;
+using tasc::runtime::RunSettings;
+
+const tasc::runtime::OutputSummary& output(const RunResult& r, const std::string& name) {
+  for (const auto& o : r.outputs)
+    if (o.name == name) return o;
+  throw std::invalid_argument("no output " + name);
+}
+
+// Tolerances this test holds the outputs to (they are also the task file's).
+const std::map<std::string, double> kTolerance = {
+    {"a.force_z", 0.2}, {"a.torque_x", 0.01}, {"a.torque_y", 0.01}, {"b.u", 0.001},
+    {"b.v", 0.001},     {"c.u", 0.001},       {"c.v", 0.001},       {"d.range", 0.0005},
+};
+constexpr double kCartPositionTolerance = 0.05;  // m: "close to its desired position" (Fig. 5)
+constexpr double kCartHeadingTolerance = 0.05;   // rad
+
+TEST(ClosedLoop, RostaConvergesFromAwayWithDisturbances) {
+  RunSettings s;  // defaults: RoSta, 1 kHz, disturbance 5 mm / 5 mrad on all 30 chi_u, start offset
+  s.seconds = 12;
+  const RunResult r = tasc::runtime::run_simulation(s);
+  ASSERT_EQ(r.outputs.size(), 11u);
+  EXPECT_EQ(r.faults, 0u);
+  for (const auto& [name, tol] : kTolerance) {
+    const auto& o = output(r, name);
+    EXPECT_LE(std::abs(o.error), tol) << name << " final " << o.final << " reference " << o.reference;
+    EXPECT_GE(o.time_to_converge, 0) << name;
+    EXPECT_LT(o.time_to_converge, 6.0) << name << " converged only at " << o.time_to_converge << " s";
+  }
+  EXPECT_LE(std::abs(output(r, "cart.x_r").error), kCartPositionTolerance);
+  EXPECT_LE(std::abs(output(r, "cart.y_r").error), kCartPositionTolerance);
+  EXPECT_LE(std::abs(output(r, "cart.psi_r").error), kCartHeadingTolerance);
+  EXPECT_TRUE(r.converged);
+  // The start was well away from the goal: every output had something to do.
+  ASSERT_GT(r.rows(), 10u);
+  EXPECT_GT(std::abs(r.at(0, "a.torque_x") - output(r, "a.torque_x").reference), 0.5);
+  EXPECT_GT(std::abs(r.at(0, "cart.x_r") - output(r, "cart.x_r").reference), 0.1);
+  // The loop closure held along the way: the kernel's chi_f_hat (Newton, tolerance 1e-10) and
+  // the simulated world's directly computed chi_f.
+  EXPECT_LE(r.max_loop_residual, 1e-9);
+  EXPECT_LE(r.max_true_loop_residual, 1e-12);
+}
+
+TEST(ClosedLoop, SecondTaskConvergesToo) {
+  RunSettings s;
+  s.task = "tripod_laser";
+  s.seconds = 8;
+  const RunResult r = tasc::runtime::run_simulation(s);
+  EXPECT_EQ(r.faults, 0u);
+  for (const auto& o : r.outputs) EXPECT_TRUE(o.converged) << o.name << " error " << o.error;
+  EXPECT_TRUE(r.converged);
+}
+
+RunSettings displaced_workpiece() {
+  RunSettings s;
+  s.seconds = 8;
+  s.disturbance = 0;  // only the workpiece is displaced
+  s.uncertainty = {{"workpiece.yaw", 0.03}, {"workpiece.pitch", -0.02}, {"workpiece.roll", 0.02},
+                   {"workpiece.x", 0.02},   {"workpiece.y", -0.015},    {"workpiece.z", 0.01}};
+  return s;
+}
+
+TEST(ClosedLoop, EstimatorFindsTheWorkpieceAndConvergesFaster) {
+  RunSettings with = displaced_workpiece();
+  with.estimate = {"workpiece"};
+  RunSettings without = displaced_workpiece();
+  without.estimate = {"none"};
+  const RunResult a = tasc::runtime::run_simulation(with);
+  const RunResult b = tasc::runtime::run_simulation(without);
+  ASSERT_TRUE(a.converged);
+  ASSERT_TRUE(b.converged);
+  // chi_uI converges to the true value; `tasc task observability rosta` finds all six
+  // directions observable from the task's measurements.
+  ASSERT_EQ(a.estimated.size(), 6u);
+  for (size_t i = 0; i < a.estimated.size(); ++i)
+    EXPECT_NEAR(a.estimate_final[i], a.estimate_true[i], 1e-4) << a.estimated[i];
+  EXPECT_TRUE(b.estimated.empty());
+  // Faster: the worst and the summed time to converge of the task outputs.
+  double worst_a = 0, worst_b = 0, sum_a = 0, sum_b = 0;
+  for (const auto& [name, tol] : kTolerance) {
+    worst_a = std::max(worst_a, output(a, name).time_to_converge);
+    worst_b = std::max(worst_b, output(b, name).time_to_converge);
+    sum_a += output(a, name).time_to_converge;
+    sum_b += output(b, name).time_to_converge;
+  }
+  std::printf(
+      "time to converge with estimator: worst %.3f s, sum %.3f s; without: worst %.3f s, sum %.3f s\n",
+      worst_a, sum_a, worst_b, sum_b);
+  EXPECT_LT(worst_a, worst_b - 0.1);
+  EXPECT_LT(sum_a, sum_b - 0.5);
+  // The force loop, where the workpiece's tilt matters most, converges at least 30% sooner.
+  EXPECT_LT(output(a, "a.force_z").time_to_converge, 0.7 * output(b, "a.force_z").time_to_converge);
+}
+
+TEST(ClosedLoop, CameraOcclusionMidRun) {
+  RunSettings s;
+  s.seconds = 12;
+  s.blackouts.push_back({{"b", "c"}, 1.0, 4.0});  // both holes lost from 1 s to 4 s
+  const RunResult r = tasc::runtime::run_simulation(s);
+  EXPECT_EQ(r.faults, 0u) << "losing the camera is not a fault";
+  size_t during = 0, after_visible = 0;
+  for (size_t row = 0; row < r.rows(); ++row) {
+    const double t = r.at(row, "t");
+    if (t >= 1.0 && t < 4.0) {
+      ++during;
+      EXPECT_EQ(r.at(row, "b.u.valid"), 0.0) << t;
+      EXPECT_EQ(r.at(row, "c.v.valid"), 0.0) << t;
+      EXPECT_EQ(r.at(row, "a.force_z.valid"), 1.0) << "the other constraints keep working at " << t;
+    } else if (t > 4.0 && r.at(row, "b.u.valid") == 1.0) {
+      ++after_visible;
+    }
+  }
+  EXPECT_GT(during, 250u);
+  EXPECT_GT(after_visible, 500u) << "the holes are seen again after the occlusion";
+  // While the camera is out the force loop still converges...
+  size_t row_3s = 0;
+  while (row_3s < r.rows() && r.at(row_3s, "t") < 3.9) ++row_3s;
+  EXPECT_NEAR(r.at(row_3s, "a.force_z"), output(r, "a.force_z").reference, 0.2);
+  // ...and everything recovers once the holes are back.
+  for (const auto& [name, tol] : kTolerance) EXPECT_LE(std::abs(output(r, name).error), tol) << name;
+  EXPECT_TRUE(r.converged);
+}
+
+TEST(ClosedLoop, BadSettingsAreClearErrors) {
+  RunSettings s;
+  s.task = "nosuchtask";
+  EXPECT_THROW(tasc::runtime::run_simulation(s), std::invalid_argument);
+  s = RunSettings{};
+  s.estimate = {"nosuchgroup"};
+  try {
+    tasc::runtime::run_simulation(s);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("nosuchgroup"), std::string::npos) << e.what();
+  }
+  s = RunSettings{};
+  s.rate = 0;
+  EXPECT_THROW(tasc::runtime::run_simulation(s), std::invalid_argument);
+}
+
+}  // namespace

@@ -1,0 +1,206 @@
+// Bad input never reaches a drive: NaN, Inf and absurd values give zero commands and a
+// latched fault, without a crash; singular configurations give bounded velocities.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "kernel_fixture.hpp"
+
+namespace {
+
+using namespace tasc;
+using namespace tasc::test;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double dt = 1e-3;
+
+TEST(KernelSafety, HealthyCycleCommandsMotion) {
+  RostaScene scene;
+  auto kernel = scene.make_kernel();
+  RostaKernel::VectorA cmd;
+  const auto r = kernel.step(scene.in, dt, cmd);
+  EXPECT_EQ(r.faults, 0u);
+  EXPECT_GT(cmd.norm(), 1e-4) << "the start is away from the goal: something must move";
+  EXPECT_TRUE(std::isfinite(cmd.sum()));
+}
+
+struct BadInput {
+  const char* what;
+  void (*spoil)(RostaKernel::Inputs&);
+  std::uint32_t fault;
+};
+
+class KernelBadInput : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(KernelBadInput, ZeroCommandsAndALatchedFault) {
+  RostaScene scene;
+  auto kernel = scene.make_kernel(true);
+  RostaKernel::VectorA cmd;
+  for (int k = 0; k < 5; ++k) ASSERT_EQ(kernel.step(scene.in, dt, cmd).faults, 0u);
+  ASSERT_GT(cmd.norm(), 0);
+  RostaKernel::Inputs bad = scene.in;
+  GetParam().spoil(bad);
+  const auto r = kernel.step(bad, dt, cmd);
+  EXPECT_TRUE(r.faults & GetParam().fault) << GetParam().what << ": faults 0x" << std::hex << r.faults;
+  EXPECT_EQ(cmd, RostaKernel::VectorA::Zero()) << GetParam().what;
+  // Latched: good input again still commands zero until an explicit reset.
+  const auto again = kernel.step(scene.in, dt, cmd);
+  EXPECT_EQ(again.faults, 0u);
+  EXPECT_NE(again.latched, 0u);
+  EXPECT_EQ(cmd, RostaKernel::VectorA::Zero());
+  // The estimate was not polluted by the bad cycle.
+  EXPECT_TRUE(std::isfinite(kernel.uncertainty_estimate().sum()));
+  EXPECT_TRUE(std::isfinite(kernel.feature_estimate().sum()));
+  kernel.reset_faults();
+  const auto after = kernel.step(scene.in, dt, cmd);
+  EXPECT_EQ(after.latched, 0u);
+  EXPECT_GT(cmd.norm(), 0) << "after reset the kernel works again";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Inputs, KernelBadInput,
+    ::testing::Values(
+        BadInput{"NaN force", [](RostaKernel::Inputs& in) { in.z[0] = kNaN; }, kFaultNonFiniteInput},
+        BadInput{"Inf image coordinate", [](RostaKernel::Inputs& in) { in.z[3] = kInf; },
+                 kFaultNonFiniteInput},
+        BadInput{"-Inf laser", [](RostaKernel::Inputs& in) { in.z[7] = -kInf; }, kFaultNonFiniteInput},
+        BadInput{"NaN joint position", [](RostaKernel::Inputs& in) { in.q[2] = kNaN; }, kFaultNonFiniteInput},
+        BadInput{"Inf cart coordinate", [](RostaKernel::Inputs& in) { in.q[7] = kInf; },
+                 kFaultNonFiniteInput},
+        BadInput{"absurd force 1e9 N", [](RostaKernel::Inputs& in) { in.z[0] = 1e9; },
+                 kFaultImplausibleMeasurement},
+        BadInput{"absurd image coordinate 1e7", [](RostaKernel::Inputs& in) { in.z[4] = 1e7; },
+                 kFaultImplausibleMeasurement}),
+    [](const ::testing::TestParamInfo<BadInput>& i) {
+      std::string n = i.param.what;
+      for (char& c : n)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+      return n;
+    });
+
+TEST(KernelSafety, InvalidMeasurementsAreIgnoredEvenIfGarbage) {
+  // A sensor that cannot see may report anything: its value is not used.
+  RostaScene scene;
+  auto kernel = scene.make_kernel();
+  RostaKernel::VectorA cmd;
+  scene.in.valid[3] = false;
+  scene.in.z[3] = kNaN;
+  const auto r = kernel.step(scene.in, dt, cmd);
+  EXPECT_EQ(r.faults, 0u);
+  EXPECT_FALSE(kernel.output_active()[3]);
+  EXPECT_EQ(r.active_outputs, 10);
+  EXPECT_TRUE(std::isfinite(cmd.sum()));
+}
+
+TEST(KernelSafety, NonFiniteTimeStepIsAFault) {
+  RostaScene scene;
+  auto kernel = scene.make_kernel();
+  RostaKernel::VectorA cmd = RostaKernel::VectorA::Constant(7);
+  EXPECT_TRUE(kernel.step(scene.in, kNaN, cmd).faults & kFaultNonFiniteInput);
+  EXPECT_EQ(cmd, RostaKernel::VectorA::Zero());
+}
+
+TEST(KernelSafety, ResolutionThatCannotConvergeIsReported) {
+  RostaScene scene;
+  RostaKernel::Settings s = scene.settings();
+  s.resolution.max_iterations = 1;
+  s.resolution.tolerance = 1e-300;  // unreachable
+  RostaKernel kernel(s);
+  Rosta::VectorF f = Rosta::VectorF::Zero();
+  kernel.start(scene.q, f, scene.targets);
+  RostaKernel::VectorA cmd;
+  const auto r = kernel.step(scene.in, dt, cmd);
+  EXPECT_TRUE(r.faults & kFaultResolution);
+  EXPECT_FALSE(r.resolution.converged);
+  EXPECT_GT(r.resolution.residual, 0);
+  EXPECT_EQ(cmd, RostaKernel::VectorA::Zero());
+}
+
+TEST(KernelSafety, VelocityLimitsScaleUniformly) {
+  RostaScene scene(0.2);  // far from the goal: large desired velocities
+  RostaKernel::Settings s = scene.settings();
+  s.max_velocity.setConstant(0.05);
+  s.max_acceleration.setConstant(1e9);
+  RostaKernel limited(s);
+  s.max_velocity.setConstant(1e9);
+  RostaKernel free(s);
+  Rosta::VectorF f = Rosta::VectorF::Zero();
+  Rosta::features_direct(scene.P, scene.q, scene.u, f);
+  limited.start(scene.q, f, scene.targets);
+  free.start(scene.q, f, scene.targets);
+  RostaKernel::VectorA a, b;
+  limited.step(scene.in, dt, a);
+  const auto rf = free.step(scene.in, dt, b);
+  ASSERT_EQ(rf.faults, 0u);
+  ASSERT_GT(b.cwiseAbs().maxCoeff(), 0.05) << "the test needs a command above the limit";
+  EXPECT_LE(a.cwiseAbs().maxCoeff(), 0.05 + 1e-12);
+  // Same direction.
+  EXPECT_NEAR(a.normalized().dot(b.normalized()), 1.0, 1e-9);
+}
+
+TEST(KernelSafety, SingularTaskGivesBoundedVelocities) {
+  // Controller on a synthetic, exactly singular and then nearly singular system: the
+  // damping must keep the solution bounded while a plain pseudo-inverse would explode.
+  TaskController<Rosta> c;
+  Rosta::LoopJacobians J;
+  for (auto& b : J.Lf) b.setIdentity();
+  Rosta::OutputJacobians F;
+  F.dq.setZero();
+  F.df.setZero();
+  // Two outputs that are almost the same function of the first two joints.
+  const double eps = 1e-7;
+  F.dq(0, 0) = 1;
+  F.dq(0, 1) = 1;
+  F.dq(1, 0) = 1;
+  F.dq(1, 1) = 1 + eps;
+  ASSERT_TRUE(c.factor_loops(J));
+  c.linearize(F);
+  c.update_actuation(Rosta::default_parameters(), Rosta::VectorQ::Zero());
+  Rosta::VectorY rhs = Rosta::VectorY::Zero(), w = Rosta::VectorY::Zero();
+  rhs[0] = 0.1;
+  rhs[1] = -0.1;  // conflicting demands on an almost singular pair
+  w[0] = w[1] = 1;
+  TaskController<Rosta>::VectorA qa, wq = TaskController<Rosta>::VectorA::Ones();
+  const auto info = c.solve(rhs, w, wq, qa);
+  EXPECT_GT(info.damping, 0.0);
+  EXPECT_LT(qa.norm(), 100.0) << "the undamped solution would be ~2e6";
+  EXPECT_TRUE(std::isfinite(qa.sum()));
+  // Minimum norm: the joints that no active output depends on do not move.
+  for (int j = 2; j < Rosta::na; ++j) EXPECT_NEAR(qa[j], 0.0, 1e-12) << j;
+}
+
+TEST(KernelSafety, WellConditionedSolveIsExactAndMinimumNorm) {
+  TaskController<Rosta> c;
+  Rosta::LoopJacobians J;
+  for (auto& b : J.Lf) b.setIdentity();
+  Rosta::OutputJacobians F;
+  F.dq.setZero();
+  F.df.setZero();
+  F.dq(0, 0) = 2;
+  F.dq(0, 1) = 1;  // one output, two joints: a null space
+  ASSERT_TRUE(c.factor_loops(J));
+  c.linearize(F);
+  c.update_actuation(Rosta::default_parameters(), Rosta::VectorQ::Zero());
+  Rosta::VectorY rhs = Rosta::VectorY::Zero(), w = Rosta::VectorY::Zero();
+  rhs[0] = 1;
+  w[0] = 1;
+  TaskController<Rosta>::VectorA qa, wq = TaskController<Rosta>::VectorA::Ones();
+  const auto info = c.solve(rhs, w, wq, qa);
+  EXPECT_EQ(info.damping, 0.0);
+  EXPECT_EQ(info.rank, 1);
+  EXPECT_NEAR(2 * qa[0] + qa[1], 1.0, 1e-12);
+  EXPECT_NEAR(qa[0], 0.4, 1e-12);  // minimum norm: (2, 1) / 5
+  EXPECT_NEAR(qa[1], 0.2, 1e-12);
+  // A heavier actuator weight on joint 0 shifts the motion to joint 1.
+  wq[0] = 100;
+  c.solve(rhs, w, wq, qa);
+  EXPECT_NEAR(2 * qa[0] + qa[1], 1.0, 1e-9);
+  EXPECT_LT(std::abs(qa[0]), 0.1);
+  // Weight 0 switches the constraint off: nothing moves.
+  w[0] = 0;
+  c.solve(rhs, w, wq, qa);
+  EXPECT_NEAR(qa.norm(), 0.0, 1e-15);
+}
+
+}  // namespace
