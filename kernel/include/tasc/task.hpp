@@ -94,7 +94,13 @@ struct TaskDimensions {
   using VectorP = Eigen::Matrix<double, NP, 1>;
   using VectorL = Eigen::Matrix<double, 6 * NLOOPS, 1>;
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
-  using FeatureBlocks = std::array<Matrix6, NLOOPS>;
+  /// L_f by loop. Zero on construction like the other Jacobian containers: the generated
+  /// feature_jacobians() writes only the entries that can be non-zero.
+  struct FeatureBlocks : std::array<Matrix6, NLOOPS> {
+    FeatureBlocks() {
+      for (auto& b : *this) b.setZero();
+    }
+  };
 
   struct LoopJacobians {
     Eigen::Matrix<double, 6 * NLOOPS, NQ> Lq;
