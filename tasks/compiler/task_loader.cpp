@@ -110,6 +110,7 @@ class Loader {
     for (const auto& b : bodies_) declare_nominal(b);
     for (const auto& b : bodies_) declare_platform(b);
     check_features();
+    check_identifiers();
     return std::move(spec_);
   }
 
@@ -230,8 +231,10 @@ class Loader {
       p.value = constant(value, "the value of parameter '" + p.name + "'");
       if (!std::isfinite(p.value)) throw TaskError(value->where, "parameter '" + p.name + "' is not finite");
       if (p.value < p.min || p.value > p.max)
-        throw TaskError(value->where,
-                        "parameter '" + p.name + "' = " + std::to_string(p.value) + " is outside [min, max]");
+        throw TaskError(value->where, "parameter '" + p.name + "' = " + value->scalar +
+                                          " is outside its bounds [" +
+                                          (p.min > -1e299 ? std::to_string(p.min) : "-inf") + ", " +
+                                          (p.max < 1e299 ? std::to_string(p.max) : "inf") + "]");
       if (p.tunable) p.index = spec_.tunable_count++;
       params_[p.name] = spec_.parameters.size();
       spec_.parameters.push_back(p);
@@ -748,10 +751,10 @@ class Loader {
   }
 
   void order_outputs(const NodePtr& layout) {
-    // Measurements follow 'layout.measurements', or else the outputs' order.
+    // Measurements follow 'layout.measurements'; without it, a measurement that is also an
+    // output takes its output's place and the others follow in declaration order.
     auto reorder = [&](std::vector<OutputEquation>& list, const char* key) {
       NodePtr order = layout ? layout->get(key) : nullptr;
-      if (!order && layout && std::string(key) == "measurements") order = layout->get("outputs");
       if (!order) return;
       order->expect_sequence(std::string("'layout.") + key + "'");
       std::vector<OutputEquation> sorted;
@@ -778,7 +781,17 @@ class Loader {
       list = sorted;
     };
     reorder(spec_.outputs, "outputs");
-    reorder(spec_.measurements, "measurements");
+    if (layout && layout->get("measurements")) {
+      reorder(spec_.measurements, "measurements");
+    } else {
+      auto rank = [&](const OutputEquation& m) {
+        for (size_t i = 0; i < spec_.outputs.size(); ++i)
+          if (spec_.outputs[i].name == m.name) return i;
+        return spec_.outputs.size();
+      };
+      std::stable_sort(spec_.measurements.begin(), spec_.measurements.end(),
+                       [&](const OutputEquation& a, const OutputEquation& b) { return rank(a) < rank(b); });
+    }
   }
 
   // ----- nominal configuration, platform -----------------------------------------------
@@ -792,8 +805,10 @@ class Loader {
         throw TaskError(k->where, "'nominal' names '" + k->scalar + "', which is not a coordinate");
       if (!nominal_set_.insert(k->scalar).second)
         throw TaskError(k->where, "nominal value of '" + k->scalar + "' given twice");
-      spec_.coords[static_cast<int>(it->second.kind)][it->second.index].nominal =
-          constant(v, "the nominal value of '" + k->scalar + "'");
+      const double value = constant(v, "the nominal value of '" + k->scalar + "'");
+      if (!std::isfinite(value))
+        throw TaskError(v->where, "the nominal value of '" + k->scalar + "' is not finite");
+      spec_.coords[static_cast<int>(it->second.kind)][it->second.index].nominal = value;
     }
   }
 
@@ -825,6 +840,10 @@ class Loader {
     spec_.drive.x = robot_coord("x");
     spec_.drive.y = robot_coord("y");
     spec_.drive.psi = robot_coord("psi");
+    if (spec_.drive.x == spec_.drive.y || spec_.drive.x == spec_.drive.psi ||
+        spec_.drive.y == spec_.drive.psi)
+      throw TaskError(dd->where,
+                      "differential_drive: x, y and psi must be three different robot coordinates");
     spec_.drive.radius = param("wheel_radius");
     spec_.drive.track = param("track");
   }
@@ -832,6 +851,34 @@ class Loader {
   // ----- structure checks --------------------------------------------------------------
   /// Each loop must own exactly one 6-entry feature group (L_f block diagonal and square),
   /// and every feature group must belong to a loop.
+  /// Generated index constants spell 'a.b' as 'a_b': two names must not collide there.
+  void check_identifiers() {
+    auto check = [&](const std::vector<std::pair<std::string, SourceLocation>>& names, const char* what) {
+      std::map<std::string, std::string> seen;
+      for (const auto& [name, where] : names) {
+        std::string id = name;
+        std::replace(id.begin(), id.end(), '.', '_');
+        auto [it, fresh] = seen.emplace(id, name);
+        if (!fresh)
+          throw TaskError(where, std::string(what) + " names '" + it->second + "' and '" + name +
+                                     "' both become the C++ identifier '" + id + "'; rename one");
+      }
+    };
+    for (int k = 0; k < 3; ++k) {
+      std::vector<std::pair<std::string, SourceLocation>> n;
+      for (const auto& c : spec_.coords[k]) n.emplace_back(c.name, spec_.groups[k][c.group].where);
+      check(n, "coordinate");
+    }
+    std::vector<std::pair<std::string, SourceLocation>> pn, on, mn;
+    for (const auto& p : spec_.parameters)
+      if (p.tunable) pn.emplace_back(p.name, p.where);
+    for (const auto& o : spec_.outputs) on.emplace_back(o.name, o.where);
+    for (const auto& o : spec_.measurements) mn.emplace_back(o.name, o.where);
+    check(pn, "parameter");
+    check(on, "output");
+    check(mn, "measurement");
+  }
+
   void check_features() {
     auto& groups = spec_.groups[1];
     std::vector<int> owner(groups.size(), -1);
