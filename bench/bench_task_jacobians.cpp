@@ -15,10 +15,10 @@
 //
 // See bench/README.md for what each case measures and the latest numbers.
 #include <benchmark/benchmark.h>
-#include <sched.h>
 
 #include <rosta/rosta.hpp>
 
+#include "bench_support.hpp"
 #include "heap_counter.hpp"
 
 #include <algorithm>
@@ -26,13 +26,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <fstream>
-#include <iostream>
-#include <map>
 #include <string>
-#include <string_view>
-#include <thread>
 #include <vector>
 
 namespace {
@@ -280,11 +275,7 @@ void BM_FeaturesDirect(benchmark::State& state) {
   }
 }
 
-// The fastest repetition besides the median: on a shared, noisy host it is the estimate
-// least disturbed by other load (reported for information; the goals use the median).
-double fastest(const std::vector<double>& v) {
-  return v.empty() ? 0.0 : *std::min_element(v.begin(), v.end());
-}
+using tasc::bench::fastest;
 
 BENCHMARK(BM_Values)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_ValuesAndJacobians)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
@@ -371,195 +362,20 @@ SelfCheck self_check() {
 constexpr const char* kCaseOrder[] = {"BM_Values", "BM_ValuesAndJacobians", "BM_FiniteDifferences",
                                       "BM_FeatureJacobians", "BM_FeaturesDirect"};
 
-// Forwards everything to the console reporter and keeps, per case, the median real time
-// (the "median" aggregate, or the median of the single repetitions when there is none).
-class MedianReporter : public benchmark::ConsoleReporter {
- public:
-  struct Case {
-    std::vector<double> repetitions_ns, repetitions_cpu_ns;
-    double median_ns = -1;
-    double min_ns = -1;
-    double median_cpu_ns = -1;  // only from the "median" aggregate
-    bool error = false;
-  };
-
-  void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& r : runs) {
-      Case& c = cases_[r.run_name.function_name];
-      repetitions_ = std::max(repetitions_, r.repetitions);
-      if (r.error_occurred) {
-        c.error = true;
-        continue;
-      }
-      const double ns = r.GetAdjustedRealTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9;
-      if (r.run_type == Run::RT_Aggregate) {
-        if (r.aggregate_name == "median") {
-          c.median_ns = ns;
-          c.median_cpu_ns = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9;
-        }
-        if (r.aggregate_name == "min") c.min_ns = ns;
-      } else {
-        c.repetitions_ns.push_back(ns);
-        c.repetitions_cpu_ns.push_back(r.GetAdjustedCPUTime() /
-                                       benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9);
-      }
-    }
-    ConsoleReporter::ReportRuns(runs);
-  }
-
-  // Median real time of a case in ns, or a negative number if it did not run.
-  double median_ns(const std::string& name) const {
-    auto it = cases_.find(name);
-    if (it == cases_.end() || it->second.error) return -1;
-    return it->second.median_ns >= 0 ? it->second.median_ns : median(it->second.repetitions_ns);
-  }
-  // Median CPU time in ns (much below the real time when other load preempts the benchmark).
-  double median_cpu_ns(const std::string& name) const {
-    auto it = cases_.find(name);
-    if (it == cases_.end() || it->second.error) return -1;
-    return it->second.median_cpu_ns >= 0 ? it->second.median_cpu_ns : median(it->second.repetitions_cpu_ns);
-  }
-  // Fastest repetition in ns (the "min" aggregate, else the minimum of the repetitions seen).
-  double min_ns(const std::string& name) const {
-    auto it = cases_.find(name);
-    if (it == cases_.end() || it->second.error) return -1;
-    const Case& c = it->second;
-    if (c.min_ns >= 0) return c.min_ns;
-    if (c.repetitions_ns.empty()) return -1;
-    return *std::min_element(c.repetitions_ns.begin(), c.repetitions_ns.end());
-  }
-  bool any_error() const {
-    return std::any_of(cases_.begin(), cases_.end(), [](const auto& kv) { return kv.second.error; });
-  }
-  bool empty() const { return cases_.empty(); }
-  std::int64_t repetitions() const { return repetitions_; }
-  // The cases that ran, in registration order (the order of kCaseOrder, then any others).
-  std::vector<std::string> names() const {
-    std::vector<std::string> out;
-    for (const char* n : kCaseOrder)
-      if (cases_.count(n)) out.push_back(n);
-    for (const auto& kv : cases_)
-      if (std::find(out.begin(), out.end(), kv.first) == out.end()) out.push_back(kv.first);
-    return out;
-  }
-
- private:
-  static double median(std::vector<double> t) {
-    if (t.empty()) return -1;
-    std::sort(t.begin(), t.end());
-    const std::size_t n = t.size();
-    return n % 2 ? t[n / 2] : 0.5 * (t[n / 2 - 1] + t[n / 2]);
-  }
-
-  std::map<std::string, Case> cases_;
-  std::int64_t repetitions_ = 0;
-};
-
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("model name", 0) == 0) {
-      const auto colon = line.find(':');
-      if (colon != std::string::npos) {
-        const auto start = line.find_first_not_of(" \t", colon + 1);
-        return start == std::string::npos ? std::string() : line.substr(start);
-      }
-    }
-  }
-  return "unknown";
-}
-
-int online_cpus() {  // what nproc prints: the CPUs this process may run on
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof(set), &set) == 0) return CPU_COUNT(&set);
-  return static_cast<int>(std::thread::hardware_concurrency());
-}
-
-std::string json_escape(std::string_view s) {
-  std::string out;
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(ch));
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out;
-}
-
-std::string json_number(double x) {
-  if (!std::isfinite(x) || x < 0) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
-}
-
-struct Ratio {
-  const char* key;
-  const char* label;
-  const char* numerator;
-  const char* denominator;
-  double goal;
-  bool at_most;           // goal is an upper bound (else a lower bound)
-  double value = -1;      // from the medians (what the goal is judged on)
-  double value_min = -1;  // from the fastest repetitions (information)
-  bool measured() const { return value >= 0; }
-  bool pass() const { return measured() && (at_most ? value <= goal : value >= goal); }
-};
-
-bool starts_with(std::string_view s, std::string_view prefix) {
-  return s.substr(0, prefix.size()) == prefix;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
+  using namespace tasc::bench;
   // Our own options first; everything else goes to Google Benchmark.
-  std::string json_path;
-  if (const char* env = std::getenv("TASC_BENCH_JSON")) json_path = env;
-  bool has_repetitions = false, has_interleaving = false, has_aggregates = false;
-  std::vector<char*> args{argv[0]};
-  for (int i = 1; i < argc; ++i) {
-    const std::string_view a = argv[i];
-    if (a == "--json" && i + 1 < argc) {
-      json_path = argv[++i];
-      continue;
-    }
-    if (starts_with(a, "--json=")) {
-      json_path = std::string(a.substr(7));
-      continue;
-    }
-    if (a == "--help" || a == "-h") {
-      std::cout
-          << "tasc-bench-task: exact Jacobians of the compiled RoSta task vs values and finite differences\n"
-             "  --json FILE   also write medians and ratios to FILE (or TASC_BENCH_JSON=FILE)\n"
-             "  defaults: --benchmark_repetitions=15 --benchmark_enable_random_interleaving=true\n"
-             "            --benchmark_display_aggregates_only=true\n\n";
-    }
-    has_repetitions = has_repetitions || starts_with(a, "--benchmark_repetitions");
-    has_interleaving = has_interleaving || starts_with(a, "--benchmark_enable_random_interleaving");
-    has_aggregates = has_aggregates || starts_with(a, "--benchmark_display_aggregates_only") ||
-                     starts_with(a, "--benchmark_report_aggregates_only");
-    args.push_back(argv[i]);
-  }
-  std::string repetitions_flag = "--benchmark_repetitions=15";
-  std::string interleaving_flag = "--benchmark_enable_random_interleaving=true";
-  std::string aggregates_flag = "--benchmark_display_aggregates_only=true";
-  if (!has_repetitions) args.push_back(repetitions_flag.data());
-  if (!has_interleaving) args.push_back(interleaving_flag.data());
-  if (!has_aggregates) args.push_back(aggregates_flag.data());
-  int n = static_cast<int>(args.size());
-  args.push_back(nullptr);
-
-  benchmark::Initialize(&n, args.data());
-  if (benchmark::ReportUnrecognizedArguments(n, args.data())) return 1;
+  BenchArgs args = parse_bench_args(
+      argc, argv,
+      "tasc-bench-task: exact Jacobians of the compiled RoSta task vs values and finite differences\n"
+      "  --json FILE   also write medians and ratios to FILE (or TASC_BENCH_JSON=FILE)\n"
+      "  defaults: --benchmark_repetitions=15 --benchmark_enable_random_interleaving=true\n"
+      "            --benchmark_display_aggregates_only=true\n\n");
+  const std::string& json_path = args.json_path;
+  benchmark::Initialize(&args.argc, args.argv.data());
+  if (benchmark::ReportUnrecognizedArguments(args.argc, args.argv.data())) return 1;
 
   const SelfCheck check = self_check();
   std::printf(
@@ -573,85 +389,42 @@ int main(int argc, char** argv) {
 
   const std::string cpu = cpu_model();
   const int cpus = online_cpus();
+  const double load_start = load_average();
   benchmark::AddCustomContext("task", Task::name);
   benchmark::AddCustomContext("cpu_model", cpu);
   benchmark::AddCustomContext("nproc", std::to_string(cpus));
 
-  MedianReporter reporter;
+  MedianReporter reporter({std::begin(kCaseOrder), std::end(kCaseOrder)});
   benchmark::RunSpecifiedBenchmarks(&reporter);
   benchmark::Shutdown();
+  const double load_end = load_average();
 
-  Ratio ratios[] = {
+  std::vector<Ratio> ratios = {
       {"jacobians_over_values", "Jacobians / values", "BM_ValuesAndJacobians", "BM_Values", 3.0, true},
       {"finite_differences_over_jacobians", "finite differences / Jacobians", "BM_FiniteDifferences",
        "BM_ValuesAndJacobians", 20.0, false},
   };
-  for (Ratio& r : ratios) {
-    const double num = reporter.median_ns(r.numerator), den = reporter.median_ns(r.denominator);
-    if (num >= 0 && den > 0) r.value = num / den;
-    const double num_min = reporter.min_ns(r.numerator), den_min = reporter.min_ns(r.denominator);
-    if (num_min >= 0 && den_min > 0) r.value_min = num_min / den_min;
-  }
+  compute_ratios(reporter, ratios);
 
   if (!reporter.empty()) {
     std::printf("\nreal time per call (%s, %d CPUs, %s):\n", Task::name, cpus, cpu.c_str());
-    std::printf("  %-31s %12s %12s %15s\n", "", "median", "fastest", "median CPU");
-    for (const std::string& name : reporter.names()) {
-      const double t = reporter.median_ns(name);
-      if (t >= 0)
-        std::printf("  %-31s %9.1f ns %9.1f ns %12.1f ns\n", name.c_str(), t, reporter.min_ns(name),
-                    reporter.median_cpu_ns(name));
-      else
-        std::printf("  %-31s %12s\n", name.c_str(), "ERROR");
-    }
-    for (const Ratio& r : ratios) {
-      if (r.measured())
-        std::printf("  %-31s %11.2fx %11.2fx   goal (median) %s %gx: %s\n", r.label, r.value, r.value_min,
-                    r.at_most ? "<=" : ">=", r.goal, r.pass() ? "PASS" : "MISS");
-      else
-        std::printf("  %-31s %12s   (%s or %s not run)\n", r.label, "n/a", r.numerator, r.denominator);
-    }
+    print_case_table(reporter);
+    for (const Ratio& r : ratios) print_ratio(r);
   }
 
   if (!json_path.empty()) {
     std::ofstream out(json_path);
     out << "{\n  \"task\": \"" << json_escape(Task::name) << "\",\n";
     out << "  \"context\": {\"nproc\": " << cpus << ", \"cpu_model\": \"" << json_escape(cpu)
-        << "\", \"repetitions\": " << reporter.repetitions() << "},\n";
+        << "\", \"repetitions\": " << reporter.repetitions()
+        << ", \"load_average_start\": " << json_number(load_start)
+        << ", \"load_average_end\": " << json_number(load_end) << "},\n";
     out << "  \"self_check\": {\"ok\": " << (check.ok() ? "true" : "false")
         << ", \"max_rel_error\": " << json_number(check.max_rel_error)
         << ", \"allocations\": " << check.allocations << "},\n";
-    out << "  \"median_real_time_ns\": {";
-    bool first = true;
-    for (const std::string& name : reporter.names()) {
-      out << (first ? "\n" : ",\n") << "    \"" << json_escape(name)
-          << "\": " << json_number(reporter.median_ns(name));
-      first = false;
-    }
-    out << "\n  },\n  \"min_real_time_ns\": {";
-    first = true;
-    for (const std::string& name : reporter.names()) {
-      out << (first ? "\n" : ",\n") << "    \"" << json_escape(name)
-          << "\": " << json_number(reporter.min_ns(name));
-      first = false;
-    }
-    out << "\n  },\n  \"median_cpu_time_ns\": {";
-    first = true;
-    for (const std::string& name : reporter.names()) {
-      out << (first ? "\n" : ",\n") << "    \"" << json_escape(name)
-          << "\": " << json_number(reporter.median_cpu_ns(name));
-      first = false;
-    }
-    out << "\n  },\n  \"ratios\": {";
-    first = true;
-    for (const Ratio& r : ratios) {
-      out << (first ? "\n" : ",\n") << "    \"" << r.key << "\": {\"value\": " << json_number(r.value)
-          << ", \"value_from_min\": " << json_number(r.value_min) << ", \""
-          << (r.at_most ? "goal_max" : "goal_min") << "\": " << json_number(r.goal)
-          << ", \"pass\": " << (r.measured() ? (r.pass() ? "true" : "false") : "null") << "}";
-      first = false;
-    }
-    out << "\n  }\n}\n";
+    write_case_json(out, reporter);
+    write_ratios_json(out, ratios);
+    out << "\n}\n";
     if (!out) {
       std::fprintf(stderr, "tasc-bench-task: cannot write %s\n", json_path.c_str());
       return 1;
