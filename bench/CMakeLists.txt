@@ -6,3 +6,22 @@ find_package(benchmark REQUIRED)
 add_executable(tasc-bench-task bench_task_jacobians.cpp heap_counter.cpp)
 target_link_libraries(tasc-bench-task PRIVATE tasc::task::rosta benchmark::benchmark)
 tasc_warnings(tasc-bench-task)
+
+# tasc-bench-kernel: the RoSta kernel cycle (TaskKernel::step) and its stages against a
+# finite-difference kernel, an Orocos KDL + JacobiSVD cycle and a dynamic-size kernel;
+# per-cycle percentiles. KDL comes from Debian's liborocos-kdl-dev, whose CMake package
+# defines only variables (orocos_kdl_LIBRARIES = orocos-kdl, headers in /usr/include/kdl);
+# without it the KDL case is left out.
+find_package(orocos_kdl QUIET)
+add_executable(tasc-bench-kernel bench_kernel_cycle.cpp alloc_counter.cpp)
+target_link_libraries(tasc-bench-kernel PRIVATE tasc::task::rosta tasc::kernel benchmark::benchmark)
+if(orocos_kdl_FOUND)
+  target_sources(tasc-bench-kernel PRIVATE kdl_cycle.cpp)
+  target_include_directories(tasc-bench-kernel SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(tasc-bench-kernel PRIVATE ${orocos_kdl_LIBRARIES})
+  target_compile_definitions(tasc-bench-kernel PRIVATE TASC_BENCH_HAVE_KDL=1)
+else()
+  message(STATUS "orocos_kdl not found (Debian: liborocos-kdl-dev): tasc-bench-kernel without the KDL baseline")
+  target_compile_definitions(tasc-bench-kernel PRIVATE TASC_BENCH_HAVE_KDL=0)
+endif()
+tasc_warnings(tasc-bench-kernel)
