@@ -24,6 +24,10 @@ struct RunOptions {
   std::string out = "out/run";
   bool json = false;
   bool plots = true;
+  bool fast = false;
+  std::string overrun = "skip";
+  int cpu = realtime::kLastCpu;
+  bool no_mlock = false;
   std::vector<std::string> teach, gains, blackouts, uncertainty;
 };
 
@@ -50,10 +54,18 @@ int run(RunOptions& o) {
     bo.to = std::stod(b.substr(c + 1));
     o.settings.blackouts.push_back(bo);
   }
-  if (!o.json)
-    std::printf("tasc run: task %s, %.0f Hz, %.1f s simulated, disturbance %.4g, seed %llu\n",
-                o.settings.task.c_str(), o.settings.rate, o.settings.seconds, o.settings.disturbance,
+  o.settings.realtime = !o.fast;
+  o.settings.overrun =
+      o.overrun == "immediate" ? realtime::OverrunPolicy::immediate : realtime::OverrunPolicy::skip;
+  o.settings.rt.cpu = o.cpu;
+  o.settings.rt.lock_memory = !o.no_mlock;
+  if (!o.json) {
+    std::printf("tasc run: task %s, %.0f Hz, %.1f s simulated %s, disturbance %.4g, seed %llu\n",
+                o.settings.task.c_str(), o.settings.rate, o.settings.seconds,
+                o.fast ? "as fast as possible (--fast)" : "in real time", o.settings.disturbance,
                 static_cast<unsigned long long>(o.settings.seed));
+    std::fflush(stdout);
+  }
   runtime::RunResult r = runtime::run_simulation(o.settings);
   std::filesystem::create_directories(o.out);
   const std::string csv = (std::filesystem::path(o.out) / "run.csv").string();
@@ -66,6 +78,7 @@ int run(RunOptions& o) {
     } else {
       const std::string cmd = std::string(TASC_PYTHON) + " '" + script + "' '" + csv + "' '" + o.out +
                               "' --task " + r.task + (o.json ? " >/dev/null" : "");
+      std::fflush(stdout);  // our lines first, then the plotter's
       const int rc = std::system(cmd.c_str());
       plot_status = rc == 0 ? "plots: " + o.out + "/fig4_outputs.png, " + o.out + "/fig5_cart.png"
                             : "plots NOT made: '" + cmd + "' failed";
@@ -76,6 +89,7 @@ int run(RunOptions& o) {
   } else {
     std::printf("%s", runtime::summary_text(r).c_str());
     std::printf("time series: %s (%zu rows)\n%s\n", csv.c_str(), r.rows(), plot_status.c_str());
+    std::printf("%s", runtime::timing_text(r).c_str());
   }
   return r.converged ? 0 : 1;
 }
@@ -104,6 +118,27 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)");
   cmd->add_option("--blackout", o->blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)");
   cmd->add_option("--out", o->out, "output folder (run.csv, fig4_outputs.png, fig5_cart.png)")
+      ->capture_default_str();
+  cmd->add_flag("--fast", o->fast,
+                "run the simulated time as fast as possible instead of paced in real time at --rate");
+  cmd->add_option("--overrun", o->overrun,
+                  "after a cycle that overran its period: 'skip' to the next period start, or start the "
+                  "next cycle 'immediate'ly")
+      ->check(CLI::IsMember({"skip", "immediate"}))
+      ->capture_default_str();
+  cmd->add_option("--priority", o->settings.rt.priority, "SCHED_FIFO priority of the cycle thread (0: none)")
+      ->check(CLI::Range(0, 99))
+      ->capture_default_str();
+  cmd->add_option("--cpu", o->cpu, "CPU of the cycle thread (-1: any, default: the last CPU allowed)")
+      ->check(CLI::Range(-1, 4095));
+  cmd->add_flag("--no-mlock", o->no_mlock, "do not lock the process's memory (mlockall)");
+  cmd->add_option("--watchdog", o->settings.watchdog_deadline,
+                  "deadline of one HAL read or write, seconds, after which the drives get zero (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--ring-capacity", o->settings.ring_capacity,
+                  "records from the cycle to the logging thread (rounded up to a power of two)")
+      ->check(CLI::Range(2, 1 << 24))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
   cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");

@@ -48,7 +48,145 @@ std::string str(const std::string& s) {
   }
   return o + "\"";
 }
+
+std::string fmt_ns(double ns) {
+  char b[32];
+  if (ns < 1e3)
+    std::snprintf(b, sizeof b, "%.0f ns", ns);
+  else if (ns < 1e6)
+    std::snprintf(b, sizeof b, "%.1f us", ns / 1e3);
+  else if (ns < 1e9)
+    std::snprintf(b, sizeof b, "%.2f ms", ns / 1e6);
+  else
+    std::snprintf(b, sizeof b, "%.2f s", ns / 1e9);
+  return b;
+}
+
+std::string summary_line(const char* what, const realtime::TimingSummary& t) {
+  char b[256];
+  std::snprintf(b, sizeof b,
+                "%-16s min %9s  median %9s  p99 %9s  p99.9 %9s  max %9s  (mean %s, %llu cycles)\n", what,
+                fmt_ns(static_cast<double>(t.min)).c_str(), fmt_ns(static_cast<double>(t.median)).c_str(),
+                fmt_ns(static_cast<double>(t.p99)).c_str(), fmt_ns(static_cast<double>(t.p999)).c_str(),
+                fmt_ns(static_cast<double>(t.max)).c_str(), fmt_ns(t.mean).c_str(),
+                static_cast<unsigned long long>(t.count));
+  return b;
+}
+
+// Coarse buckets of the fine histogram for the terminal (a fine bin counts where its lower
+// edge falls).
+std::string coarse_histogram(const char* what, const std::vector<std::array<std::int64_t, 3>>& bins) {
+  static constexpr std::int64_t edges[] = {5'000,   10'000,    20'000,    50'000,    100'000,   200'000,
+                                           500'000, 1'000'000, 2'000'000, 5'000'000, 10'000'000};
+  constexpr int n = sizeof edges / sizeof edges[0];
+  std::int64_t counts[n + 1] = {};
+  for (const auto& b : bins) {
+    int k = 0;
+    while (k < n && b[0] >= edges[k]) ++k;
+    counts[k] += b[2];
+  }
+  std::string o = std::string("  ") + what + ":";
+  for (int k = 0; k <= n; ++k) {
+    if (counts[k] == 0) continue;
+    o += k < n ? " <" + fmt_ns(static_cast<double>(edges[k]))
+               : " >=" + fmt_ns(static_cast<double>(edges[n - 1]));
+    o += " " + std::to_string(counts[k]) + ";";
+  }
+  if (!o.empty() && o.back() == ';') o.pop_back();
+  return o + "\n";
+}
+
+std::string json_summary(const realtime::TimingSummary& t) {
+  std::ostringstream o;
+  o << "{\"count\": " << t.count << ", \"min\": " << t.min << ", \"median\": " << t.median
+    << ", \"p99\": " << t.p99 << ", \"p999\": " << t.p999 << ", \"max\": " << t.max
+    << ", \"mean\": " << num(t.mean) << "}";
+  return o.str();
+}
+
+std::string json_bins(const std::vector<std::array<std::int64_t, 3>>& bins) {
+  std::ostringstream o;
+  o << "[";
+  for (size_t i = 0; i < bins.size(); ++i)
+    o << (i ? ", " : "") << "[" << bins[i][0] << ", " << bins[i][1] << ", " << bins[i][2] << "]";
+  return o.str() + "]";
+}
+
+std::string json_grant(const realtime::GrantItem& g) {
+  return "{\"requested\": " + std::string(g.requested ? "true" : "false") +
+         ", \"granted\": " + (g.granted ? "true" : "false") + ", \"detail\": " + str(g.detail) +
+         ", \"error\": " + str(g.error) + "}";
+}
+
+std::string watchdog_text(const realtime::RunnerReport& p) {
+  if (p.io_deadline_ns <= 0) return "off";
+  std::string s = "deadline " + fmt_ns(static_cast<double>(p.io_deadline_ns)) + " on each read and write, ";
+  if (p.faults == 0) return s + "no fault";
+  const auto& e = p.first_fault;
+  char b[256];
+  std::snprintf(b, sizeof b,
+                "FAULT %s (first: %s in cycle %llu, %s after the call began, raised by the %s; "
+                "drives commanded to zero)",
+                realtime::runner_faults_text(p.faults).c_str(), realtime::runner_faults_text(e.fault).c_str(),
+                static_cast<unsigned long long>(e.cycle),
+                fmt_ns(static_cast<double>(e.detected_ns - e.phase_start_ns)).c_str(),
+                e.by_monitor ? "watchdog thread" : "cycle thread");
+  return s + b;
+}
+
+std::string realtime_json(const RunResult& r) {
+  const auto& rt = r.realtime;
+  if (!rt.enabled) return "null";
+  const auto& p = rt.report;
+  const auto& g = p.grant;
+  std::ostringstream o;
+  o << "{\"period_ns\": " << p.period_ns << ", \"overrun_policy\": " << str(realtime::to_string(p.policy))
+    << ", \"cycles\": " << p.cycles << ", \"periods\": " << p.periods << ", \"overruns\": " << p.overruns
+    << ", \"missed_periods\": " << p.missed_periods << ", \"latency_ns\": " << json_summary(p.latency)
+    << ", \"compute_ns\": " << json_summary(p.compute) << ", \"ring\": {\"capacity\": " << p.ring_capacity
+    << ", \"pushed\": " << p.ring_pushed << ", \"dropped\": " << p.ring_dropped
+    << ", \"rows_logged\": " << rt.rows_from_ring << "}, \"watchdog\": {\"deadline_ns\": " << p.io_deadline_ns
+    << ", \"faults\": " << p.faults << ", \"text\": " << str(watchdog_text(p)) << "}, \"granted\": {"
+    << "\"complete\": " << (g.complete() ? "true" : "false")
+    << ", \"root\": " << (g.is_root ? "true" : "false") << ", \"sched_fifo\": " << json_grant(g.scheduler)
+    << ", \"affinity\": " << json_grant(g.affinity) << ", \"mlockall\": " << json_grant(g.memory_lock)
+    << ", \"stack_prefault\": " << json_grant(g.stack_prefault)
+    << ", \"heap_prefault\": " << json_grant(g.heap_prefault)
+    << ", \"watchdog_sched_fifo\": " << json_grant(g.watchdog_scheduler) << "}"
+    << ", \"latency_histogram\": " << json_bins(rt.latency_bins)
+    << ", \"compute_histogram\": " << json_bins(rt.compute_bins) << "}";
+  return o.str();
+}
 }  // namespace
+
+std::string timing_text(const RunResult& r) {
+  const auto& rt = r.realtime;
+  if (!rt.enabled) return "timing: --fast (simulated time as fast as possible, not paced in real time)\n";
+  const auto& p = rt.report;
+  std::ostringstream o;
+  char b[320];
+  o << "real-time set-up: " << p.grant.summary() << "\n";
+  std::snprintf(b, sizeof b,
+                "schedule: period %s (%.6g Hz), %llu periods, %llu cycles; overrun policy %s: %llu overruns, "
+                "%llu missed periods\n",
+                fmt_ns(static_cast<double>(p.period_ns)).c_str(), 1e9 / static_cast<double>(p.period_ns),
+                static_cast<unsigned long long>(p.periods), static_cast<unsigned long long>(p.cycles),
+                realtime::to_string(p.policy), static_cast<unsigned long long>(p.overruns),
+                static_cast<unsigned long long>(p.missed_periods));
+  o << b;
+  o << summary_line("wake-up latency", p.latency);
+  o << coarse_histogram("latency histogram", rt.latency_bins);
+  o << summary_line("compute time", p.compute);
+  o << coarse_histogram("compute histogram", rt.compute_bins);
+  std::snprintf(
+      b, sizeof b,
+      "ring: %llu records handed over, %llu dropped (capacity %llu); %llu time-series rows logged from it\n",
+      static_cast<unsigned long long>(p.ring_pushed), static_cast<unsigned long long>(p.ring_dropped),
+      static_cast<unsigned long long>(p.ring_capacity), static_cast<unsigned long long>(rt.rows_from_ring));
+  o << b;
+  o << "watchdog: " << watchdog_text(p) << "\n";
+  return o.str();
+}
 
 std::string summary_json(const RunResult& r) {
   std::ostringstream o;
@@ -68,7 +206,8 @@ std::string summary_json(const RunResult& r) {
   for (size_t i = 0; i < r.estimated.size(); ++i)
     o << (i ? ", " : "") << "{\"name\": " << str(r.estimated[i])
       << ", \"estimate\": " << num(r.estimate_final[i]) << ", \"true\": " << num(r.estimate_true[i]) << "}";
-  o << "]}";
+  o << "], \"mode\": " << (r.realtime.enabled ? "\"realtime\"" : "\"fast\"")
+    << ", \"realtime\": " << realtime_json(r) << "}";
   return o.str();
 }
 

@@ -1,16 +1,33 @@
 // ClosedLoop<Task>: the kernel of a compiled task on the simulated robot (see simulation.hpp).
+//
+// One cycle, the same in both modes:
+//   read     the simulated robot integrates the time since the last cycle, then the drives
+//            and the simulated sensors are read (blackouts applied)
+//   compute  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping
+//   write    the commands to the simulated drives (zero after a runner fault)
+// run_fast() runs the cycles back to back on the calling thread and logs directly;
+// run_realtime() hands them to tasc::realtime::PeriodicRunner at `rate` in real time and
+// logs through the runner's ring on a separate, non-real-time thread.
 #pragma once
 
 #include <tasc/differential_drive.hpp>
 #include <tasc/hal/simulated_robot.hpp>
+#include <tasc/realtime/periodic_runner.hpp>
 #include <tasc/simulated_sensors.hpp>
 #include <tasc/task_kernel.hpp>
 #include <tasc/teaching.hpp>
 
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "simulation.hpp"
@@ -29,169 +46,280 @@ class ClosedLoop {
   using VectorZ = typename Task::VectorZ;
   using VectorA = typename Kernel::VectorA;
   static constexpr int nq = Task::nq, nu = Task::nu, ny = Task::ny, nz = Task::nz, na = Task::na;
+  /// Columns of the time series at most: t, (y, y_ref, valid) per output, chi_q, commands,
+  /// estimated chi_u, faults.
+  static constexpr int kMaxColumns = 2 + 3 * ny + nq + na + nu;
 
   explicit ClosedLoop(const RunSettings& s) : s_(s) {
     if (!(s.rate > 0) || !(s.seconds > 0) || !(s.log_rate > 0))
       throw std::invalid_argument("run: rate, seconds and log rate must be > 0");
     if (s.log_rate > s.rate) throw std::invalid_argument("run: log rate above the control rate");
+    if (!(s.watchdog_deadline >= 0)) throw std::invalid_argument("run: the watchdog deadline must be >= 0");
   }
 
-  RunResult run() {
-    const auto& info = Task::info();
-    RunResult result;
-    result.task = info.name;
-    const VectorP P = Task::default_parameters();
-    const double dt = 1.0 / s_.rate;
+  RunResult run() { return s_.realtime ? run_realtime() : run_fast(); }
 
-    // The true world: nominal uncertainty plus small constant disturbances.
-    std::mt19937_64 rng(s_.seed);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    VectorU u_nominal = Kernel::nominal_uncertainty(), u_true = u_nominal;
-    for (int i = 0; i < nu; ++i) u_true[i] += s_.disturbance * unit(rng);
-    for (const auto& [name, value] : s_.uncertainty) {
-      int k = -1;
-      for (int i = 0; i < nu; ++i)
-        if (name == info.uncertainty[static_cast<size_t>(i)].name) k = i;
-      if (k < 0) throw std::invalid_argument("run: no uncertainty coordinate named '" + name + "'");
-      u_true[k] = u_nominal[k] + value;
+  /// The simulated time as fast as possible (RunSettings::realtime = false).
+  RunResult run_fast() {
+    World w(s_);
+    for (int k = 0; k <= w.cycles; ++k) {
+      const double t = k * w.dt;
+      if (!w.read(t, k == 0 ? 0.0 : w.dt))
+        throw std::runtime_error("run: the true features cannot be computed");
+      w.control(t, w.dt);
+      if (k % w.decimation == 0 || k == w.cycles) {
+        w.row(t, row_);
+        w.result.data.insert(w.result.data.end(), row_.begin(), row_.begin() + w.columns);
+      }
+      w.write(false);
     }
+    w.result.cycles = w.cycles + 1;
+    w.finish();
+    return std::move(w.result);
+  }
 
-    // Teaching in the true world: the first loop's features at the desired pose.
-    VectorQ q_nominal;
-    for (int i = 0; i < nq; ++i) q_nominal[i] = info.robot[static_cast<size_t>(i)].nominal;
-    Eigen::Matrix<double, 6, 1> teach_f = Eigen::Matrix<double, 6, 1>::Zero();
-    const auto& g0 = info.feature_groups[0];
-    std::map<std::string, double> teach_values = s_.teach;
-    if (teach_values.empty()) teach_values[std::string(g0.name) + ".z"] = -0.005;
-    for (const auto& [name, value] : teach_values) {
-      int k = -1;
-      for (int j = 0; j < 6; ++j)
-        if (name == info.feature[static_cast<size_t>(g0.offset + j)].name) k = j;
-      if (k < 0)
-        throw std::invalid_argument("run: --teach names '" + name +
-                                    "', which is not a coordinate of the taught loop '" + info.loops[0].name +
-                                    "'");
-      teach_f[k] = value;
+  /// Paced in real time by the periodic runner (RunSettings::realtime = true). Hooks mark
+  /// the real-time section of each cycle (tests: allocation counting, RealtimeSanitizer).
+  template <class Hooks = realtime::DefaultCycleHooks>
+  RunResult run_realtime() {
+    auto w = std::make_unique<World>(s_);
+    Cycle app(*w);
+    realtime::RunnerSettings rs;
+    rs.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s_.rate));
+    rs.periods = static_cast<std::uint64_t>(w->cycles) + 1;  // periods 0..cycles, as in run_fast
+    rs.overrun = s_.overrun;
+    rs.ring_capacity = s_.ring_capacity;
+    rs.io_deadline_ns = static_cast<std::int64_t>(std::llround(s_.watchdog_deadline * 1e9));
+    rs.rt = s_.rt;
+    auto runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(app, rs);
+
+    // The non-real-time consumer: time-series rows from the ring, decimated by period.
+    std::atomic<bool> consumer_failed{false}, producer_done{false};
+    std::thread logger([&] {
+      try {
+        consume(*runner, *w, producer_done);
+      } catch (...) {
+        consumer_failed = true;
+        runner->request_stop();
+      }
+    });
+    try {
+      runner->start();
+      runner->wait();
+    } catch (...) {
+      runner->request_stop();
+      producer_done.store(true, std::memory_order_release);
+      logger.join();
+      throw;
     }
-    std::vector<int> free;
-    for (int j = 0; j < nq; ++j)
-      if (!TaskController<Task>::is_cart_coordinate(j)) free.push_back(j);
-    const TeachingResult<Task> taught = tasc::teach<Task>(P, q_nominal, u_true, 0, teach_f, free);
-    if (!taught.ok)
-      throw std::runtime_error("run: teaching failed (the desired pose is not reachable; residual " +
-                               std::to_string(taught.residual) + ")");
+    producer_done.store(true, std::memory_order_release);  // every record is in the ring
+    logger.join();
+    if (consumer_failed) throw std::runtime_error("run: the logging thread failed");
+
+    const realtime::RunnerReport rep = runner->report();
+    w->result.cycles = static_cast<int>(rep.cycles);
+    auto& rt = w->result.realtime;
+    rt.enabled = true;
+    rt.report = rep;
+    bins(runner->latency(), rt.latency_bins);
+    bins(runner->compute_time(), rt.compute_bins);
+    w->finish();
+    if (rep.faults) w->result.converged = false;
+    return std::move(w->result);
+  }
+
+ private:
+  // ----- the simulated cell and the kernel, built before the first cycle --------------------
+  struct World {
+    explicit World(const RunSettings& settings) : s(settings), robot(robot_config()) { build(); }
+
+    const RunSettings& s;
+    VectorP P = Task::default_parameters();
+    VectorU u_nominal = Kernel::nominal_uncertainty(), u_true = Kernel::nominal_uncertainty();
+    std::vector<int> free, subset;
     VectorY targets;
-    for (int i = 0; i < ny; ++i) {
-      const int m = Task::output_measurement[static_cast<size_t>(i)];
-      targets[i] = m >= 0 ? taught.z[m] : 0.0;
-    }
-
-    // The start: away from the goal.
-    VectorQ q_start = taught.q;
-    if (!s_.start_offset.empty()) {
-      if (static_cast<int>(s_.start_offset.size()) != nq)
-        throw std::invalid_argument("run: the start offset needs " + std::to_string(nq) + " values");
-      for (int i = 0; i < nq; ++i) q_start[i] += s_.start_offset[static_cast<size_t>(i)];
-    } else {
-      const double arm[6] = {0.06, -0.08, 0.1, 0.05, -0.08, 0.1};
-      int a = 0;
-      for (int i = 0; i < nq; ++i)
-        if (!TaskController<Task>::is_cart_coordinate(i)) q_start[i] += arm[a++ % 6];
-      if constexpr (Task::has_differential_drive) {
-        q_start[Task::drive_x] += 0.15;
-        q_start[Task::drive_y] += 0.1;
-        q_start[Task::drive_psi] += 0.1;
-      }
-    }
-
-    // The simulated robot.
-    hal::SimulatedRobotConfig rc;
-    rc.joints = static_cast<int>(free.size());
-    rc.cart = Task::has_differential_drive;
-    rc.wheel_radius = Task::wheel_radius(P);
-    rc.track = Task::track(P);
-    hal::SimulatedRobot robot(rc);
-    for (size_t k = 0; k < free.size(); ++k) robot.set_joint_position(static_cast<int>(k), q_start[free[k]]);
-    if constexpr (Task::has_differential_drive) {
-      const auto w = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
-                                                      q_start[Task::drive_psi]);
-      robot.set_cart_pose(w[0], w[1], w[2]);
-    }
-
-    // Sensors.
-    VectorZ noise_std = VectorZ::Zero();
-    for (int i = 0; i < nz; ++i)
-      noise_std[i] = s_.noise * info.measurements[static_cast<size_t>(i)].tolerance;
-    SimulatedSensors<Task> sensors(P, u_true, noise_std, s_.seed + 1);
-    std::vector<std::vector<bool>> blind(s_.blackouts.size(), std::vector<bool>(nz, false));
-    for (size_t b = 0; b < s_.blackouts.size(); ++b)
-      for (const auto& name : s_.blackouts[b].measurements) {
-        bool any = false;
-        for (int i = 0; i < nz; ++i) {
-          const std::string m = info.measurements[static_cast<size_t>(i)].name;
-          if (m == name || m.rfind(name + ".", 0) == 0) blind[b][static_cast<size_t>(i)] = any = true;
-        }
-        if (!any)
-          throw std::invalid_argument("run: blackout names '" + name + "', which matches no measurement");
-      }
-
-    // The kernel.
-    typename Kernel::Settings ks;
-    ks.gain.setConstant(2.0);
-    for (const auto& [name, kp] : s_.gains) ks.gain[output_index(name)] = kp;
-    for (int j = 0; j < na; ++j) {
-      const bool wheel = Task::has_differential_drive && j >= na - 2;
-      ks.max_velocity[j] = wheel ? 5.0 : 1.0;
-      ks.max_acceleration[j] = wheel ? 20.0 : 10.0;
-    }
-    const std::vector<int> subset = estimated_subset();
-    ks.estimate = !subset.empty();
-    ks.estimated_count = static_cast<int>(subset.size());
-    for (size_t k = 0; k < subset.size(); ++k) ks.estimated[k] = subset[k];
-    ks.estimator.initial_std = 0.02;  // prior: a few cm / degrees of calibration error
-    for (int i = 0; i < nz; ++i)
-      ks.estimator.measurement_std[i] =
-          std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);
-    Kernel kernel(ks);
-
-    // Logging, preallocated.
-    columns(result, subset);
-    const int cycles = static_cast<int>(std::llround(s_.seconds * s_.rate));
-    const int decimation = std::max(1, static_cast<int>(std::llround(s_.rate / s_.log_rate)));
-    result.data.reserve(static_cast<size_t>(cycles / decimation + 2) * result.columns.size());
-    std::vector<double> last_outside(ny, 0.0);
-    std::vector<bool> ever_inside(ny, false);
-
+    hal::SimulatedRobot robot;
+    std::unique_ptr<SimulatedSensors<Task>> sensors;
+    std::vector<std::vector<bool>> blind;
+    std::unique_ptr<Kernel> kernel;
     typename Kernel::Inputs in;
     VectorA cmd = VectorA::Zero();
-    std::vector<double> drive_cmd(static_cast<size_t>(na), 0.0);
-    VectorQ q = read_q(robot, free);
-    if (!sensors.measure(q, in.z, in.valid))
-      throw std::runtime_error("run: the true features cannot be computed");
-    VectorF f_guess = sensors.true_features();
-    // The kernel starts from what it can compute with its model (nominal chi_u).
-    Task::features_direct(P, q, u_nominal, f_guess);
-    // Constant references (the study's): the taught targets from the first cycle on.
-    if (!kernel.start(q, f_guess, targets))
-      throw std::runtime_error("run: the kernel cannot resolve chi_f at the start");
-    kernel.references().set_target(targets);
-
+    std::vector<double> drive_cmd, zero_cmd;
+    VectorQ q;
     typename Task::VectorL l;
-    for (int k = 0; k <= cycles; ++k) {
-      const double t = k * dt;
+    std::vector<double> last_outside;
+    std::vector<bool> ever_inside;
+    double dt = 0;
+    int cycles = 0, decimation = 1, columns = 0;
+    RunResult result;
+
+    static hal::SimulatedRobotConfig robot_config() {
+      hal::SimulatedRobotConfig rc;
+      int joints = 0;
+      for (int j = 0; j < nq; ++j)
+        if (!TaskController<Task>::is_cart_coordinate(j)) ++joints;
+      rc.joints = joints;
+      rc.cart = Task::has_differential_drive;
+      const VectorP P = Task::default_parameters();
+      rc.wheel_radius = Task::wheel_radius(P);
+      rc.track = Task::track(P);
+      return rc;
+    }
+
+    void build() {
+      const auto& info = Task::info();
+      result.task = info.name;
+      dt = 1.0 / s.rate;
+
+      // The true world: nominal uncertainty plus small constant disturbances.
+      std::mt19937_64 rng(s.seed);
+      std::uniform_real_distribution<double> unit(-1.0, 1.0);
+      for (int i = 0; i < nu; ++i) u_true[i] += s.disturbance * unit(rng);
+      for (const auto& [name, value] : s.uncertainty) {
+        int k = -1;
+        for (int i = 0; i < nu; ++i)
+          if (name == info.uncertainty[static_cast<size_t>(i)].name) k = i;
+        if (k < 0) throw std::invalid_argument("run: no uncertainty coordinate named '" + name + "'");
+        u_true[k] = u_nominal[k] + value;
+      }
+
+      // Teaching in the true world: the first loop's features at the desired pose.
+      VectorQ q_nominal;
+      for (int i = 0; i < nq; ++i) q_nominal[i] = info.robot[static_cast<size_t>(i)].nominal;
+      Eigen::Matrix<double, 6, 1> teach_f = Eigen::Matrix<double, 6, 1>::Zero();
+      const auto& g0 = info.feature_groups[0];
+      std::map<std::string, double> teach_values = s.teach;
+      if (teach_values.empty()) teach_values[std::string(g0.name) + ".z"] = -0.005;
+      for (const auto& [name, value] : teach_values) {
+        int k = -1;
+        for (int j = 0; j < 6; ++j)
+          if (name == info.feature[static_cast<size_t>(g0.offset + j)].name) k = j;
+        if (k < 0)
+          throw std::invalid_argument("run: --teach names '" + name +
+                                      "', which is not a coordinate of the taught loop '" +
+                                      info.loops[0].name + "'");
+        teach_f[k] = value;
+      }
+      for (int j = 0; j < nq; ++j)
+        if (!TaskController<Task>::is_cart_coordinate(j)) free.push_back(j);
+      const TeachingResult<Task> taught = tasc::teach<Task>(P, q_nominal, u_true, 0, teach_f, free);
+      if (!taught.ok)
+        throw std::runtime_error("run: teaching failed (the desired pose is not reachable; residual " +
+                                 std::to_string(taught.residual) + ")");
+      for (int i = 0; i < ny; ++i) {
+        const int m = Task::output_measurement[static_cast<size_t>(i)];
+        targets[i] = m >= 0 ? taught.z[m] : 0.0;
+      }
+
+      // The start: away from the goal.
+      VectorQ q_start = taught.q;
+      if (!s.start_offset.empty()) {
+        if (static_cast<int>(s.start_offset.size()) != nq)
+          throw std::invalid_argument("run: the start offset needs " + std::to_string(nq) + " values");
+        for (int i = 0; i < nq; ++i) q_start[i] += s.start_offset[static_cast<size_t>(i)];
+      } else {
+        const double arm[6] = {0.06, -0.08, 0.1, 0.05, -0.08, 0.1};
+        int a = 0;
+        for (int i = 0; i < nq; ++i)
+          if (!TaskController<Task>::is_cart_coordinate(i)) q_start[i] += arm[a++ % 6];
+        if constexpr (Task::has_differential_drive) {
+          q_start[Task::drive_x] += 0.15;
+          q_start[Task::drive_y] += 0.1;
+          q_start[Task::drive_psi] += 0.1;
+        }
+      }
+
+      // The simulated robot.
+      for (size_t k = 0; k < free.size(); ++k)
+        robot.set_joint_position(static_cast<int>(k), q_start[free[k]]);
+      if constexpr (Task::has_differential_drive) {
+        const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
+                                                         q_start[Task::drive_psi]);
+        robot.set_cart_pose(wp[0], wp[1], wp[2]);
+      }
+
+      // Sensors.
+      VectorZ noise_std = VectorZ::Zero();
+      for (int i = 0; i < nz; ++i)
+        noise_std[i] = s.noise * info.measurements[static_cast<size_t>(i)].tolerance;
+      sensors = std::make_unique<SimulatedSensors<Task>>(P, u_true, noise_std, s.seed + 1);
+      blind.assign(s.blackouts.size(), std::vector<bool>(nz, false));
+      for (size_t b = 0; b < s.blackouts.size(); ++b)
+        for (const auto& name : s.blackouts[b].measurements) {
+          bool any = false;
+          for (int i = 0; i < nz; ++i) {
+            const std::string m = info.measurements[static_cast<size_t>(i)].name;
+            if (m == name || m.rfind(name + ".", 0) == 0) blind[b][static_cast<size_t>(i)] = any = true;
+          }
+          if (!any)
+            throw std::invalid_argument("run: blackout names '" + name + "', which matches no measurement");
+        }
+
+      // The kernel.
+      typename Kernel::Settings ks;
+      ks.gain.setConstant(2.0);
+      for (const auto& [name, kp] : s.gains) ks.gain[output_index(name)] = kp;
+      for (int j = 0; j < na; ++j) {
+        const bool wheel = Task::has_differential_drive && j >= na - 2;
+        ks.max_velocity[j] = wheel ? 5.0 : 1.0;
+        ks.max_acceleration[j] = wheel ? 20.0 : 10.0;
+      }
+      subset = estimated_subset(s);
+      ks.estimate = !subset.empty();
+      ks.estimated_count = static_cast<int>(subset.size());
+      for (size_t k = 0; k < subset.size(); ++k) ks.estimated[k] = subset[k];
+      ks.estimator.initial_std = 0.02;  // prior: a few cm / degrees of calibration error
+      for (int i = 0; i < nz; ++i)
+        ks.estimator.measurement_std[i] =
+            std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);
+      kernel = std::make_unique<Kernel>(ks);
+
+      // Logging, preallocated.
+      column_names(result, subset);
+      columns = static_cast<int>(result.columns.size());
+      cycles = static_cast<int>(std::llround(s.seconds * s.rate));
+      decimation = std::max(1, static_cast<int>(std::llround(s.rate / s.log_rate)));
+      result.data.reserve(static_cast<size_t>(cycles / decimation + 2) * result.columns.size());
+      last_outside.assign(ny, 0.0);
+      ever_inside.assign(ny, false);
+      drive_cmd.assign(static_cast<size_t>(na), 0.0);
+      zero_cmd.assign(static_cast<size_t>(na), 0.0);
+
       q = read_q(robot, free);
-      if (!sensors.measure(q, in.z, in.valid))
+      if (!sensors->measure(q, in.z, in.valid))
         throw std::runtime_error("run: the true features cannot be computed");
-      for (size_t b = 0; b < s_.blackouts.size(); ++b)
-        if (t >= s_.blackouts[b].from && t < s_.blackouts[b].to)
+      VectorF f_guess = sensors->true_features();
+      // The kernel starts from what it can compute with its model (nominal chi_u).
+      Task::features_direct(P, q, u_nominal, f_guess);
+      // Constant references (the study's): the taught targets from the first cycle on.
+      if (!kernel->start(q, f_guess, targets))
+        throw std::runtime_error("run: the kernel cannot resolve chi_f at the start");
+      kernel->references().set_target(targets);
+    }
+
+    // ----- the cycle's phases (no allocation) ----------------------------------------------------
+    /// The robot integrates `elapsed` seconds of its last command, then drives and sensors
+    /// are read at time t. False if the true features cannot be computed.
+    bool read(double t, double elapsed) {
+      if (elapsed > 0) robot.advance(elapsed);
+      q = read_q(robot, free);
+      if (!sensors->measure(q, in.z, in.valid)) return false;
+      for (size_t b = 0; b < s.blackouts.size(); ++b)
+        if (t >= s.blackouts[b].from && t < s.blackouts[b].to)
           for (int i = 0; i < nz; ++i)
             if (blind[b][static_cast<size_t>(i)]) in.valid[static_cast<size_t>(i)] = false, in.z[i] = 0;
       in.q = q;
-      const auto report = kernel.step(in, dt, cmd);
+      return true;
+    }
+
+    void control(double t, double step_dt) {
+      const auto report = kernel->step(in, step_dt, cmd);
       result.faults |= report.faults;
+      last_faults = report.faults;
       result.max_loop_residual = std::max(result.max_loop_residual, report.resolution.residual);
-      Task::loop_constraints(P, q, sensors.true_features(), u_true, l);
+      Task::loop_constraints(P, q, sensors->true_features(), u_true, l);
       result.max_true_loop_residual = std::max(result.max_true_loop_residual, l.cwiseAbs().maxCoeff());
+      const auto& info = Task::info();
       for (int i = 0; i < ny; ++i) {
         const int m = Task::output_measurement[static_cast<size_t>(i)];
         const bool inside = m >= 0 && in.valid[static_cast<size_t>(m)] &&
@@ -199,40 +327,136 @@ class ClosedLoop {
         if (!inside) last_outside[static_cast<size_t>(i)] = t;
         if (inside) ever_inside[static_cast<size_t>(i)] = true;
       }
-      if (k % decimation == 0 || k == cycles) log_row(result, t, kernel, in, q, cmd, report.faults, subset);
+    }
+
+    void write(bool zero) {
+      if (zero) cmd.setZero();
       for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(j)] = cmd[j];
       robot.write(drive_cmd);
-      robot.advance(dt);
     }
-    result.cycles = cycles + 1;
-    result.seconds = s_.seconds;
 
-    // Summary.
-    result.converged = result.faults == 0;
-    for (int i = 0; i < ny; ++i) {
-      OutputSummary o;
-      o.name = info.outputs[static_cast<size_t>(i)].name;
-      o.unit = info.outputs[static_cast<size_t>(i)].unit;
-      o.tolerance = info.outputs[static_cast<size_t>(i)].tolerance;
-      o.reference = targets[i];
-      const int m = Task::output_measurement[static_cast<size_t>(i)];
-      o.final = m >= 0 ? in.z[m] : kernel.model_outputs()[i];
-      o.error = o.final - o.reference;
-      const bool valid = m < 0 || in.valid[static_cast<size_t>(m)];
-      o.converged = valid && std::abs(o.error) <= o.tolerance;
-      o.time_to_converge = o.converged ? last_outside[static_cast<size_t>(i)] : -1;
-      result.converged = result.converged && o.converged;
-      result.outputs.push_back(o);
+    /// One time-series row at time t into `out` (columns values).
+    void row(double t, std::array<double, kMaxColumns>& out) const {
+      int c = 0;
+      out[c++] = t;
+      for (int i = 0; i < ny; ++i) {
+        const int m = Task::output_measurement[static_cast<size_t>(i)];
+        const bool valid = m >= 0 && in.valid[static_cast<size_t>(m)];
+        out[c++] = m >= 0 ? in.z[m] : kernel->model_outputs()[i];
+        out[c++] = kernel->references().position()[i];
+        out[c++] = valid ? 1.0 : 0.0;
+      }
+      for (int i = 0; i < nq; ++i) out[c++] = q[i];
+      for (int j = 0; j < na; ++j) out[c++] = cmd[j];
+      for (int k : subset) out[c++] = kernel->uncertainty_estimate()[k];
+      out[c++] = static_cast<double>(last_faults);
     }
-    for (int k : subset) {
-      result.estimated.push_back(info.uncertainty[static_cast<size_t>(k)].name);
-      result.estimate_final.push_back(kernel.uncertainty_estimate()[k]);
-      result.estimate_true.push_back(u_true[k]);
+
+    void finish() {
+      const auto& info = Task::info();
+      result.seconds = s.seconds;
+      result.converged = result.faults == 0;
+      for (int i = 0; i < ny; ++i) {
+        OutputSummary o;
+        o.name = info.outputs[static_cast<size_t>(i)].name;
+        o.unit = info.outputs[static_cast<size_t>(i)].unit;
+        o.tolerance = info.outputs[static_cast<size_t>(i)].tolerance;
+        o.reference = targets[i];
+        const int m = Task::output_measurement[static_cast<size_t>(i)];
+        o.final = m >= 0 ? in.z[m] : kernel->model_outputs()[i];
+        o.error = o.final - o.reference;
+        const bool valid = m < 0 || in.valid[static_cast<size_t>(m)];
+        o.converged = valid && std::abs(o.error) <= o.tolerance;
+        o.time_to_converge = o.converged ? last_outside[static_cast<size_t>(i)] : -1;
+        result.converged = result.converged && o.converged;
+        result.outputs.push_back(o);
+      }
+      for (int k : subset) {
+        result.estimated.push_back(info.uncertainty[static_cast<size_t>(k)].name);
+        result.estimate_final.push_back(kernel->uncertainty_estimate()[k]);
+        result.estimate_true.push_back(u_true[k]);
+      }
     }
-    return result;
+
+    std::uint32_t last_faults = 0;
+  };
+
+  // ----- the periodic runner's App -----------------------------------------------------------
+  struct Row {
+    std::uint64_t period = 0;
+    std::array<double, kMaxColumns> values{};
+  };
+
+  class Cycle {
+   public:
+    using State = Row;
+    explicit Cycle(World& w) : w_(w) {}
+
+    bool read(const realtime::CycleTiming& t) {
+      // The simulated drives have no separate channel: a zero commanded by the watchdog
+      // applies to everything integrated from now on.
+      if (zero_.load(std::memory_order_acquire)) w_.robot.write(w_.zero_cmd);
+      return w_.read(time(t), t.cycle == 0 ? 0.0 : static_cast<double>(t.periods_elapsed) * w_.dt);
+    }
+    void compute(const realtime::CycleTiming& t) {
+      w_.control(time(t), static_cast<double>(t.periods_elapsed) * w_.dt);
+    }
+    bool write(const realtime::CycleTiming& t) {
+      w_.write(t.faults != 0 || zero_.load(std::memory_order_acquire));
+      return true;
+    }
+    void command_zero() noexcept { zero_.store(true, std::memory_order_release); }
+    void snapshot(const realtime::CycleTiming& t, Row& r) const {
+      r.period = t.period;
+      w_.row(time(t), r.values);
+    }
+
+   private:
+    double time(const realtime::CycleTiming& t) const { return static_cast<double>(t.period) * w_.dt; }
+    World& w_;
+    std::atomic<bool> zero_{false};
+  };
+
+  /// The logging thread: drains the ring, keeps the first record of every decimation slot
+  /// and the last one, until the runner has finished and the ring is empty.
+  template <class Runner>
+  static void consume(Runner& runner, World& w, const std::atomic<bool>& producer_done) {
+    auto& ring = runner.ring();
+    const auto width = static_cast<std::size_t>(w.columns);
+    std::uint64_t last_slot = 0, last_logged = 0;
+    bool any = false;
+    Row last;
+    const auto log = [&](const Row& r) {
+      w.result.data.insert(w.result.data.end(), r.values.begin(),
+                           r.values.begin() + static_cast<long>(width));
+      ++w.result.realtime.rows_from_ring;
+      last_logged = r.period;
+    };
+    for (;;) {
+      const bool done = producer_done.load(std::memory_order_acquire);
+      while (const auto* rec = ring.front()) {
+        const Row& r = rec->state;
+        const std::uint64_t slot = r.period / static_cast<std::uint64_t>(w.decimation);
+        if (!any || slot > last_slot) log(r);
+        last_slot = slot;
+        any = true;
+        last = r;
+        ring.release();
+      }
+      if (done) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    if (any && last.period != last_logged) log(last);
   }
 
- private:
+  template <class H>
+  static void bins(const H& h, std::vector<std::array<std::int64_t, 3>>& out) {
+    out.clear();
+    for (int i = 0; i < H::kBins; ++i)
+      if (const auto n = h.bin_count(i))
+        out.push_back({H::bin_lower(i), H::bin_upper(i), static_cast<std::int64_t>(n)});
+  }
+
   static int output_index(const std::string& name) {
     const auto& o = Task::info().outputs;
     for (size_t i = 0; i < o.size(); ++i)
@@ -240,10 +464,10 @@ class ClosedLoop {
     throw std::invalid_argument("run: no output named '" + name + "'");
   }
 
-  std::vector<int> estimated_subset() const {
+  static std::vector<int> estimated_subset(const RunSettings& s) {
     const auto& info = Task::info();
     std::vector<int> subset;
-    for (const auto& e : s_.estimate) {
+    for (const auto& e : s.estimate) {
       if (e == "none") continue;
       std::string name =
           e == "default" ? std::string(info.uncertainty_groups.empty() ? "" : info.uncertainty_groups[0].name)
@@ -280,7 +504,7 @@ class ClosedLoop {
     return q;
   }
 
-  static void columns(RunResult& r, const std::vector<int>& subset) {
+  static void column_names(RunResult& r, const std::vector<int>& subset) {
     const auto& info = Task::info();
     r.columns.push_back("t");
     for (const auto& o : info.outputs) {
@@ -295,24 +519,8 @@ class ClosedLoop {
     r.columns.push_back("faults");
   }
 
-  static void log_row(RunResult& r, double t, const Kernel& kernel, const typename Kernel::Inputs& in,
-                      const VectorQ& q, const VectorA& cmd, std::uint32_t faults,
-                      const std::vector<int>& subset) {
-    r.data.push_back(t);
-    for (int i = 0; i < ny; ++i) {
-      const int m = Task::output_measurement[static_cast<size_t>(i)];
-      const bool valid = m >= 0 && in.valid[static_cast<size_t>(m)];
-      r.data.push_back(m >= 0 ? in.z[m] : kernel.model_outputs()[i]);
-      r.data.push_back(kernel.references().position()[i]);
-      r.data.push_back(valid ? 1.0 : 0.0);
-    }
-    for (int i = 0; i < nq; ++i) r.data.push_back(q[i]);
-    for (int j = 0; j < na; ++j) r.data.push_back(cmd[j]);
-    for (int k : subset) r.data.push_back(kernel.uncertainty_estimate()[k]);
-    r.data.push_back(static_cast<double>(faults));
-  }
-
   RunSettings s_;
+  std::array<double, kMaxColumns> row_{};
 };
 
 }  // namespace tasc::runtime

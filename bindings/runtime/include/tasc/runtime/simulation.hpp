@@ -3,8 +3,19 @@
 // from the true robot positions and a true world with small constant unmodelled
 // disturbances in chi_u (the study's "imperfect calibration"); the references are taught
 // in that true world (compute_ref.m).
+//
+// Two ways to run it:
+//   realtime = false (the default of RunSettings, what tests and run_simulation callers get):
+//     the simulated time runs as fast as the machine can compute it, cycle after cycle.
+//   realtime = true (the default of `tasc run`; `tasc run --fast` turns it off): the cycle
+//     runs in the fixed-rate loop of tasc::realtime::PeriodicRunner at `rate` in real time,
+//     with its real-time set-up, overrun policy, watchdog and timing statistics; the time
+//     series goes through the runner's lock-free ring to a non-real-time logging thread.
 #pragma once
 
+#include <tasc/realtime/periodic_runner.hpp>
+
+#include <array>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -32,6 +43,22 @@ struct RunSettings {
   std::map<std::string, double> gains;  // K_p per output name (default 2)
   std::vector<double> start_offset;     // added to the taught chi_q (default: a fixed offset)
   std::vector<Blackout> blackouts;      // sensors that cannot see for a while
+
+  // ----- pacing -------------------------------------------------------------------------------
+  bool realtime = false;  // true: paced in real time by the periodic runner (see above)
+  realtime::OverrunPolicy overrun = realtime::OverrunPolicy::skip;
+  double watchdog_deadline = 0.01;   // s: a HAL read or write longer than this stops the drives; 0: off
+  std::size_t ring_capacity = 4096;  // records from the cycle to the logging thread
+  realtime::RealtimeSettings rt;     // SCHED_FIFO priority, CPU, memory lock, prefault
+};
+
+/// The timing of a real-time run (RunSettings::realtime).
+struct RealtimeRunSummary {
+  bool enabled = false;  // false: simulated time as fast as possible, nothing below is set
+  realtime::RunnerReport report;
+  /// The non-empty histogram bins: {lower ns, upper ns (exclusive), count}.
+  std::vector<std::array<std::int64_t, 3>> latency_bins, compute_bins;
+  std::uint64_t rows_from_ring = 0;  // time-series rows the logging thread wrote
 };
 
 struct OutputSummary {
@@ -54,6 +81,7 @@ struct RunResult {
   std::vector<double> estimate_final, estimate_true;
   std::vector<std::string> columns;  // time series, row-major
   std::vector<double> data;
+  RealtimeRunSummary realtime;  // timing statistics of a real-time run
   size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
   double at(size_t row, const std::string& column) const;
   std::vector<double> column(const std::string& name) const;
@@ -65,5 +93,9 @@ RunResult run_simulation(const RunSettings& settings);
 void write_csv(const RunResult& r, const std::string& path);
 std::string summary_json(const RunResult& r);
 std::string summary_text(const RunResult& r);
+/// The timing block of a real-time run (empty for a fast one): set-up granted, wake-up
+/// latency and compute time (min / median / p99 / p99.9 / max and a coarse histogram),
+/// overruns, missed periods, ring drops, watchdog.
+std::string timing_text(const RunResult& r);
 
 }  // namespace tasc::runtime
