@@ -25,3 +25,17 @@ else()
   target_compile_definitions(tasc-bench-kernel PRIVATE TASC_BENCH_HAVE_KDL=0)
 endif()
 tasc_warnings(tasc-bench-kernel)
+
+# tasc-bench-latency: wake-up latency of the 1 kHz tasc loop (the RoSta kernel step every
+# period) and of cyclictest (rt-tests), running at the same time. It uses the real-time
+# runner (kernel/include/tasc/realtime/periodic_runner.hpp, part of tasc::kernel) when the
+# tree has it, else its own clock_nanosleep loop.
+add_executable(tasc-bench-latency bench_latency.cpp)
+target_link_libraries(tasc-bench-latency PRIVATE tasc::task::rosta tasc::kernel benchmark::benchmark)
+if(EXISTS "${PROJECT_SOURCE_DIR}/kernel/include/tasc/realtime/periodic_runner.hpp"
+   AND EXISTS "${PROJECT_SOURCE_DIR}/kernel/src/realtime/rt_setup.cpp")
+  target_compile_definitions(tasc-bench-latency PRIVATE TASC_BENCH_HAVE_RUNNER=1)
+else()
+  target_compile_definitions(tasc-bench-latency PRIVATE TASC_BENCH_HAVE_RUNNER=0)
+endif()
+tasc_warnings(tasc-bench-latency)

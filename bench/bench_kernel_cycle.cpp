@@ -487,8 +487,8 @@ struct CycleStats {
 
 // `cycles` steps of a fresh kernel along the path, each timed with two clock reads into a
 // preallocated array. With `realtime`, the loop runs under SCHED_FIFO pinned to `cpu`
-// with locked memory (if granted), and sleeps 10 ms every 10000 cycles so that the
-// kernel's real-time throttling (95% of each second) never stops it mid-cycle.
+// with locked memory (if granted), and sleeps 20 ms every 4000 cycles (80 to 130 ms) so
+// that the kernel's real-time throttling (95% of each second) never stops it mid-cycle.
 CycleStats measure_cycles(bool estimate, int cycles, bool realtime, int cpu, int ncpus) {
   const Context& c = context();
   CycleStats out;
@@ -506,8 +506,8 @@ CycleStats measure_cycles(bool estimate, int cycles, bool realtime, int cpu, int
     k = next(k, kPathPoints);
   }
   for (int i = 0; i < cycles; ++i) {
-    if (realtime && i > 0 && i % 10000 == 0) {
-      timespec pause{0, 10'000'000};
+    if (realtime && i > 0 && i % 4000 == 0) {
+      timespec pause{0, 20'000'000};
       nanosleep(&pause, nullptr);
     }
     const std::int64_t t0 = monotonic_ns();
@@ -529,6 +529,173 @@ CycleStats measure_cycles(bool estimate, int cycles, bool realtime, int cpu, int
   out.d = summarize(t);
   out.timer = summarize(timer);
   return out;
+}
+
+// ------------------------------------------------------------ where a step's time goes
+// The pieces of TaskKernel::step (no estimator), each timed alone over `calls` calls on the
+// sample points under the same real-time scheduling as the percentile loop, and four
+// what-ifs: cheaper ways to do the same piece that the kernel could adopt. The medians
+// add up to an estimate, not a measured cycle.
+
+struct Piece {
+  const char* key;
+  const char* label;
+  bool what_if;
+  double median_ns = -1;
+};
+
+struct Breakdown {
+  Scheduling scheduling;
+  std::vector<Piece> pieces;
+  double get(std::string_view key) const {
+    for (const Piece& p : pieces)
+      if (key == p.key) return p.median_ns;
+    return -1;
+  }
+};
+
+template <class Body>
+double time_piece(int calls, Body body) {
+  std::vector<double> t(static_cast<std::size_t>(calls));
+  for (int i = 0; i < 500; ++i) body(static_cast<unsigned>(i));
+  for (int i = 0; i < calls; ++i) {
+    const std::int64_t t0 = monotonic_ns();
+    body(static_cast<unsigned>(i));
+    const std::int64_t t1 = monotonic_ns();
+    t[static_cast<std::size_t>(i)] = static_cast<double>(t1 - t0);
+  }
+  return summarize(t).median;
+}
+
+Breakdown measure_breakdown(int calls, int cpu, int ncpus) {
+  Context& c = const_cast<Context&>(context());
+  const RostaPath& path = c.path;
+  Breakdown b;
+  // Inputs of the pieces at the sample points.
+  struct Point {
+    Rosta::VectorL l;
+    Rosta::LoopJacobians J;
+    Rosta::OutputJacobians F;
+    Rosta::VectorY y;
+  };
+  std::vector<Point> pts(kSamplePoints);
+  for (int j = 0; j < kSamplePoints; ++j) {
+    const int k = c.sample_index[static_cast<std::size_t>(j)];
+    Point& p = pts[static_cast<std::size_t>(j)];
+    Rosta::loop_jacobians(path.P, path.inputs[static_cast<std::size_t>(k)].q,
+                          path.features[static_cast<std::size_t>(k)], path.u_nominal, p.l, p.J);
+    Rosta::output_jacobians(path.P, path.inputs[static_cast<std::size_t>(k)].q,
+                            path.features[static_cast<std::size_t>(k)], p.y, p.F);
+  }
+  const auto q_of = [&](unsigned i) -> const Rosta::VectorQ& {
+    return path.inputs[static_cast<std::size_t>(c.sample_index[i & (kSamplePoints - 1)])].q;
+  };
+  const auto f_of = [&](unsigned i) -> const Rosta::VectorF& {
+    return path.features[static_cast<std::size_t>(c.sample_index[i & (kSamplePoints - 1)])];
+  };
+  const auto pt = [&](unsigned i) -> Point& { return pts[i & (kSamplePoints - 1)]; };
+
+  Rosta::VectorL l;
+  Rosta::FeatureBlocks Lf;
+  Rosta::LoopJacobians J;
+  Rosta::OutputJacobians F;
+  Rosta::VectorY y;
+  Rosta::VectorF f = path.features.back();
+  FeatureResolver<Rosta> resolver;
+  TaskController<Rosta> controller;
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu;
+  Eigen::Matrix<double, Rosta::nl, Rosta::nq> Xq;
+  Eigen::Matrix<double, Rosta::ny, Rosta::nq> A;
+  Eigen::Matrix<double, 8, 8> M;
+  Eigen::Matrix<double, 8, 1> x, rhs8;
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 8, 8>> eig;
+  Eigen::LLT<Eigen::Matrix<double, 8, 8>> llt;
+  std::vector<Eigen::Matrix<double, 8, 8>> normal(kSamplePoints);
+  for (int j = 0; j < kSamplePoints; ++j) {
+    TaskController<Rosta>& ctl = c.controllers[static_cast<std::size_t>(j)];
+    ctl.update_actuation(path.P, q_of(static_cast<unsigned>(j)));
+    const Eigen::Matrix<double, Rosta::ny, 8> As = ctl.A() * ctl.S();
+    normal[static_cast<std::size_t>(j)] = As.transpose() * As;
+  }
+  rhs8.setConstant(0.1);
+  const VectorA wq = VectorA::Constant(1.0);
+  VectorA cmd;
+  auto kernel = std::make_unique<RostaKernel>(RostaPath::settings(false));
+  path.start(*kernel);
+  unsigned k = 0;
+
+  b.scheduling = request_realtime(80, cpu, true);
+  const auto add = [&](const char* key, const char* label, bool what_if, auto body) {
+    b.pieces.push_back({key, label, what_if, time_piece(calls, body)});
+  };
+  add("step", "TaskKernel::step (no estimator)", false, [&](unsigned) {
+    kernel->step(path.inputs[k], kDt, cmd);
+    k = next(k, kPathPoints);
+    benchmark::DoNotOptimize(cmd.data());
+  });
+  add("resolve", "  resolve chi_f (Newton, warm start)", false, [&](unsigned) {
+    const auto r = resolver.resolve(path.P, path.inputs[k].q, path.u_nominal, f);
+    k = next(k, kPathPoints);
+    benchmark::DoNotOptimize(r);
+  });
+  add("feature_jacobians", "    of which: feature_jacobians, 1 call", false, [&](unsigned i) {
+    Rosta::feature_jacobians(path.P, q_of(i), f_of(i), path.u_nominal, l, Lf);
+    benchmark::DoNotOptimize(l.data());
+  });
+  add("loop_jacobians", "  loop_jacobians (l, L_q, L_f, L_u)", false, [&](unsigned i) {
+    Rosta::loop_jacobians(path.P, q_of(i), f_of(i), path.u_nominal, l, J);
+    benchmark::DoNotOptimize(J.Lu.data());
+  });
+  add("factor_loops", "  factor_loops: L_f^-1 [L_q L_u], 39 columns", false, [&](unsigned i) {
+    const bool ok = controller.factor_loops(pt(i).J);
+    benchmark::DoNotOptimize(ok);
+  });
+  add("output_jacobians", "  output_jacobians (F_q, F_f)", false, [&](unsigned i) {
+    Rosta::output_jacobians(path.P, q_of(i), f_of(i), y, F);
+    benchmark::DoNotOptimize(F.df.data());
+  });
+  add("linearize", "  linearize: A and B (11x30)", false, [&](unsigned i) {
+    controller.linearize(pt(i).F);
+    benchmark::DoNotOptimize(controller.A().data());
+  });
+  add("solve", "  update_actuation + solve", false, [&](unsigned i) {
+    TaskController<Rosta>& ctl = c.controllers[i & (kSamplePoints - 1)];
+    ctl.update_actuation(path.P, q_of(i));
+    const auto info = ctl.solve(c.rhs[i & (kSamplePoints - 1)], c.weight[i & (kSamplePoints - 1)], wq, cmd);
+    benchmark::DoNotOptimize(info);
+  });
+  add("eigen_8x8", "    of which: SelfAdjointEigenSolver 8x8", false, [&](unsigned i) {
+    eig.compute(normal[i & (kSamplePoints - 1)]);
+    benchmark::DoNotOptimize(eig.eigenvalues().data());
+  });
+  add("what_if_features_direct", "features_direct instead of Newton", true, [&](unsigned i) {
+    Rosta::VectorF g = f_of(i);
+    const bool ok = Rosta::features_direct(path.P, q_of(i), path.u_nominal, g);
+    benchmark::DoNotOptimize(ok);
+    benchmark::DoNotOptimize(g.data());
+  });
+  add("what_if_factor_lq_only", "L_f^-1 L_q only (9 columns, no L_u)", true, [&](unsigned i) {
+    const Rosta::LoopJacobians& Jp = pt(i).J;
+    for (int b2 = 0; b2 < Rosta::nloops; ++b2) {
+      lu.compute(Jp.Lf[static_cast<std::size_t>(b2)]);
+      Xq.middleRows<6>(6 * b2).noalias() = lu.solve(Jp.Lq.middleRows<6>(6 * b2));
+    }
+    benchmark::DoNotOptimize(Xq.data());
+  });
+  add("what_if_a_only", "A only (no B)", true, [&](unsigned i) {
+    A = pt(i).F.dq;
+    A.noalias() -= pt(i).F.df * Xq;
+    benchmark::DoNotOptimize(A.data());
+  });
+  add("what_if_llt_8x8", "LLT + solve of the damped 8x8 system", true, [&](unsigned i) {
+    M = normal[i & (kSamplePoints - 1)];
+    M.diagonal().array() += 1e-6;
+    llt.compute(M);
+    x = llt.solve(rhs8);
+    benchmark::DoNotOptimize(x.data());
+  });
+  release_realtime(b.scheduling, ncpus);
+  return b;
 }
 
 void print_distribution(const CycleStats& s) {
@@ -626,6 +793,8 @@ int main(int argc, char** argv) {
       for (bool realtime : {false, true})
         loops.push_back(measure_cycles(estimate, cycles, realtime, cpu, ncpus));
   }
+  Breakdown breakdown;
+  if (cycles > 0) breakdown = measure_breakdown(std::max(2000, cycles / 10), cpu, ncpus);
   const double load_end = load_average();
 
   std::vector<Ratio> ratios = {
@@ -648,8 +817,16 @@ int main(int argc, char** argv) {
   const CycleStats* judged = nullptr;
   for (const CycleStats& s : loops)
     if (s.label.rfind("step,", 0) == 0 && (judged == nullptr || s.scheduling.fifo)) judged = &s;
+  // The median goal ("on one core") likewise: the real-time loop's median is the cycle's cost
+  // on a core that other processes cannot take away; Google Benchmark's median real time
+  // (printed above) also holds the preemptions of a shared machine.
+  const double step_median =
+      judged && judged->scheduling.fifo ? judged->d.median : reporter.median_ns("BM_Step");
   std::vector<Goal> goals = {
-      {"step_median_ns", "step median (Google Benchmark)", reporter.median_ns("BM_Step"), 5000, true, "ns"},
+      {"step_median_ns",
+       judged && judged->scheduling.fifo ? "step median (real-time manual loop)"
+                                         : "step median (Google Benchmark)",
+       step_median, 5000, true, "ns"},
       {"step_p99_9_over_median", "step p99.9 / median (manual loop)",
        judged && judged->d.median > 0 ? judged->d.p999 / judged->d.median : -1, 3.0, true, "x"},
   };
@@ -684,6 +861,31 @@ int main(int argc, char** argv) {
                       static_cast<long long>(s.newton_iterations[static_cast<std::size_t>(n)]));
       std::printf("%s\n", s.faults ? "  FAULTS" : "");
     }
+  }
+  double lean = -1;
+  if (!breakdown.pieces.empty()) {
+    std::printf("\nwhere a step's time goes (median of %d timed calls each; %s):\n",
+                std::max(2000, cycles / 10), breakdown.scheduling.describe().c_str());
+    for (const Piece& p : breakdown.pieces)
+      if (!p.what_if) std::printf("  %-48s %9.0f ns\n", p.label, p.median_ns);
+    const struct {
+      const char* what_if;
+      const char* replaces;
+    } swaps[] = {{"what_if_features_direct", "resolve"},
+                 {"what_if_factor_lq_only", "factor_loops"},
+                 {"what_if_a_only", "linearize"},
+                 {"what_if_llt_8x8", "eigen_8x8"}};
+    std::printf("  what-if (cheaper ways to the same result without estimator)      cost      saves\n");
+    lean = breakdown.get("step");
+    for (const auto& w : swaps) {
+      const double cost = breakdown.get(w.what_if), saved = breakdown.get(w.replaces) - cost;
+      for (const Piece& p : breakdown.pieces)
+        if (w.what_if == std::string_view(p.key))
+          std::printf("  %-56s %9.0f ns %7.0f ns\n", p.label, cost, saved);
+      lean -= saved;
+    }
+    std::printf("  %-56s %9.0f ns   (an estimate from the pieces, not a measured cycle)\n",
+                "step with all four", lean);
   }
   std::printf("\ngoals:\n");
   for (const Ratio& r : ratios) print_ratio(r);
@@ -736,7 +938,10 @@ int main(int argc, char** argv) {
       out << "}";
       first = false;
     }
-    out << "\n  ],\n";
+    out << "\n  ],\n  \"breakdown_ns\": {\"scheduling\": \"" << json_escape(breakdown.scheduling.describe())
+        << "\"";
+    for (const Piece& p : breakdown.pieces) out << ", \"" << p.key << "\": " << json_number(p.median_ns);
+    out << ", \"step_estimate_with_what_ifs\": " << json_number(lean) << "},\n";
     write_ratios_json(out, ratios);
     out << ",\n  \"information_ratios\": {";
     first = true;

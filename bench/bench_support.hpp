@@ -49,7 +49,7 @@ class MedianReporter : public benchmark::ConsoleReporter {
     double min_ns = -1;
     double median_cpu_ns = -1;  // only from the "median" aggregate
     bool error = false;
-    std::map<std::string, double> counters;  // user counters of the last repetition
+    std::map<std::string, double> counters;  // user counters: the median aggregate's, else the last run's
   };
 
   /// `order`: the registration order of the cases, for names().
@@ -67,6 +67,7 @@ class MedianReporter : public benchmark::ConsoleReporter {
       if (r.run_type == Run::RT_Aggregate) {
         if (r.aggregate_name == "median") {
           c.median_ns = ns;
+          for (const auto& [name, counter] : r.counters) c.counters[name] = counter.value;
           c.median_cpu_ns = r.GetAdjustedCPUTime() / benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9;
         }
         if (r.aggregate_name == "min") c.min_ns = ns;
@@ -74,7 +75,8 @@ class MedianReporter : public benchmark::ConsoleReporter {
         c.repetitions_ns.push_back(ns);
         c.repetitions_cpu_ns.push_back(r.GetAdjustedCPUTime() /
                                        benchmark::GetTimeUnitMultiplier(r.time_unit) * 1e9);
-        for (const auto& [name, counter] : r.counters) c.counters[name] = counter.value;
+        if (c.median_ns < 0)
+          for (const auto& [name, counter] : r.counters) c.counters[name] = counter.value;
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -102,7 +104,7 @@ class MedianReporter : public benchmark::ConsoleReporter {
     if (c.repetitions_ns.empty()) return -1;
     return *std::min_element(c.repetitions_ns.begin(), c.repetitions_ns.end());
   }
-  // A user counter of a case (its last repetition), or a negative number.
+  // A user counter of a case (median over the repetitions, else the last run), or a negative number.
   double counter(const std::string& name, const std::string& key) const {
     auto it = cases_.find(name);
     if (it == cases_.end()) return -1;
