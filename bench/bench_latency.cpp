@@ -13,16 +13,21 @@
 // cyclictest is started first, as `cyclictest -m -p PRIO -i 1000 -l CYCLES -a CPU -N -v`
 // (mlockall, SCHED_FIFO PRIO, 1000 us interval, one thread pinned to CPU, every sample in
 // nanoseconds on stdout), then the tasc loop for the same number of periods. By default the
-// tasc loop runs on the last CPU and cyclictest on CPU 0, so that neither delays the other;
-// both at SCHED_FIFO 80. What each was granted is printed (cyclictest's thread is looked
-// up in /proc while it runs).
+// tasc loop runs on the last CPU and cyclictest on CPU 0, so that neither delays the other,
+// both at SCHED_FIFO 80; then (--phases 2, the default) the same again with the two CPUs
+// swapped, so that each tool spends the same time on each CPU (the CPUs of a shared VM are
+// not equally disturbed); the goal is judged on both phases' samples together. What each
+// was granted is printed (cyclictest's thread is looked up in /proc while it runs). The
+// runner's I/O watchdog is off (no HAL I/O here; its unpinned FIFO thread would also wake
+// on cyclictest's CPU).
 //
 // Goal: tasc's p99 wake-up latency within 1.2x of cyclictest's. The exit code is 0 whether
 // or not it is met; non-zero only if the loop could not run.
 //
-// Options: --seconds S (default 60), --priority P (80), --cpu N (tasc; default the last),
-// --cyclictest-cpu N (default 0), --cyclictest PATH (default: cyclictest from PATH; "none"
-// skips it), --loop runner|own, --json FILE (or TASC_BENCH_JSON=FILE).
+// Options: --seconds S per phase (default 60), --phases 1|2 (2), --priority P (80), --cpu N
+// (tasc in phase 1; default the last), --cyclictest-cpu N (default 0), --cyclictest PATH
+// (default: cyclictest from PATH; "none" skips it), --loop runner|own, --json FILE (or
+// TASC_BENCH_JSON=FILE).
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
@@ -65,6 +70,7 @@ struct Options {
   int cyclictest_cpu = 0;
   std::string cyclictest = "cyclictest";
   std::string loop = "runner";
+  int phases = 2;  // 2: the second phase swaps the two CPUs
   std::string json_path;
 };
 
@@ -133,6 +139,9 @@ LoopResult run_with_runner(const RostaPath& path, const Options& o, std::uint64_
   s.period_ns = kPeriodNs;
   s.cycles = cycles;
   s.ring_capacity = 64;
+  // No HAL I/O to watch here, and the watchdog's SCHED_FIFO (priority + 1) thread, not
+  // pinned, would also wake on cyclictest's CPU and delay it: off.
+  s.io_deadline_ns = 0;
   s.rt.priority = o.priority;
   s.rt.cpu = cpu;
   realtime::PeriodicRunner<RunnerApp> runner(app, s);
@@ -206,7 +215,7 @@ struct Cyclictest {
   std::vector<double> latency_ns;
 };
 
-bool start_cyclictest(Cyclictest& ct, const Options& o, std::uint64_t cycles) {
+bool start_cyclictest(Cyclictest& ct, const Options& o, std::uint64_t cycles, int cpu) {
   char path[] = "/tmp/tasc-cyclictest-XXXXXX";
   const int fd = mkstemp(path);
   if (fd < 0) {
@@ -218,7 +227,7 @@ bool start_cyclictest(Cyclictest& ct, const Options& o, std::uint64_t cycles) {
                                          "-p",         std::to_string(o.priority),
                                          "-i",         "1000",
                                          "-l",         std::to_string(cycles),
-                                         "-a",         std::to_string(o.cyclictest_cpu),
+                                         "-a",         std::to_string(cpu),
                                          "-N",         "-v"};
   for (const std::string& a : args) ct.command += (ct.command.empty() ? "" : " ") + a;
   std::vector<char*> argv;
@@ -332,6 +341,8 @@ int main(int argc, char** argv) {
       o.cyclictest = value();
     else if (a == "--loop")
       o.loop = value();
+    else if (a == "--phases")
+      o.phases = std::atoi(value().c_str());
     else if (a == "--json")
       o.json_path = value();
     else if (a == "--help" || a == "-h") {
@@ -341,7 +352,9 @@ int main(int argc, char** argv) {
           "cyclictest, at the same time\n"
           "  --seconds S (60)  --priority P (80)  --cpu N (tasc, default the last CPU)  --cyclictest-cpu N "
           "(0)\n"
-          "  --cyclictest PATH|none  --loop runner|own  --json FILE\n");
+          "  --cyclictest PATH|none  --loop runner|own  --phases 1|2 (2: a second run with the CPUs "
+          "swapped)\n"
+          "  --json FILE\n");
       return 0;
     } else {
       std::fprintf(stderr, "tasc-bench-latency: unknown option %s (see --help)\n", a.c_str());
@@ -351,8 +364,8 @@ int main(int argc, char** argv) {
 #if !TASC_BENCH_HAVE_RUNNER
   o.loop = "own";
 #endif
-  if (o.seconds <= 0 || (o.loop != "runner" && o.loop != "own")) {
-    std::fprintf(stderr, "tasc-bench-latency: bad --seconds or --loop\n");
+  if (o.seconds <= 0 || (o.loop != "runner" && o.loop != "own") || o.phases < 1 || o.phases > 2) {
+    std::fprintf(stderr, "tasc-bench-latency: bad --seconds, --loop or --phases\n");
     return 2;
   }
   const int ncpus = online_cpus();
@@ -370,62 +383,107 @@ int main(int argc, char** argv) {
     return 1;
   }
 
-  Cyclictest ct;
-  const bool with_cyclictest = o.cyclictest != "none" && start_cyclictest(ct, o, cycles);
-  if (with_cyclictest) {
-    timespec pause{0, 300'000'000};  // let it lock its memory and start its thread
-    nanosleep(&pause, nullptr);
-    ct.scheduling = cyclictest_scheduling(ct.pid);
-  }
-  std::printf("tasc-bench-latency: %d s at 1 kHz, tasc on CPU %d%s%s\n", o.seconds, cpu,
-              with_cyclictest ? ", cyclictest on CPU " : "",
-              with_cyclictest ? std::to_string(o.cyclictest_cpu).c_str() : " (cyclictest not run)");
-  if (with_cyclictest) std::printf("  %s\n", ct.command.c_str());
-  std::fflush(stdout);
-
-  LoopResult loop;
-  try {
-#if TASC_BENCH_HAVE_RUNNER
-    if (o.loop == "runner")
-      loop = run_with_runner(path, o, cycles, cpu);
+  // Phase 1: tasc on `cpu`, cyclictest on `cyclictest_cpu`; phase 2 swaps them, so that
+  // each tool spends the same time on each CPU (the CPUs of a shared VM are not equally
+  // disturbed). Both phases run both tools at the same time for the full length.
+  struct Phase {
+    int tasc_cpu = 0, cyclictest_cpu = 0;
+    LoopResult loop;
+    Cyclictest ct;
+    bool with_cyclictest = false;
+    Distribution dl, dc, ds;
+    double ratio = -1;
+  };
+  std::vector<Phase> phases(static_cast<std::size_t>(ncpus < 2 || cpu == o.cyclictest_cpu ? 1 : o.phases));
+  std::vector<double> all_tasc, all_ct, all_step;
+  bool all_cycles = true, all_ct_ran = true;
+  for (std::size_t n = 0; n < phases.size(); ++n) {
+    Phase& ph = phases[n];
+    ph.tasc_cpu = n == 0 ? cpu : o.cyclictest_cpu;
+    ph.cyclictest_cpu = n == 0 ? o.cyclictest_cpu : cpu;
+    ph.with_cyclictest = o.cyclictest != "none" && start_cyclictest(ph.ct, o, cycles, ph.cyclictest_cpu);
+    if (ph.with_cyclictest) {
+      timespec pause{0, 300'000'000};  // let it lock its memory and start its thread
+      nanosleep(&pause, nullptr);
+      ph.ct.scheduling = cyclictest_scheduling(ph.ct.pid);
+    }
+    std::printf("tasc-bench-latency: phase %zu of %zu, %d s at 1 kHz, tasc on CPU %d", n + 1, phases.size(),
+                o.seconds, ph.tasc_cpu);
+    if (ph.with_cyclictest)
+      std::printf(", at the same time: %s\n", ph.ct.command.c_str());
     else
+      std::printf(" (cyclictest not run%s%s)\n", ph.ct.error.empty() ? "" : ": ", ph.ct.error.c_str());
+    std::fflush(stdout);
+    try {
+#if TASC_BENCH_HAVE_RUNNER
+      if (o.loop == "runner")
+        ph.loop = run_with_runner(path, o, cycles, ph.tasc_cpu);
+      else
 #endif
-      loop = run_own_loop(path, o, cycles, cpu, ncpus);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "tasc-bench-latency: the loop failed: %s\n", e.what());
-    if (with_cyclictest) kill(ct.pid, SIGTERM);
-    if (with_cyclictest) finish_cyclictest(ct);
-    return 1;
+        ph.loop = run_own_loop(path, o, cycles, ph.tasc_cpu, ncpus);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "tasc-bench-latency: the loop failed: %s\n", e.what());
+      if (ph.with_cyclictest) {
+        kill(ph.ct.pid, SIGTERM);
+        finish_cyclictest(ph.ct);
+      }
+      return 1;
+    }
+    if (ph.with_cyclictest) finish_cyclictest(ph.ct);
+    std::vector<double> lat = valid(ph.loop.latency_ns), step = valid(ph.loop.step_ns);
+    all_tasc.insert(all_tasc.end(), lat.begin(), lat.end());
+    all_step.insert(all_step.end(), step.begin(), step.end());
+    ph.dl = summarize(lat);
+    ph.ds = summarize(step);
+    if (ph.ct.ran) {
+      all_ct.insert(all_ct.end(), ph.ct.latency_ns.begin(), ph.ct.latency_ns.end());
+      ph.dc = summarize(ph.ct.latency_ns);
+      ph.ratio = ph.dc.p99 > 0 ? ph.dl.p99 / ph.dc.p99 : -1;
+    }
+    all_cycles = all_cycles && ph.loop.cycles == cycles;
+    all_ct_ran = all_ct_ran && ph.ct.ran;
   }
-  if (with_cyclictest)
-    finish_cyclictest(ct);
-  else if (o.cyclictest != "none")
-    std::printf("  cyclictest: %s\n", ct.error.c_str());
   const double load_end = load_average();
-
-  std::vector<double> lat = valid(loop.latency_ns), step = valid(loop.step_ns);
-  const Distribution dl = summarize(lat), ds = summarize(step);
+  const Distribution dl = summarize(all_tasc), ds = summarize(all_step);
   Distribution dc;
-  if (ct.ran) dc = summarize(ct.latency_ns);
-  const double ratio = ct.ran && dc.p99 > 0 ? dl.p99 / dc.p99 : -1;
+  if (all_ct_ran) dc = summarize(all_ct);
+  const double ratio = all_ct_ran && dc.p99 > 0 ? dl.p99 / dc.p99 : -1;
   const bool pass = ratio >= 0 && ratio <= 1.2;
 
   std::printf("\nwake-up latency at 1 kHz (%s, %d CPUs, load average %.2f at the start, %.2f at the end):\n",
               cpu_name.c_str(), ncpus, load_start, load_end);
   std::printf("  %-34s %9s %9s %9s %9s %10s\n", "", "min", "median", "p99", "p99.9", "max");
-  print_row("tasc loop", dl);
-  if (ct.ran) print_row("cyclictest (same time)", dc);
+  for (std::size_t n = 0; n < phases.size(); ++n) {
+    const Phase& ph = phases[n];
+    char label[96];
+    std::snprintf(label, sizeof label, "tasc loop, phase %zu (CPU %d)", n + 1, ph.tasc_cpu);
+    print_row(label, ph.dl);
+    if (ph.ct.ran) {
+      std::snprintf(label, sizeof label, "cyclictest, phase %zu (CPU %d)", n + 1, ph.cyclictest_cpu);
+      print_row(label, ph.dc);
+    }
+  }
+  if (phases.size() > 1) {
+    print_row("tasc loop, both phases", dl);
+    if (all_ct_ran) print_row("cyclictest, both phases", dc);
+  }
   print_row("tasc step (RoSta, no estimator)", ds);
-  std::printf("  tasc loop: %s; granted: %s\n", loop.implementation.c_str(), loop.scheduling.c_str());
-  if (!loop.runner_summary.empty()) std::printf("  %s\n", loop.runner_summary.c_str());
-  std::printf(
-      "  tasc loop: %llu cycles, %llu overruns, %llu missed periods, %llu cycles with a kernel fault\n",
-      static_cast<unsigned long long>(loop.cycles), static_cast<unsigned long long>(loop.overruns),
-      static_cast<unsigned long long>(loop.missed_periods),
-      static_cast<unsigned long long>(loop.kernel_faults));
-  if (with_cyclictest)
-    std::printf("  cyclictest: exit %d, %zu samples; granted: %s%s%s\n", ct.exit_code, ct.latency_ns.size(),
-                ct.scheduling.c_str(), ct.error.empty() ? "" : "; ", ct.error.c_str());
+  for (std::size_t n = 0; n < phases.size(); ++n) {
+    const Phase& ph = phases[n];
+    std::printf("  phase %zu: tasc loop: %s; granted: %s\n", n + 1, ph.loop.implementation.c_str(),
+                ph.loop.scheduling.c_str());
+    if (!ph.loop.runner_summary.empty()) std::printf("           %s\n", ph.loop.runner_summary.c_str());
+    std::printf(
+        "           %llu cycles, %llu overruns, %llu missed periods, %llu cycles with a kernel fault\n",
+        static_cast<unsigned long long>(ph.loop.cycles), static_cast<unsigned long long>(ph.loop.overruns),
+        static_cast<unsigned long long>(ph.loop.missed_periods),
+        static_cast<unsigned long long>(ph.loop.kernel_faults));
+    if (ph.with_cyclictest)
+      std::printf("           cyclictest: exit %d, %zu samples; granted: %s%s%s\n", ph.ct.exit_code,
+                  ph.ct.latency_ns.size(), ph.ct.scheduling.c_str(), ph.ct.error.empty() ? "" : "; ",
+                  ph.ct.error.c_str());
+    if (ph.ratio >= 0) std::printf("           p99 tasc / cyclictest in this phase: %.2fx\n", ph.ratio);
+  }
   std::printf("\ngoals:\n");
   if (ratio >= 0)
     std::printf("  %-38s %10.2fx   goal <= 1.2x: %s\n", "p99 latency tasc / cyclictest", ratio,
@@ -434,25 +492,45 @@ int main(int argc, char** argv) {
     std::printf("  %-38s %10s   (cyclictest did not run)\n", "p99 latency tasc / cyclictest", "n/a");
 
   if (!o.json_path.empty()) {
+    const Phase& first = phases.front();
     std::ofstream out(o.json_path);
     out << "{\n  \"context\": {\"nproc\": " << ncpus << ", \"cpu_model\": \"" << json_escape(cpu_name)
-        << "\", \"seconds\": " << o.seconds << ", \"period_ns\": " << kPeriodNs
-        << ", \"load_average_start\": " << json_number(load_start)
+        << "\", \"seconds\": " << o.seconds << ", \"phases\": " << phases.size()
+        << ", \"period_ns\": " << kPeriodNs << ", \"load_average_start\": " << json_number(load_start)
         << ", \"load_average_end\": " << json_number(load_end) << "},\n";
-    out << "  \"tasc\": {\"implementation\": \"" << json_escape(loop.implementation) << "\", \"cpu\": " << cpu
-        << ", \"granted\": \"" << json_escape(loop.scheduling)
-        << "\", \"fifo\": " << (loop.fifo ? "true" : "false") << ", \"cycles\": " << loop.cycles
-        << ", \"overruns\": " << loop.overruns << ", \"missed_periods\": " << loop.missed_periods
-        << ", \"kernel_faults\": " << loop.kernel_faults << ", \"latency_ns\": ";
+    std::uint64_t c = 0, ov = 0, mp = 0, kf = 0;
+    for (const Phase& ph : phases) {
+      c += ph.loop.cycles;
+      ov += ph.loop.overruns;
+      mp += ph.loop.missed_periods;
+      kf += ph.loop.kernel_faults;
+    }
+    out << "  \"tasc\": {\"implementation\": \"" << json_escape(first.loop.implementation)
+        << "\", \"granted\": \"" << json_escape(first.loop.scheduling)
+        << "\", \"fifo\": " << (first.loop.fifo ? "true" : "false") << ", \"cycles\": " << c
+        << ", \"overruns\": " << ov << ", \"missed_periods\": " << mp << ", \"kernel_faults\": " << kf
+        << ", \"latency_ns\": ";
     write_distribution(out, dl);
     out << ", \"step_ns\": ";
     write_distribution(out, ds);
-    out << "},\n  \"cyclictest\": {\"ran\": " << (ct.ran ? "true" : "false") << ", \"command\": \""
-        << json_escape(ct.command) << "\", \"cpu\": " << o.cyclictest_cpu << ", \"granted\": \""
-        << json_escape(ct.scheduling) << "\", \"error\": \"" << json_escape(ct.error)
-        << "\", \"latency_ns\": ";
+    out << "},\n  \"cyclictest\": {\"ran\": " << (all_ct_ran ? "true" : "false") << ", \"command\": \""
+        << json_escape(first.ct.command) << "\", \"granted\": \"" << json_escape(first.ct.scheduling)
+        << "\", \"error\": \"" << json_escape(first.ct.error) << "\", \"latency_ns\": ";
     write_distribution(out, dc);
-    out << "},\n  \"goals\": {\"p99_tasc_over_cyclictest\": {\"value\": " << json_number(ratio)
+    out << "},\n  \"phases\": [";
+    for (std::size_t n = 0; n < phases.size(); ++n) {
+      const Phase& ph = phases[n];
+      out << (n ? ",\n" : "\n") << "    {\"tasc_cpu\": " << ph.tasc_cpu
+          << ", \"cyclictest_cpu\": " << ph.cyclictest_cpu << ", \"tasc_granted\": \""
+          << json_escape(ph.loop.scheduling) << "\", \"cyclictest_granted\": \""
+          << json_escape(ph.ct.scheduling) << "\", \"overruns\": " << ph.loop.overruns
+          << ", \"missed_periods\": " << ph.loop.missed_periods << ", \"tasc_latency_ns\": ";
+      write_distribution(out, ph.dl);
+      out << ", \"cyclictest_latency_ns\": ";
+      write_distribution(out, ph.dc);
+      out << ", \"p99_ratio\": " << json_number(ph.ratio) << "}";
+    }
+    out << "\n  ],\n  \"goals\": {\"p99_tasc_over_cyclictest\": {\"value\": " << json_number(ratio)
         << ", \"goal_max\": 1.2, \"pass\": " << (ratio >= 0 ? (pass ? "true" : "false") : "null")
         << "}}\n}\n";
     if (!out) {
@@ -461,5 +539,5 @@ int main(int argc, char** argv) {
     }
     std::printf("wrote %s\n", o.json_path.c_str());
   }
-  return loop.cycles == cycles ? 0 : 1;
+  return all_cycles ? 0 : 1;
 }
