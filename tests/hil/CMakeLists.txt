@@ -1,0 +1,61 @@
+# Hardware-in-the-loop tests: static binaries run inside a QEMU VM (Debian's own kernel,
+# vcan0) by run-vm.sh, because the host kernel has no CAN. See README.md here.
+set(hil_run ${CMAKE_CURRENT_SOURCE_DIR}/run-vm.sh)
+set(hil_match ${PROJECT_SOURCE_DIR}/tests/cli/run_and_match.sh)
+
+# tasc_hil_static(target): the guest has no libc, so every guest binary links statically.
+function(tasc_hil_static target)
+  target_link_options(${target} PRIVATE -static)
+  tasc_warnings(${target})
+endfunction()
+
+# tasc_hil_test(<name> TIMEOUT <s> COMMAND run-vm.sh-arguments...): one VM per test. The
+# VMs take a lock so they do not compete with each other for the (few) host cores.
+function(tasc_hil_test name)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "TIMEOUT" "COMMAND")
+  if(NOT arg_TIMEOUT)
+    set(arg_TIMEOUT 300)
+  endif()
+  add_test(NAME hil.${name} COMMAND ${arg_COMMAND})
+  set_tests_properties(hil.${name} PROPERTIES TIMEOUT ${arg_TIMEOUT} LABELS hil RESOURCE_LOCK tasc_hil_vm)
+endfunction()
+
+add_executable(tasc-hil-vcan-smoke vcan_smoke.cpp)
+target_compile_features(tasc-hil-vcan-smoke PRIVATE cxx_std_20)
+tasc_hil_static(tasc-hil-vcan-smoke)
+
+tasc_hil_test(vcan_smoke COMMAND bash ${hil_run} --timeout 180
+  --bin $<TARGET_FILE:tasc-hil-vcan-smoke> -- /bin/tasc-hil-vcan-smoke)
+
+# ----- the runner must fail loudly -----------------------------------------------------------
+# The guest command's exit status comes back (7), not just "non-zero".
+tasc_hil_test(selftest_guest_fails COMMAND bash ${hil_match} nonzero
+  "TASC-HIL-RESULT: 7" "guest exit status 7" -- bash ${hil_run} --timeout 120 -- sh -c "exit 7")
+# The guest powers off before the result marker.
+tasc_hil_test(selftest_no_marker COMMAND bash ${hil_match} nonzero
+  "no 'TASC-HIL-RESULT' marker" -- bash ${hil_run} --timeout 120 -- poweroff -f)
+# The guest kernel panics (sysrq crash).
+tasc_hil_test(selftest_panic COMMAND bash ${hil_match} nonzero
+  "guest kernel panic" -- bash ${hil_run} --timeout 120 -- sh -c "echo c >/proc/sysrq-trigger; sleep 60")
+# The guest hangs.
+tasc_hil_test(selftest_timeout COMMAND bash ${hil_match} nonzero
+  "timed out after 25 s" -- bash ${hil_run} --timeout 25 -- sleep 600)
+# A dynamically linked binary is refused before booting (the guest has no libc).
+tasc_hil_test(selftest_dynamic_bin COMMAND bash ${hil_match} nonzero
+  "is dynamically linked" -- bash ${hil_run} --bin /bin/true -- /bin/true)
+
+# ----- CANopen master against the simulated cart (hal/tools) ----------------------------------
+# tasc-simcart-static (8 simulated CiA 402 drives) in the background and the master-side
+# client tasc-canopen-hil-static in the VM, bus timing of canopen-vm.yaml (100 Hz SYNC: what
+# the emulated machine sustains; README.md). RUN_SERIAL: its timing checks need the host
+# cores to themselves. Registered only if hal/ defines both static targets.
+if(TARGET tasc-simcart-static AND TARGET tasc-canopen-hil-static)
+  tasc_hil_test(canopen TIMEOUT 400 COMMAND bash ${hil_run} --timeout 300
+    --bin $<TARGET_FILE:tasc-simcart-static> --bin $<TARGET_FILE:tasc-canopen-hil-static>
+    --bin ${CMAKE_CURRENT_SOURCE_DIR}/canopen-guest.sh
+    --file ${CMAKE_CURRENT_SOURCE_DIR}/canopen-vm.yaml:/hil/canopen.yaml
+    -- canopen-guest.sh /hil/canopen.yaml --realtime --slack-ms 50 --sync-tolerance 1.0 --sync-outliers 0.1)
+  set_tests_properties(hil.canopen PROPERTIES RUN_SERIAL TRUE)
+else()
+  message(STATUS "hil.canopen not registered: hal/ has no tasc-simcart-static and tasc-canopen-hil-static")
+endif()
