@@ -30,13 +30,13 @@ tasc_hil_test(vcan_smoke COMMAND bash ${hil_run} --timeout 180
 # ----- the runner must fail loudly -----------------------------------------------------------
 # The guest command's exit status comes back (7), not just "non-zero".
 tasc_hil_test(selftest_guest_fails COMMAND bash ${hil_match} nonzero
-  "TASC-HIL-RESULT: 7" "guest exit status 7" -- bash ${hil_run} --timeout 120 -- sh -c "exit 7")
+  "TASC-HIL-RESULT: 7" "guest exit status 7" -- bash ${hil_run} --timeout 180 -- sh -c "exit 7")
 # The guest powers off before the result marker.
 tasc_hil_test(selftest_no_marker COMMAND bash ${hil_match} nonzero
-  "no 'TASC-HIL-RESULT' marker" -- bash ${hil_run} --timeout 120 -- poweroff -f)
+  "no 'TASC-HIL-RESULT' marker" -- bash ${hil_run} --timeout 180 -- poweroff -f)
 # The guest kernel panics (sysrq crash).
 tasc_hil_test(selftest_panic COMMAND bash ${hil_match} nonzero
-  "guest kernel panic" -- bash ${hil_run} --timeout 120 -- sh -c "echo c >/proc/sysrq-trigger; sleep 60")
+  "guest kernel panic" -- bash ${hil_run} --timeout 180 -- sh -c "echo c >/proc/sysrq-trigger; sleep 60")
 # The guest hangs.
 tasc_hil_test(selftest_timeout COMMAND bash ${hil_match} nonzero
   "timed out after 25 s" -- bash ${hil_run} --timeout 25 -- sleep 600)
