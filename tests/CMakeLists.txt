@@ -86,3 +86,4 @@ set_tests_properties(cli.selftest_wrong_status cli.selftest_no_match PROPERTIES 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/CMakeLists.txt)
   add_subdirectory(kernel)
 endif()
+add_subdirectory(hal)

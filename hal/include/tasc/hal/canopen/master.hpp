@@ -1,0 +1,150 @@
+// The CANopen master for CiA 402 velocity drives: SDO configuration at start-up, NMT,
+// SYNC at the control rate, RPDO1 commands, TPDO feedback, heartbeat consumer, EMCY
+// decoding and the fault reaction. A pure function of the frames it receives and the
+// time it is given: no clock, no socket, no thread; everything is allocated in the
+// constructor, read() and write() never allocate, lock or block.
+//
+// Fault reaction: a drive fault (statusword or EMCY), a missed heartbeat, a NMT state
+// change of a drive, bus-off, a missing TPDO1 for more than max_missed_tpdo SYNC periods
+// or a non-finite command latches a fault in read() (or write(), for a command); the
+// same cycle's write() and every one after it send quick stop (controlword 0x02) with
+// zero velocity to every drive until reset() is called explicitly.
+#pragma once
+
+#include <tasc/hal/canopen/can_bus.hpp>
+#include <tasc/hal/canopen/cia402.hpp>
+#include <tasc/hal/canopen/protocol.hpp>
+#include <tasc/hal/hal_config.hpp>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace tasc::hal::canopen {
+
+enum class FaultKind : std::uint8_t {
+  none,
+  drive_fault,      // statusword shows fault / fault reaction active; code = last EMCY code
+  emergency,        // an EMCY with a non-zero error code
+  heartbeat_lost,   // no heartbeat within heartbeat_consumer_ms
+  nmt_state,        // a heartbeat that is not "operational" (code = the NMT state)
+  tpdo_missing,     // no TPDO1 for more than max_missed_tpdo SYNC periods
+  bus_off,          // the controller went bus-off (node 0)
+  sdo_failed,       // configuration: an abort (code = abort code low 16 bits) or a timeout
+  enable_timeout,   // a drive did not reach operation enabled in time
+  invalid_command,  // a non-finite velocity command (it was replaced by zero)
+};
+const char* to_string(FaultKind k);
+
+struct Fault {
+  FaultKind kind = FaultKind::none;
+  int node = 0;            // 0: the bus or the master
+  std::uint32_t code = 0;  // EMCY error code, SDO abort code, NMT state
+  std::uint8_t error_register = 0;
+  std::int64_t detected_ns = 0;
+  std::string describe() const;  // not for the real-time path
+};
+
+enum class MasterPhase : std::uint8_t { idle, configuring, configured, enabling, operational, fault };
+const char* to_string(MasterPhase p);
+
+struct DriveFeedback {
+  double position = 0;  // rad at the output
+  double velocity = 0;  // rad/s
+  Cia402State state = Cia402State::unknown;
+  std::uint16_t statusword = 0;
+  std::int8_t mode_display = 0;
+  NmtState nmt = NmtState::boot_up;
+  bool valid = false;  // fresh TPDO1 and no fault
+  std::int64_t stamp_ns = 0;
+  std::uint16_t last_emcy_code = 0;
+  std::uint8_t last_emcy_register = 0;
+};
+
+class CanopenMaster {
+ public:
+  static constexpr int kMaxSdoSteps = 32;
+  struct SdoWrite {
+    std::uint16_t index;
+    std::uint8_t subindex;
+    std::uint8_t size;
+    std::uint32_t value;
+  };
+
+  CanopenMaster(const HalConfig& config, CanBus& bus);
+
+  /// Start-up: every drive to pre-operational, then the SDO configuration (modes of
+  /// operation 9, PDO mapping, heartbeats). Progresses in read(); phase() becomes
+  /// configured, or fault (sdo_failed).
+  void configure(std::int64_t now_ns);
+  /// NMT start; SYNC starts with the next write() and the drives are enabled
+  /// (0x06 -> 0x07 -> 0x0F). phase() becomes operational when all are enabled.
+  /// reset_faults: drives still in fault get a fault reset (0x80) instead of a fault latch.
+  void start(std::int64_t now_ns, bool reset_faults = false);
+  /// Leaves the fault state explicitly: fault reset (0x80) to faulted drives, NMT start,
+  /// supervision re-armed, then enabling again. Does nothing unless phase() is fault
+  /// after start().
+  void reset(std::int64_t now_ns);
+  /// NMT stop for all drives after disabling them (not real-time).
+  void stop(std::int64_t now_ns);
+
+  /// The cycle, first half: every received frame, then supervision (may latch a fault).
+  void read(std::int64_t now_ns);
+  /// The cycle, second half: one RPDO1 per drive (velocities in rad/s, joints then
+  /// wheels; zero and quick stop while a fault is latched), then SYNC, and the master
+  /// heartbeat when due.
+  void write(std::int64_t now_ns, std::span<const double> velocity);
+
+  MasterPhase phase() const { return phase_; }
+  bool fault_latched() const { return phase_ == MasterPhase::fault; }
+  const Fault& fault() const { return fault_; }  // the first fault since the last reset
+  int fault_count() const { return fault_count_; }
+  int drive_count() const { return static_cast<int>(drives_.size()); }
+  const DriveFeedback& drive(int i) const { return drives_[static_cast<std::size_t>(i)].feedback; }
+  std::uint16_t last_controlword(int i) const { return drives_[static_cast<std::size_t>(i)].controlword; }
+  bool error_passive() const { return error_passive_; }
+  int send_failures() const { return send_failures_; }
+  const std::array<SdoWrite, kMaxSdoSteps>& sdo_plan(int i, int& steps) const;
+
+  std::int32_t to_counts_per_s(int i, double rad_per_s) const;
+
+ private:
+  struct Drive {
+    DriveConfig config;
+    DriveFeedback feedback;
+    std::array<SdoWrite, kMaxSdoSteps> plan{};
+    int plan_size = 0, plan_step = 0, sdo_attempts = 0;
+    std::int64_t sdo_sent_ns = 0;
+    bool sdo_waiting = false;
+    std::int64_t last_heartbeat_ns = 0;
+    std::int64_t unwrapped = 0;  // position counts, int32 wrap-around removed
+    std::int32_t last_raw = 0;
+    bool have_position = false;
+    int syncs_without_tpdo = 0;
+    std::uint16_t controlword = 0;
+    bool resetting = false;  // in fault at reset(): its fault statusword is expected until it leaves
+  };
+  void dispatch(const CanFrame& f, std::int64_t now_ns);
+  void supervise(std::int64_t now_ns);
+  void progress_sdo(std::int64_t now_ns);
+  void send_sdo(Drive& d, std::int64_t now_ns);
+  void latch(FaultKind k, int node, std::uint32_t code, std::uint8_t reg, std::int64_t now_ns);
+  bool send(const CanFrame& f);
+
+  CanopenConfig bus_config_;
+  CanBus& bus_;
+  std::vector<Drive> drives_;
+  std::array<int, 128> by_node_{};                          // node id -> drive index + 1
+  std::array<std::int8_t, 0x800> tpdo1_of_{}, tpdo2_of_{};  // COB-ID -> drive index + 1
+  MasterPhase phase_ = MasterPhase::idle;
+  Fault fault_;
+  int fault_count_ = 0;
+  std::int64_t started_ns_ = 0, last_master_heartbeat_ns_ = 0;
+  bool started_ = false, error_passive_ = false, bus_off_ = false;
+  bool reset_edge_ = false;
+  int send_failures_ = 0;
+};
+
+}  // namespace tasc::hal::canopen

@@ -1,0 +1,114 @@
+// Simulated CiA 402 drives on a CAN bus: what tasc-simcart plays on vcan0 and what the
+// master's tests talk to over an in-memory bus. Each drive has an object dictionary for
+// the objects the master configures (0x6060, PDO communication and mapping, 0x1016,
+// 0x1017), an expedited SDO server, NMT, the CiA 402 state machine, SYNC-driven cyclic
+// synchronous velocity with integrated position, a heartbeat producer, a consumer of the
+// master's heartbeat, EMCY on faults and fault injection. Pure: frames and time in,
+// frames out.
+#pragma once
+
+#include <tasc/hal/canopen/can_bus.hpp>
+#include <tasc/hal/canopen/cia402.hpp>
+#include <tasc/hal/canopen/protocol.hpp>
+#include <tasc/hal/hal_config.hpp>
+
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tasc::hal::canopen {
+
+class SimulatedDrive {
+ public:
+  SimulatedDrive(const DriveConfig& config, const CanopenConfig& bus);
+
+  /// Power on: boot-up heartbeat, then pre-operational.
+  void power_on(std::int64_t now_ns, CanBus& out);
+  void on_frame(const CanFrame& f, std::int64_t now_ns, CanBus& out);
+  /// Time-driven work: heartbeat, master heartbeat supervision, delayed TPDOs.
+  void tick(std::int64_t now_ns, CanBus& out);
+
+  // ----- fault injection -----
+  void stop_heartbeat(bool stop) { heartbeat_stopped_ = stop; }
+  /// A drive fault: EMCY with the code, then fault reaction -> fault.
+  void raise_fault(std::uint16_t code, std::int64_t now_ns, CanBus& out);
+  /// Drop the next n TPDO sets (n < 0: until cleared).
+  void drop_tpdos(int n) { drop_tpdos_ = n; }
+  /// Send the TPDOs this long after the SYNC (0: at once).
+  void delay_tpdos(std::int64_t ns) { tpdo_delay_ns_ = ns; }
+  void clear_injections();
+
+  int node() const { return config_.node_id; }
+  Cia402State state() const { return state_; }
+  NmtState nmt() const { return nmt_; }
+  double position_rad() const { return static_cast<double>(position_counts_) / config_.counts_per_rad(); }
+  double velocity_rad_s() const { return velocity_counts_ / config_.counts_per_rad(); }
+  void set_position_rad(double q) { position_counts_ = static_cast<double>(q * config_.counts_per_rad()); }
+  std::int8_t mode() const { return static_cast<std::int8_t>(od_value(0x6060, 0)); }
+  std::uint32_t od_value(std::uint16_t index, std::uint8_t sub) const;
+  std::uint16_t last_emcy() const { return last_emcy_; }
+
+ private:
+  struct Entry {
+    std::uint32_t value;
+    std::uint8_t size;
+    bool writable;
+  };
+  static std::uint32_t key(std::uint16_t i, std::uint8_t s) {
+    return (static_cast<std::uint32_t>(i) << 8) | s;
+  }
+  void reset_communication();
+  void handle_sdo(const SdoMessage& m, CanBus& out);
+  std::uint32_t sdo_write_check(std::uint16_t index, std::uint8_t sub, std::uint32_t value,
+                                std::uint8_t size);
+  void on_sync(std::int64_t now_ns, CanBus& out);
+  bool pdo_enabled(std::uint16_t comm) const { return (od_value(comm, 1) & 0x80000000u) == 0; }
+  std::uint32_t pdo_cob(std::uint16_t comm) const { return od_value(comm, 1) & 0x7FF; }
+  /// Packs the mapped objects of a TPDO (mapping object map) into a frame.
+  std::optional<CanFrame> pack(std::uint16_t comm, std::uint16_t map) const;
+  void unpack_rpdo(const CanFrame& f);
+  void enter_fault(std::uint16_t code, std::int64_t now_ns, CanBus& out);
+
+  DriveConfig config_;
+  CanopenConfig bus_;
+  std::map<std::uint32_t, Entry> od_;
+  NmtState nmt_ = NmtState::boot_up;
+  Cia402State state_ = Cia402State::not_ready_to_switch_on;
+  std::uint16_t controlword_ = 0, pending_controlword_ = 0;
+  std::int32_t pending_target_ = 0;
+  bool rpdo_pending_ = false;
+  double position_counts_ = 0, velocity_counts_ = 0;
+  std::int64_t last_sync_ns_ = -1, last_heartbeat_ns_ = 0, master_seen_ns_ = -1;
+  bool heartbeat_stopped_ = false;
+  int drop_tpdos_ = 0;
+  std::int64_t tpdo_delay_ns_ = 0;
+  std::deque<std::pair<std::int64_t, CanFrame>> delayed_;
+  std::uint16_t last_emcy_ = 0;
+};
+
+/// The drives of a configuration on one bus endpoint.
+class SimulatedDriveSet {
+ public:
+  SimulatedDriveSet(const HalConfig& config, CanBus& bus);
+  void power_on(std::int64_t now_ns);
+  /// Every received frame, then every drive's tick.
+  void process(std::int64_t now_ns);
+  int size() const { return static_cast<int>(drives_.size()); }
+  SimulatedDrive& drive(int i) { return drives_[static_cast<std::size_t>(i)]; }
+  /// The drive with this node id, or nullptr.
+  SimulatedDrive* by_node(int node);
+  /// One fault-injection command (the control socket's and the tests' language):
+  ///   heartbeat-stop N | fault N CODE | tpdo-drop N [COUNT] | tpdo-delay N MS |
+  ///   bus-off | clear [N]
+  /// Returns "" on success, otherwise an error message.
+  std::string command(const std::string& line, std::int64_t now_ns);
+
+ private:
+  CanBus& bus_;
+  std::vector<SimulatedDrive> drives_;
+};
+
+}  // namespace tasc::hal::canopen

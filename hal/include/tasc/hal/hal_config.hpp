@@ -1,0 +1,74 @@
+// The hardware configuration file (YAML): which backend, the drives (name, kind, CANopen
+// node id, encoder resolution, gear ratio, velocity limit, PDO COB-IDs) and the bus
+// timing. Read once at start-up; every error names the file, line, field and value.
+// The format is documented in docs/hal.md.
+#pragma once
+
+#include <cstdint>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tasc::hal {
+
+/// A configuration error; what() is "file:line:column: error: field 'f': ... (value 'v')".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class BackendKind { sim, socketcan };
+enum class DriveKind { joint, wheel };
+
+struct DriveConfig {
+  std::string name;
+  DriveKind kind = DriveKind::joint;
+  int node_id = 0;
+  double encoder_counts = 4096;  // encoder counts per motor revolution
+  double gear_ratio = 1;         // motor revolutions per output revolution
+  double max_velocity = 1;       // rad/s at the output
+  std::uint32_t rpdo1_cob_id = 0, tpdo1_cob_id = 0, tpdo2_cob_id = 0;  // 0x200/0x180/0x280 + node
+
+  /// Encoder counts per radian of the output: counts = rad * counts_per_rad().
+  double counts_per_rad() const { return encoder_counts * gear_ratio / (2 * std::numbers::pi); }
+};
+
+struct CanopenConfig {
+  std::string interface = "vcan0";
+  int master_node_id = 127;      // the master's own heartbeat (drives consume it, 0x1016)
+  double sync_period_s = 0.002;  // the control rate
+  std::uint32_t sync_cob_id = 0x80;
+  int heartbeat_producer_ms = 20;  // written to every drive's 0x1017
+  int heartbeat_consumer_ms = 60;  // the master's timeout per drive
+  int master_heartbeat_ms = 20;    // the master's heartbeat period (0 = off)
+  int drive_consumer_ms = 100;     // written to every drive's 0x1016:1 (0 = off)
+  int max_missed_tpdo = 3;         // SYNC periods without a TPDO1 before a fault
+  int sdo_timeout_ms = 50;
+  int sdo_retries = 2;
+  int enable_timeout_ms = 1000;  // from NMT start to every drive operation enabled
+};
+
+struct SimConfig {
+  double wheel_radius = 0.1;  // m
+  double track = 0.5;         // m
+};
+
+struct HalConfig {
+  std::string source;  // the file it came from
+  BackendKind backend = BackendKind::sim;
+  SimConfig sim;
+  CanopenConfig canopen;
+  std::vector<DriveConfig> drives;  // joints first, then the left and right wheel
+
+  int joint_count() const;
+  int wheel_count() const;
+};
+
+/// Parses a configuration; source names it in errors. Throws ConfigError.
+HalConfig parse_hal_config(std::string_view text, const std::string& source);
+/// Reads and parses a file. Throws ConfigError (also when the file cannot be read).
+HalConfig load_hal_config(const std::string& path);
+
+}  // namespace tasc::hal

@@ -1,0 +1,50 @@
+// The `sim` backend: the built-in SimulatedRobot behind the RobotHardware interface.
+// read(now) advances the simulation to now; write() sets the velocity commands. Sensor
+// readings that need task math (force/torque, camera, laser) are computed outside hal
+// and published here with set_*(); the cart pose comes from the simulated cart.
+#pragma once
+
+#include <tasc/hal/hal_config.hpp>
+#include <tasc/hal/hardware.hpp>
+#include <tasc/hal/simulated_robot.hpp>
+
+namespace tasc::hal {
+
+/// The SimulatedRobot a configuration describes (its joints and, with two wheels, a cart).
+SimulatedRobotConfig simulated_robot_config(const HalConfig& c);
+
+class SimBackend : public RobotHardware {
+ public:
+  explicit SimBackend(const SimulatedRobotConfig& c) : robot_(c) {}
+  explicit SimBackend(const HalConfig& c) : robot_(simulated_robot_config(c)) {}
+
+  SimulatedRobot& robot() { return robot_; }
+  int drive_count() const override { return robot_.drive_count(); }
+  DriveFeedback drive(int i) const override;
+  CartPose cart_pose() const override;
+  ForceTorqueReading force_torque() const override { return force_torque_; }
+  CameraFeatureReading camera_features() const override { return camera_; }
+  LaserRangeReading laser_range() const override { return laser_; }
+
+  void set_force_torque(const ForceTorqueReading& r) { force_torque_ = r; }
+  void set_camera_features(const CameraFeatureReading& r) { camera_ = r; }
+  void set_laser_range(const LaserRangeReading& r) { laser_ = r; }
+
+ protected:
+  bool on_configure() override { return true; }
+  bool on_activate() override;
+  bool on_deactivate() override;
+  bool on_recover() override { return true; }
+  bool on_read(std::int64_t now_ns) override;
+  bool on_write(std::int64_t now_ns, std::span<const double> velocity) override;
+
+ private:
+  SimulatedRobot robot_;
+  std::int64_t last_ns_ = -1;
+  bool enabled_ = false;
+  ForceTorqueReading force_torque_;
+  CameraFeatureReading camera_;
+  LaserRangeReading laser_;
+};
+
+}  // namespace tasc::hal

@@ -1,0 +1,335 @@
+#include <tasc/hal/canopen/master.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+namespace tasc::hal::canopen {
+
+const char* to_string(FaultKind k) {
+  switch (k) {
+    case FaultKind::none: return "none";
+    case FaultKind::drive_fault: return "drive fault";
+    case FaultKind::emergency: return "emergency";
+    case FaultKind::heartbeat_lost: return "heartbeat lost";
+    case FaultKind::nmt_state: return "NMT state";
+    case FaultKind::tpdo_missing: return "TPDO missing";
+    case FaultKind::bus_off: return "bus off";
+    case FaultKind::sdo_failed: return "SDO failed";
+    case FaultKind::enable_timeout: return "enable timeout";
+    case FaultKind::invalid_command: return "invalid command";
+  }
+  return "?";
+}
+
+const char* to_string(MasterPhase p) {
+  switch (p) {
+    case MasterPhase::idle: return "idle";
+    case MasterPhase::configuring: return "configuring";
+    case MasterPhase::configured: return "configured";
+    case MasterPhase::enabling: return "enabling";
+    case MasterPhase::operational: return "operational";
+    case MasterPhase::fault: return "fault";
+  }
+  return "?";
+}
+
+std::string Fault::describe() const {
+  char b[160];
+  std::snprintf(b, sizeof b, "%s, node %d, code 0x%04X, error register 0x%02X, at %.6f s", to_string(kind),
+                node, static_cast<unsigned>(code), static_cast<unsigned>(error_register),
+                static_cast<double>(detected_ns) * 1e-9);
+  return b;
+}
+
+namespace {
+constexpr std::int64_t ms(int v) {
+  return static_cast<std::int64_t>(v) * 1'000'000;
+}
+
+void plan_pdo(std::array<CanopenMaster::SdoWrite, CanopenMaster::kMaxSdoSteps>& plan, int& n,
+              std::uint16_t comm, std::uint16_t map, std::uint32_t cob,
+              std::initializer_list<std::uint32_t> entries) {
+  plan[static_cast<std::size_t>(n++)] = {comm, 1, 4, 0x80000000u | cob};  // disable while mapping
+  plan[static_cast<std::size_t>(n++)] = {comm, 2, 1, 1};                  // synchronous, every SYNC
+  plan[static_cast<std::size_t>(n++)] = {map, 0, 1, 0};
+  std::uint8_t sub = 1;
+  for (auto e : entries) plan[static_cast<std::size_t>(n++)] = {map, sub++, 4, e};
+  plan[static_cast<std::size_t>(n++)] = {map, 0, 1, static_cast<std::uint32_t>(entries.size())};
+  plan[static_cast<std::size_t>(n++)] = {comm, 1, 4, cob};
+}
+}  // namespace
+
+CanopenMaster::CanopenMaster(const HalConfig& config, CanBus& bus) : bus_config_(config.canopen), bus_(bus) {
+  drives_.resize(config.drives.size());
+  for (std::size_t i = 0; i < drives_.size(); ++i) {
+    Drive& d = drives_[i];
+    d.config = config.drives[i];
+    by_node_[static_cast<std::size_t>(d.config.node_id)] = static_cast<int>(i) + 1;
+    tpdo1_of_[d.config.tpdo1_cob_id & 0x7FF] = static_cast<std::int8_t>(i + 1);
+    tpdo2_of_[d.config.tpdo2_cob_id & 0x7FF] = static_cast<std::int8_t>(i + 1);
+    int& n = d.plan_size;
+    d.plan[static_cast<std::size_t>(n++)] = {0x6060, 0, 1, 9};  // cyclic synchronous velocity
+    plan_pdo(d.plan, n, 0x1400, 0x1600, d.config.rpdo1_cob_id, {0x60400010, 0x60FF0020});
+    plan_pdo(d.plan, n, 0x1800, 0x1A00, d.config.tpdo1_cob_id, {0x60410010, 0x60640020});
+    plan_pdo(d.plan, n, 0x1801, 0x1A01, d.config.tpdo2_cob_id, {0x606C0020, 0x60610008});
+    d.plan[static_cast<std::size_t>(n++)] = {0x1017, 0, 2,
+                                             static_cast<std::uint32_t>(bus_config_.heartbeat_producer_ms)};
+    const std::uint32_t consumer = bus_config_.drive_consumer_ms == 0
+                                       ? 0u
+                                       : (static_cast<std::uint32_t>(bus_config_.master_node_id) << 16) |
+                                             static_cast<std::uint32_t>(bus_config_.drive_consumer_ms);
+    d.plan[static_cast<std::size_t>(n++)] = {0x1016, 1, 4, consumer};
+  }
+}
+
+const std::array<CanopenMaster::SdoWrite, CanopenMaster::kMaxSdoSteps>& CanopenMaster::sdo_plan(
+    int i, int& steps) const {
+  steps = drives_[static_cast<std::size_t>(i)].plan_size;
+  return drives_[static_cast<std::size_t>(i)].plan;
+}
+
+bool CanopenMaster::send(const CanFrame& f) {
+  const bool ok = bus_.send(f);
+  if (!ok) ++send_failures_;
+  return ok;
+}
+
+void CanopenMaster::configure(std::int64_t now_ns) {
+  send(encode_nmt(NmtCommand::enter_pre_operational, 0));
+  phase_ = MasterPhase::configuring;
+  started_ = false;
+  for (auto& d : drives_) {
+    d.plan_step = 0;
+    d.sdo_attempts = 0;
+    send_sdo(d, now_ns);
+  }
+}
+
+void CanopenMaster::send_sdo(Drive& d, std::int64_t now_ns) {
+  const SdoWrite& w = d.plan[static_cast<std::size_t>(d.plan_step)];
+  send(encode_sdo({SdoKind::download_request, static_cast<std::uint8_t>(d.config.node_id), w.index,
+                   w.subindex, w.value, w.size},
+                  false));
+  d.sdo_waiting = true;
+  d.sdo_sent_ns = now_ns;
+  ++d.sdo_attempts;
+}
+
+void CanopenMaster::start(std::int64_t now_ns, bool reset_faults) {
+  send(encode_nmt(NmtCommand::start, 0));
+  started_ = true;
+  started_ns_ = now_ns;
+  phase_ = MasterPhase::enabling;
+  for (auto& d : drives_) {
+    d.last_heartbeat_ns = now_ns;  // the first heartbeat is due within the consumer time
+    d.syncs_without_tpdo = 0;
+    d.feedback.state = Cia402State::unknown;
+    d.resetting = reset_faults;
+  }
+}
+
+void CanopenMaster::reset(std::int64_t now_ns) {
+  if (phase_ != MasterPhase::fault || !started_) return;
+  fault_ = Fault{};
+  bus_off_ = false;
+  send(encode_nmt(NmtCommand::start, 0));
+  started_ns_ = now_ns;
+  phase_ = MasterPhase::enabling;
+  for (auto& d : drives_) {
+    d.last_heartbeat_ns = now_ns;
+    d.syncs_without_tpdo = 0;
+    d.resetting =
+        d.feedback.state == Cia402State::fault || d.feedback.state == Cia402State::fault_reaction_active;
+  }
+}
+
+void CanopenMaster::stop(std::int64_t /*now_ns*/) {
+  for (auto& d : drives_) send(encode_rpdo1(d.config.rpdo1_cob_id, {kCwDisableVoltage, 0}));
+  send(encode_sync(bus_config_.sync_cob_id));
+  send(encode_nmt(NmtCommand::stop, 0));
+  phase_ = MasterPhase::idle;
+  started_ = false;
+}
+
+void CanopenMaster::latch(FaultKind k, int node, std::uint32_t code, std::uint8_t reg, std::int64_t now_ns) {
+  ++fault_count_;
+  if (phase_ == MasterPhase::fault) return;  // keep the first cause
+  fault_ = {k, node, code, reg, now_ns};
+  phase_ = MasterPhase::fault;
+}
+
+void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) {
+  if (const auto e = decode_error_frame(f)) {
+    if (e->error_passive) error_passive_ = true;
+    if (e->back_to_error_active || e->restarted) error_passive_ = false;
+    if (e->bus_off) {
+      bus_off_ = true;
+      if (started_) latch(FaultKind::bus_off, 0, 0, 0, now_ns);
+    }
+    return;
+  }
+  if (f.rtr || f.len > 8) return;
+  const std::uint32_t id = f.id & 0x7FF;
+  if (const int t = tpdo1_of_[id]; t > 0) {
+    if (const auto p = decode_tpdo1(f)) {
+      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
+      if (d.have_position)
+        d.unwrapped += static_cast<std::int32_t>(static_cast<std::uint32_t>(p->position) -
+                                                 static_cast<std::uint32_t>(d.last_raw));
+      else
+        d.unwrapped = p->position;
+      d.have_position = true;
+      d.last_raw = p->position;
+      d.feedback.statusword = p->statusword;
+      d.feedback.state = state_from_statusword(p->statusword);
+      d.feedback.position = static_cast<double>(d.unwrapped) / d.config.counts_per_rad();
+      d.feedback.stamp_ns = now_ns;
+      d.syncs_without_tpdo = 0;
+      const bool faulted =
+          d.feedback.state == Cia402State::fault || d.feedback.state == Cia402State::fault_reaction_active;
+      if (!faulted) d.resetting = false;
+      if (started_ && !d.resetting &&
+          (d.feedback.state == Cia402State::fault || d.feedback.state == Cia402State::fault_reaction_active))
+        latch(FaultKind::drive_fault, d.config.node_id, d.feedback.last_emcy_code,
+              d.feedback.last_emcy_register, now_ns);
+    }
+    return;
+  }
+  if (const int t = tpdo2_of_[id]; t > 0) {
+    if (const auto p = decode_tpdo2(f)) {
+      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
+      d.feedback.velocity = static_cast<double>(p->velocity) / d.config.counts_per_rad();
+      d.feedback.mode_display = p->mode_display;
+    }
+    return;
+  }
+  if (const auto h = decode_heartbeat(f)) {
+    if (const int t = by_node_[h->node]; t > 0) {
+      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
+      d.last_heartbeat_ns = now_ns;
+      d.feedback.nmt = h->state;
+      // A drive that rebooted or left operational on its own; heartbeats sent before the
+      // start command was processed are forgiven for one consumer period.
+      if (started_ && h->state != NmtState::operational &&
+          (h->state == NmtState::boot_up || now_ns - started_ns_ > ms(bus_config_.heartbeat_consumer_ms)))
+        latch(FaultKind::nmt_state, h->node, static_cast<std::uint32_t>(h->state), 0, now_ns);
+    }
+    return;
+  }
+  if (const auto e = decode_emcy(f)) {
+    if (const int t = by_node_[e->node]; t > 0) {
+      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
+      d.feedback.last_emcy_code = e->error_code;
+      d.feedback.last_emcy_register = e->error_register;
+      if (e->error_code != 0 && started_)
+        latch(FaultKind::emergency, e->node, e->error_code, e->error_register, now_ns);
+    }
+    return;
+  }
+  if (const auto m = decode_sdo(f, true)) {
+    if (const int t = by_node_[m->node]; t > 0 && phase_ == MasterPhase::configuring) {
+      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
+      const SdoWrite& w = d.plan[static_cast<std::size_t>(d.plan_step)];
+      if (!d.sdo_waiting || m->index != w.index || m->subindex != w.subindex) return;
+      if (m->kind == SdoKind::abort) {
+        latch(FaultKind::sdo_failed, m->node, m->value, 0, now_ns);
+        return;
+      }
+      if (m->kind != SdoKind::download_response) return;
+      d.sdo_waiting = false;
+      d.sdo_attempts = 0;
+      if (++d.plan_step < d.plan_size) send_sdo(d, now_ns);
+    }
+  }
+}
+
+void CanopenMaster::progress_sdo(std::int64_t now_ns) {
+  bool done = true;
+  for (auto& d : drives_) {
+    if (d.plan_step >= d.plan_size) continue;
+    done = false;
+    if (d.sdo_waiting && now_ns - d.sdo_sent_ns > ms(bus_config_.sdo_timeout_ms)) {
+      if (d.sdo_attempts > bus_config_.sdo_retries) {
+        latch(FaultKind::sdo_failed, d.config.node_id, kSdoAbortTimeout, 0, now_ns);
+        return;
+      }
+      send_sdo(d, now_ns);
+    }
+  }
+  if (done) phase_ = MasterPhase::configured;
+}
+
+void CanopenMaster::supervise(std::int64_t now_ns) {
+  for (auto& d : drives_) {
+    if (now_ns - d.last_heartbeat_ns > ms(bus_config_.heartbeat_consumer_ms))
+      latch(FaultKind::heartbeat_lost, d.config.node_id, 0, 0, now_ns);
+    if (d.syncs_without_tpdo > bus_config_.max_missed_tpdo)
+      latch(FaultKind::tpdo_missing, d.config.node_id, static_cast<std::uint32_t>(d.syncs_without_tpdo), 0,
+            now_ns);
+    d.feedback.valid = d.have_position && d.syncs_without_tpdo <= 1 && phase_ != MasterPhase::fault;
+  }
+  if (phase_ == MasterPhase::enabling) {
+    bool all = true;
+    for (const auto& d : drives_) all = all && d.feedback.state == Cia402State::operation_enabled;
+    if (all)
+      phase_ = MasterPhase::operational;
+    else if (now_ns - started_ns_ > ms(bus_config_.enable_timeout_ms)) {
+      for (const auto& d : drives_)
+        if (d.feedback.state != Cia402State::operation_enabled) {
+          latch(FaultKind::enable_timeout, d.config.node_id, static_cast<std::uint32_t>(d.feedback.state), 0,
+                now_ns);
+          break;
+        }
+    }
+  }
+  for (auto& d : drives_)  // valid again once the phase is known
+    d.feedback.valid = d.have_position && d.syncs_without_tpdo <= 1 && phase_ != MasterPhase::fault;
+}
+
+void CanopenMaster::read(std::int64_t now_ns) {
+  CanFrame f;
+  while (bus_.receive(f)) dispatch(f, now_ns);
+  if (phase_ == MasterPhase::configuring) progress_sdo(now_ns);
+  if (started_) supervise(now_ns);
+}
+
+std::int32_t CanopenMaster::to_counts_per_s(int i, double v) const {
+  const DriveConfig& c = drives_[static_cast<std::size_t>(i)].config;
+  if (!std::isfinite(v)) return 0;
+  if (v > c.max_velocity) v = c.max_velocity;
+  if (v < -c.max_velocity) v = -c.max_velocity;
+  const double counts = std::round(v * c.counts_per_rad());
+  constexpr double lim = std::numeric_limits<std::int32_t>::max();
+  return static_cast<std::int32_t>(counts > lim ? lim : counts < -lim ? -lim : counts);
+}
+
+void CanopenMaster::write(std::int64_t now_ns, std::span<const double> velocity) {
+  if (!started_) return;
+  for (std::size_t i = 0; i < velocity.size() && i < drives_.size(); ++i)
+    if (!std::isfinite(velocity[i]))
+      latch(FaultKind::invalid_command, drives_[i].config.node_id, 0, 0, now_ns);
+  reset_edge_ = !reset_edge_;
+  const bool moving = phase_ == MasterPhase::operational;
+  for (std::size_t i = 0; i < drives_.size(); ++i) {
+    Drive& d = drives_[i];
+    std::uint16_t cw = kCwQuickStop;
+    std::int32_t target = 0;
+    if (phase_ != MasterPhase::fault) {
+      cw = controlword_towards_enabled(d.feedback.state, true, reset_edge_);
+      if (moving && d.feedback.state == Cia402State::operation_enabled && i < velocity.size())
+        target = to_counts_per_s(static_cast<int>(i), velocity[i]);
+    }
+    d.controlword = cw;
+    send(encode_rpdo1(d.config.rpdo1_cob_id, {cw, target}));
+    ++d.syncs_without_tpdo;
+  }
+  send(encode_sync(bus_config_.sync_cob_id));
+  if (bus_config_.master_heartbeat_ms > 0 &&
+      now_ns - last_master_heartbeat_ns_ >= ms(bus_config_.master_heartbeat_ms)) {
+    send(encode_heartbeat(static_cast<std::uint8_t>(bus_config_.master_node_id), NmtState::operational));
+    last_master_heartbeat_ns_ = now_ns;
+  }
+}
+
+}  // namespace tasc::hal::canopen

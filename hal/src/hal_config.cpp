@@ -1,0 +1,251 @@
+#include <tasc/hal/hal_config.hpp>
+#include <tasc/hal/simulated_robot.hpp>
+
+#include <yaml-cpp/yaml.h>
+
+#include <charconv>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace tasc::hal {
+
+int HalConfig::joint_count() const {
+  int n = 0;
+  for (const auto& d : drives) n += d.kind == DriveKind::joint;
+  return n;
+}
+int HalConfig::wheel_count() const {
+  return static_cast<int>(drives.size()) - joint_count();
+}
+
+namespace {
+
+class Parser {
+ public:
+  explicit Parser(const std::string& source) : source_(source) {}
+
+  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& what) const {
+    std::ostringstream s;
+    const YAML::Mark m = n.Mark();
+    s << source_ << ':' << (m.line + 1) << ':' << (m.column + 1) << ": error: field '" << field
+      << "': " << what;
+    if (n.IsScalar()) s << " (value '" << n.Scalar() << "')";
+    throw ConfigError(s.str());
+  }
+
+  void require_map(const YAML::Node& n, const std::string& field,
+                   std::initializer_list<std::string_view> known) {
+    if (!n.IsMap()) fail(n, field, "expected a mapping");
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      bool ok = false;
+      for (auto k : known) ok = ok || k == key;
+      if (!ok) {
+        std::string list;
+        for (auto k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        fail(kv.first, join(field, key), "unknown field (known: " + list + ")");
+      }
+    }
+  }
+
+  static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
+
+  long long integer(const YAML::Node& n, const std::string& field, long long lo, long long hi) {
+    if (!n.IsScalar()) fail(n, field, "expected an integer");
+    const std::string& s = n.Scalar();
+    long long v = 0;
+    int base = 10;
+    std::size_t at = 0;
+    if (s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X')) base = 16, at = 2;
+    const auto r = std::from_chars(s.data() + at, s.data() + s.size(), v, base);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) fail(n, field, "not an integer");
+    if (v < lo || v > hi) fail(n, field, "out of range " + std::to_string(lo) + ".." + std::to_string(hi));
+    return v;
+  }
+
+  double number(const YAML::Node& n, const std::string& field, double lo, double hi, bool open_lo = true) {
+    if (!n.IsScalar()) fail(n, field, "expected a number");
+    const std::string& s = n.Scalar();
+    double v = 0;
+    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
+      fail(n, field, "not a finite number");
+    if ((open_lo ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
+      std::ostringstream b;
+      b << "out of range " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
+      fail(n, field, b.str());
+    }
+    return v;
+  }
+
+  std::string text(const YAML::Node& n, const std::string& field) {
+    if (!n.IsScalar() || n.Scalar().empty()) fail(n, field, "expected a non-empty string");
+    return n.Scalar();
+  }
+
+  void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults) {
+    if (const auto v = n["encoder_counts"])
+      d.encoder_counts = static_cast<double>(integer(v, f + ".encoder_counts", 1, 1LL << 30));
+    if (const auto v = n["gear_ratio"]) d.gear_ratio = number(v, f + ".gear_ratio", 0, 1e6);
+    if (const auto v = n["max_velocity"]) d.max_velocity = number(v, f + ".max_velocity", 0, 1e4);
+    if (defaults) return;
+    if (const auto v = n["name"]) d.name = text(v, f + ".name");
+    if (const auto v = n["kind"]) {
+      const std::string k = text(v, f + ".kind");
+      if (k == "joint")
+        d.kind = DriveKind::joint;
+      else if (k == "wheel")
+        d.kind = DriveKind::wheel;
+      else
+        fail(v, f + ".kind", "expected 'joint' or 'wheel'");
+    }
+    const auto id = n["node_id"];
+    if (!id) fail(n, f + ".node_id", "missing");
+    d.node_id = static_cast<int>(integer(id, f + ".node_id", 1, 127));
+    const auto cob = [&](const char* key, std::uint32_t& out, std::uint32_t base) {
+      out = base + static_cast<std::uint32_t>(d.node_id);
+      if (const auto v = n[key]) out = static_cast<std::uint32_t>(integer(v, f + "." + key, 0x181, 0x57F));
+    };
+    cob("rpdo1_cob_id", d.rpdo1_cob_id, 0x200);
+    cob("tpdo1_cob_id", d.tpdo1_cob_id, 0x180);
+    cob("tpdo2_cob_id", d.tpdo2_cob_id, 0x280);
+    // A velocity limit must be representable in the 32-bit target velocity.
+    if (d.max_velocity * d.counts_per_rad() > 2147483647.0)
+      fail(n, f + ".max_velocity",
+           "exceeds the 32-bit target velocity at this encoder resolution and gear ratio");
+  }
+
+  HalConfig parse(std::string_view text_in) {
+    YAML::Node root;
+    try {
+      root = YAML::Load(std::string(text_in));
+    } catch (const YAML::Exception& e) {
+      throw ConfigError(source_ + ":" + std::to_string(e.mark.line + 1) + ":" +
+                        std::to_string(e.mark.column + 1) + ": error: " + e.msg);
+    }
+    HalConfig c;
+    c.source = source_;
+    if (!root.IsMap())
+      throw ConfigError(source_ + ":1:1: error: expected a mapping with 'backend' and 'drives'");
+    require_map(root, "", {"backend", "sim", "canopen", "drive_defaults", "drives"});
+    const auto b = root["backend"];
+    if (!b) fail(root, "backend", "missing (sim or socketcan)");
+    const std::string kind = text(b, "backend");
+    if (kind == "sim")
+      c.backend = BackendKind::sim;
+    else if (kind == "socketcan")
+      c.backend = BackendKind::socketcan;
+    else
+      fail(b, "backend", "expected 'sim' or 'socketcan'");
+
+    if (const auto s = root["sim"]) {
+      require_map(s, "sim", {"wheel_radius", "track"});
+      if (const auto v = s["wheel_radius"]) c.sim.wheel_radius = number(v, "sim.wheel_radius", 0, 10);
+      if (const auto v = s["track"]) c.sim.track = number(v, "sim.track", 0, 100);
+    }
+    if (const auto s = root["canopen"]) {
+      auto& o = c.canopen;
+      require_map(s, "canopen",
+                  {"interface", "master_node_id", "sync_period_ms", "sync_cob_id", "heartbeat_producer_ms",
+                   "heartbeat_consumer_ms", "master_heartbeat_ms", "drive_consumer_ms", "max_missed_tpdo",
+                   "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms"});
+      if (const auto v = s["interface"]) {
+        o.interface = text(v, "canopen.interface");
+        if (o.interface.size() >= 16) fail(v, "canopen.interface", "longer than 15 characters (IFNAMSIZ)");
+      }
+      if (const auto v = s["master_node_id"])
+        o.master_node_id = static_cast<int>(integer(v, "canopen.master_node_id", 1, 127));
+      if (const auto v = s["sync_period_ms"])
+        o.sync_period_s = number(v, "canopen.sync_period_ms", 0.1, 1000, false) / 1000;
+      if (const auto v = s["sync_cob_id"])
+        o.sync_cob_id = static_cast<std::uint32_t>(integer(v, "canopen.sync_cob_id", 1, 0x7FF));
+      const auto ms = [&](const char* key, int& out, int lo) {
+        if (const auto v = s[key])
+          out = static_cast<int>(integer(v, std::string("canopen.") + key, lo, 65535));
+      };
+      ms("heartbeat_producer_ms", o.heartbeat_producer_ms, 1);
+      ms("heartbeat_consumer_ms", o.heartbeat_consumer_ms, 1);
+      ms("master_heartbeat_ms", o.master_heartbeat_ms, 0);
+      ms("drive_consumer_ms", o.drive_consumer_ms, 0);
+      ms("sdo_timeout_ms", o.sdo_timeout_ms, 1);
+      ms("enable_timeout_ms", o.enable_timeout_ms, 1);
+      if (const auto v = s["max_missed_tpdo"])
+        o.max_missed_tpdo = static_cast<int>(integer(v, "canopen.max_missed_tpdo", 1, 1000));
+      if (const auto v = s["sdo_retries"])
+        o.sdo_retries = static_cast<int>(integer(v, "canopen.sdo_retries", 0, 100));
+      if (o.heartbeat_consumer_ms <= o.heartbeat_producer_ms)
+        fail(s["heartbeat_consumer_ms"] ? s["heartbeat_consumer_ms"] : s, "canopen.heartbeat_consumer_ms",
+             "must exceed heartbeat_producer_ms (" + std::to_string(o.heartbeat_producer_ms) + ")");
+      if (o.drive_consumer_ms != 0 && o.drive_consumer_ms <= o.master_heartbeat_ms)
+        fail(s["drive_consumer_ms"] ? s["drive_consumer_ms"] : s, "canopen.drive_consumer_ms",
+             "must exceed master_heartbeat_ms (" + std::to_string(o.master_heartbeat_ms) + ") or be 0");
+      if (o.drive_consumer_ms != 0 && o.master_heartbeat_ms == 0)
+        fail(s["drive_consumer_ms"] ? s["drive_consumer_ms"] : s, "canopen.drive_consumer_ms",
+             "needs master_heartbeat_ms > 0");
+    }
+
+    DriveConfig defaults;
+    if (const auto d = root["drive_defaults"]) {
+      require_map(d, "drive_defaults", {"encoder_counts", "gear_ratio", "max_velocity"});
+      drive_fields(d, "drive_defaults", defaults, true);
+    }
+    const auto drives = root["drives"];
+    if (!drives) fail(root, "drives", "missing");
+    if (!drives.IsSequence() || drives.size() == 0) fail(drives, "drives", "expected a non-empty list");
+    std::set<int> ids;
+    std::set<std::uint32_t> cobs;
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < drives.size(); ++i) {
+      const YAML::Node n = drives[i];
+      const std::string f = "drives[" + std::to_string(i) + "]";
+      require_map(n, f,
+                  {"name", "kind", "node_id", "encoder_counts", "gear_ratio", "max_velocity", "rpdo1_cob_id",
+                   "tpdo1_cob_id", "tpdo2_cob_id"});
+      DriveConfig d = defaults;
+      drive_fields(n, f, d, false);
+      if (d.name.empty()) d.name = "drive" + std::to_string(d.node_id);
+      if (!ids.insert(d.node_id).second) fail(n["node_id"], f + ".node_id", "duplicate node id");
+      if (!names.insert(d.name).second)
+        fail(n["name"] ? n["name"] : n, f + ".name", "duplicate name '" + d.name + "'");
+      for (const auto cob : {d.rpdo1_cob_id, d.tpdo1_cob_id, d.tpdo2_cob_id})
+        if (!cobs.insert(cob).second) fail(n, f, "COB-ID 0x" + hex(cob) + " used twice");
+      if (!c.drives.empty() && c.drives.back().kind == DriveKind::wheel && d.kind == DriveKind::joint)
+        fail(n["kind"] ? n["kind"] : n, f + ".kind", "joints must come before the wheels");
+      c.drives.push_back(d);
+    }
+    if (c.wheel_count() != 0 && c.wheel_count() != 2)
+      fail(drives, "drives",
+           "a differential-drive cart has exactly 2 wheels (left, right), found " +
+               std::to_string(c.wheel_count()));
+    if (static_cast<int>(c.drives.size()) > kMaxDrives)
+      fail(drives, "drives", "at most " + std::to_string(kMaxDrives) + " drives");
+    return c;
+  }
+
+  static std::string hex(std::uint32_t v) {
+    std::ostringstream s;
+    s << std::hex << std::uppercase << v;
+    return s.str();
+  }
+
+ private:
+  std::string source_;
+};
+
+}  // namespace
+
+HalConfig parse_hal_config(std::string_view text, const std::string& source) {
+  return Parser(source).parse(text);
+}
+
+HalConfig load_hal_config(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(path + ": error: cannot read the hardware configuration file");
+  std::stringstream s;
+  s << in.rdbuf();
+  return parse_hal_config(s.str(), path);
+}
+
+}  // namespace tasc::hal

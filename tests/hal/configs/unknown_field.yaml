@@ -1,0 +1,6 @@
+backend: socketcan
+canopen:
+  interface: vcan0
+  sync_period: 2
+drives:
+  - {node_id: 1}

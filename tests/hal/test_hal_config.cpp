@@ -1,0 +1,112 @@
+// The hardware configuration: the shipped examples parse, unit conversion, and every
+// error names file:line:column, the field and the value.
+#include <gtest/gtest.h>
+#include <tasc/hal/hal_config.hpp>
+
+#include <cmath>
+#include <string>
+
+namespace {
+using namespace tasc::hal;
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_hal_config(text, "robot.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+const std::string head = "backend: socketcan\ndrives:\n";
+
+TEST(HalConfig, ShippedExamplesParse) {
+  const HalConfig c = load_hal_config(std::string(TASC_SOURCE_DIR) + "/hal/config/socketcan.yaml");
+  EXPECT_EQ(c.backend, BackendKind::socketcan);
+  ASSERT_EQ(c.drives.size(), 8u);
+  EXPECT_EQ(c.joint_count(), 6);
+  EXPECT_EQ(c.wheel_count(), 2);
+  EXPECT_EQ(c.canopen.interface, "vcan0");
+  EXPECT_DOUBLE_EQ(c.canopen.sync_period_s, 0.002);
+  EXPECT_EQ(c.canopen.sync_cob_id, 0x80u);
+  EXPECT_EQ(c.drives[3].gear_ratio, 50);   // its own value
+  EXPECT_EQ(c.drives[0].gear_ratio, 100);  // drive_defaults
+  EXPECT_EQ(c.drives[6].max_velocity, 5.0);
+  EXPECT_EQ(c.drives[2].rpdo1_cob_id, 0x203u);
+  EXPECT_EQ(c.drives[2].tpdo1_cob_id, 0x183u);
+  EXPECT_EQ(c.drives[2].tpdo2_cob_id, 0x283u);
+  const HalConfig s = load_hal_config(std::string(TASC_SOURCE_DIR) + "/hal/config/sim.yaml");
+  EXPECT_EQ(s.backend, BackendKind::sim);
+  EXPECT_EQ(s.drives.size(), 8u);
+}
+
+TEST(HalConfig, CountsPerRadian) {
+  DriveConfig d;
+  d.encoder_counts = 4096;
+  d.gear_ratio = 100;
+  EXPECT_NEAR(d.counts_per_rad(), 409600 / (2 * M_PI), 1e-9);
+  EXPECT_NEAR(2 * M_PI * d.counts_per_rad(), 409600, 1e-6);  // one output turn
+}
+
+TEST(HalConfig, CustomCobIds) {
+  const HalConfig c =
+      parse_hal_config(head + "  - {node_id: 3, rpdo1_cob_id: 0x310, tpdo1_cob_id: 0x290}\n", "x");
+  EXPECT_EQ(c.drives[0].rpdo1_cob_id, 0x310u);
+  EXPECT_EQ(c.drives[0].tpdo1_cob_id, 0x290u);
+  EXPECT_EQ(c.drives[0].name, "drive3");
+}
+
+TEST(HalConfig, ErrorsNameFileLineFieldAndValue) {
+  EXPECT_EQ(error_of(head + "  - {node_id: 300}\n"),
+            "robot.yaml:3:15: error: field 'drives[0].node_id': out of range 1..127 (value '300')");
+  EXPECT_EQ(error_of("backend: can\ndrives: []\n"),
+            "robot.yaml:1:10: error: field 'backend': expected 'sim' or 'socketcan' (value 'can')");
+  EXPECT_EQ(error_of(head + "  - {node_id: 1}\n  - {node_id: 1}\n"),
+            "robot.yaml:4:15: error: field 'drives[1].node_id': duplicate node id (value '1')");
+  EXPECT_EQ(error_of(head + "  - {node_id: 1, gear_ratio: -2}\n"),
+            "robot.yaml:3:30: error: field 'drives[0].gear_ratio': out of range (0, 1e+06] (value '-2')");
+  EXPECT_EQ(error_of(head + "  - {node_id: 1, encoder_counts: lots}\n"),
+            "robot.yaml:3:34: error: field 'drives[0].encoder_counts': not an integer (value 'lots')");
+  const std::string unknown =
+      error_of("backend: sim\ncanopen:\n  sync_period: 2\ndrives:\n  - {node_id: 1}\n");
+  EXPECT_NE(unknown.find("robot.yaml:3:3: error: field 'canopen.sync_period': unknown field"),
+            std::string::npos)
+      << unknown;
+  EXPECT_NE(unknown.find("sync_period_ms"), std::string::npos);  // the known fields are listed
+  EXPECT_NE(error_of("backend: sim\ncanopen:\n  heartbeat_producer_ms: 100\n  heartbeat_consumer_ms: "
+                     "50\ndrives:\n  - {node_id: 1}\n")
+                .find("robot.yaml:4:26: error: field 'canopen.heartbeat_consumer_ms': must exceed "
+                      "heartbeat_producer_ms"),
+            std::string::npos);
+  EXPECT_NE(error_of("backend: sim\ncanopen:\n  sync_period_ms: 0\ndrives:\n  - {node_id: 1}\n")
+                .find("robot.yaml:3:19: error: field 'canopen.sync_period_ms'"),
+            std::string::npos);
+  EXPECT_NE(error_of(head + "  - {node_id: 1, kind: wheel}\n").find("exactly 2 wheels"), std::string::npos);
+  EXPECT_NE(
+      error_of(head + "  - {node_id: 1, kind: wheel}\n  - {node_id: 2, kind: wheel}\n  - {node_id: 3}\n")
+          .find("robot.yaml:5:5: error: field 'drives[2].kind': joints must come before the wheels"),
+      std::string::npos);
+  EXPECT_NE(error_of(head + "  - {name: a, node_id: 1}\n").find("no error"), std::string::npos);
+  EXPECT_NE(error_of("backend: sim\n").find("robot.yaml:1:1: error: field 'drives': missing"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(head + "  - {node_id: 1, encoder_counts: 1048576, gear_ratio: 1000, max_velocity: 100}\n")
+          .find("field 'drives[0].max_velocity': exceeds the 32-bit target velocity"),
+      std::string::npos);
+  EXPECT_NE(error_of("backend: [sim\n").find("robot.yaml:"),
+            std::string::npos);  // YAML syntax, with a position
+  EXPECT_NE(error_of(head + "  - {node_id: 1, rpdo1_cob_id: 0x181}\n  - {node_id: 2, tpdo1_cob_id: 0x181}\n")
+                .find("COB-ID 0x181 used twice"),
+            std::string::npos);
+}
+
+TEST(HalConfig, MissingFileIsAClearError) {
+  try {
+    load_hal_config("/nonexistent/robot.yaml");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/robot.yaml: error: cannot read the hardware configuration file");
+  }
+}
+
+}  // namespace
