@@ -611,11 +611,14 @@ Breakdown measure_breakdown(int calls, int cpu, int ncpus) {
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 8, 8>> eig;
   Eigen::LLT<Eigen::Matrix<double, 8, 8>> llt;
   std::vector<Eigen::Matrix<double, 8, 8>> normal(kSamplePoints);
+  std::vector<Eigen::MatrixXd> weighted(kSamplePoints);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Rosta::ny, 8, Eigen::ComputeThinU | Eigen::ComputeThinV);
   for (int j = 0; j < kSamplePoints; ++j) {
     TaskController<Rosta>& ctl = c.controllers[static_cast<std::size_t>(j)];
     ctl.update_actuation(path.P, q_of(static_cast<unsigned>(j)));
     const Eigen::Matrix<double, Rosta::ny, 8> As = ctl.A() * ctl.S();
     normal[static_cast<std::size_t>(j)] = As.transpose() * As;
+    weighted[static_cast<std::size_t>(j)] = As;
   }
   rhs8.setConstant(0.1);
   const VectorA wq = VectorA::Constant(1.0);
@@ -693,6 +696,10 @@ Breakdown measure_breakdown(int calls, int cpu, int ncpus) {
     llt.compute(M);
     x = llt.solve(rhs8);
     benchmark::DoNotOptimize(x.data());
+  });
+  add("jacobi_svd_11x8", "  for comparison: KDL+SVD's JacobiSVD 11x8", false, [&](unsigned i) {
+    svd.compute(weighted[i & (kSamplePoints - 1)]);
+    benchmark::DoNotOptimize(svd.singularValues().data());
   });
   release_realtime(b.scheduling, ncpus);
   return b;
