@@ -37,6 +37,10 @@ class Runner {
   // One control cycle at the next period boundary.
   void cycle(bool motion) {
     next_ += period_;
+    if (clock_.now_ns() > next_ + period_) {  // overran: skip the missed cycles, no burst of SYNCs
+      ++overruns_;
+      next_ = clock_.now_ns();
+    }
     clock_.sleep_until_ns(next_);
     const std::int64_t now = clock_.now_ns();
     rbus_.set_time(now);
@@ -123,6 +127,7 @@ class Runner {
     for (const auto& r : check_enable_sequences(recorder_.frames(), c_)) report(r);
 
     if (o_.faults) scenarios();
+    out_ << "info: " << overruns_ << " control cycle overrun(s) (missed cycles skipped)" << std::endl;
     return failures_;
   }
 
@@ -135,9 +140,14 @@ class Runner {
   void scenario(const std::string& name, const std::string& command, FaultKind kind, int node,
                 std::uint32_t code, std::int64_t deadline_ns) {
     deadline_ns += static_cast<std::int64_t>(o_.slack_ms * 1e6);
-    if (master_.phase() != MasterPhase::operational) {
-      report({name, false, "not operational before the injection"});
-      return;
+    if (master_.phase() != MasterPhase::operational) {  // an earlier failure: recover, go on
+      report({name, false,
+              std::string("not operational before the injection (") + master_.fault().describe() + ")"});
+      master_.reset(clock_.now_ns());
+      cycle_until(false, static_cast<std::int64_t>(c_.canopen.enable_timeout_ms) * 2'000'000,
+                  [&] { return master_.phase() != MasterPhase::enabling; });
+      if (master_.phase() != MasterPhase::operational) return;
+      for (int k = 0; k < 20; ++k) cycle(true);
     }
     const std::int64_t t_inject = clock_.now_ns();
     const std::string err = inj_.inject(command, t_inject);
@@ -158,7 +168,14 @@ class Runner {
             std::string("phase ") + to_string(master_.phase()) + " after the cause was cleared"});
     const std::int64_t t_reset = clock_.now_ns();
     master_.reset(t_reset);
-    report(check_fault_reaction(recorder_.frames(), c_, name + ": reaction", t_inject, deadline_ns, t_reset));
+    // A heartbeat loss is due consumer time after the last heartbeat, which may have been
+    // sent after the injection was requested (the drive acts on it when it reads it).
+    std::int64_t t_ref = t_inject;
+    if (kind == FaultKind::heartbeat_lost)
+      for (const auto& x : recorder_.frames())
+        if (!x.from_master && x.t_ns <= f.detected_ns && x.t_ns > t_ref)
+          if (const auto h = decode_heartbeat(x.frame); h && h->node == node) t_ref = x.t_ns;
+    report(check_fault_reaction(recorder_.frames(), c_, name + ": reaction", t_ref, deadline_ns, t_reset));
     const bool back = cycle_until(false, static_cast<std::int64_t>(c_.canopen.enable_timeout_ms) * 2'000'000,
                                   [&] { return master_.phase() != MasterPhase::enabling; });
     report({name + ": enabled again after reset",
@@ -201,6 +218,7 @@ class Runner {
   std::int64_t period_, next_ = 0, t0_ = 0;
   std::vector<double> velocity_, integrated_;
   int failures_ = 0;
+  long overruns_ = 0;
 };
 
 }  // namespace
