@@ -374,7 +374,12 @@ class PeriodicRunner {
       raised = write_ok ? 0u : std::uint32_t{kFaultWriteFailed};
       if (deadline > 0 && t.write_ns > deadline) raised |= kFaultWriteDeadline;
       if (raised) raise(raised, write_start, end, false);
-      t.faults = faults_.load(std::memory_order_acquire);
+      // A fault raised while this write was under way (the watchdog, during a hang): the
+      // write that just returned may have sent the old command; zero it again.
+      if (const std::uint32_t now_faults = faults_.load(std::memory_order_acquire); now_faults != t.faults) {
+        app_.command_zero();
+        t.faults = now_faults;
+      }
 
       // publish
       t.compute_ns = end - start;

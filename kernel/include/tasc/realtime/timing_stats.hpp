@@ -18,6 +18,7 @@
 #include <array>
 #include <atomic>
 #include <bit>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -93,7 +94,8 @@ class TimingHistogram {
   std::uint64_t count() const noexcept { return count_.load(std::memory_order_acquire); }
 
   /// The value at quantile q in [0, 1]: the largest value of the bin holding the
-  /// ceil(q * count)-th smallest record, clamped to [min, max].
+  /// ceil(q * count)-th smallest record, clamped to [min, max]; q = 0 and 1 give the exact
+  /// min and max.
   std::int64_t percentile(double q) const noexcept { return percentile(q, count(), min(), max()); }
 
   std::int64_t min() const noexcept {
@@ -118,9 +120,10 @@ class TimingHistogram {
  private:
   std::int64_t percentile(double q, std::uint64_t n, std::int64_t lo, std::int64_t hi) const noexcept {
     if (n == 0) return 0;
-    q = std::clamp(q, 0.0, 1.0);
-    auto rank = static_cast<std::uint64_t>(q * static_cast<double>(n));
-    if (static_cast<double>(rank) < q * static_cast<double>(n)) ++rank;  // ceil
+    if (q <= 0) return lo;  // the exact extremes
+    if (q >= 1) return hi;
+    // ceil(q n), forgiving the rounding of q (0.999 * 10000 is 9990.000000000002 in double).
+    auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n) - 1e-6));
     rank = std::clamp<std::uint64_t>(rank, 1, n);
     std::uint64_t seen = 0;
     for (int i = 0; i < kBins; ++i) {
