@@ -587,8 +587,8 @@ class Generator {
       if (eqs.empty()) return;
       o << "const tasc::EquationInfo " << var << "[] = {\n";
       for (const auto& e : eqs)
-        o << "    {" << quote(e.name) << ", " << quote(e.text) << ", " << quote(e.unit) << ", " << lit(e.tolerance)
-          << "},\n";
+        o << "    {" << quote(e.name) << ", " << quote(e.text) << ", " << quote(e.unit) << ", "
+          << lit(e.tolerance) << "},\n";
       o << "};\n";
     };
     equations("k_outputs", s_.outputs);

@@ -82,7 +82,9 @@ double now_s() {
 
 void percentiles(const char* what, std::vector<double>& us) {
   std::sort(us.begin(), us.end());
-  const auto at = [&](double q) { return us[static_cast<std::size_t>(q * static_cast<double>(us.size() - 1))]; };
+  const auto at = [&](double q) {
+    return us[static_cast<std::size_t>(q * static_cast<double>(us.size() - 1))];
+  };
   double sum = 0;
   for (double v : us) sum += v;
   std::printf("TIMING: %s: n %zu, mean %.1f us, p50 %.1f us, p99 %.1f us, max %.1f us\n", what, us.size(),
@@ -104,7 +106,8 @@ int main(int argc, char** argv) {
   can_filter filter{};
   filter.can_id = 0x100;
   filter.can_mask = (CAN_SFF_MASK & ~0x00fU) | CAN_EFF_FLAG | CAN_RTR_FLAG;
-  check(setsockopt(rx, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter) == 0, "CAN_RAW_FILTER 0x100/0x7f0");
+  check(setsockopt(rx, SOL_CAN_RAW, CAN_RAW_FILTER, &filter, sizeof filter) == 0,
+        "CAN_RAW_FILTER 0x100/0x7f0");
   const can_err_mask_t err_mask = CAN_ERR_MASK;
   check(setsockopt(rx, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) == 0,
         "CAN_RAW_ERR_FILTER all error classes");
@@ -130,8 +133,10 @@ int main(int argc, char** argv) {
 
   can_frame r1{}, r2{}, r3{}, extra{};
   check(recv_frame(rx, r1, 1000) && same(r1, a), "frame 0x101 (8 bytes) received with its data");
-  check(recv_frame(rx, r2, 1000) && same(r2, b), "frame 0x10a (3 bytes) received next: 0x200 was filtered out");
-  check(recv_frame(rx, r3, 1000) && same(r3, c), "frame 0x10f (0 bytes) received next: extended 0x105 was filtered out");
+  check(recv_frame(rx, r2, 1000) && same(r2, b),
+        "frame 0x10a (3 bytes) received next: 0x200 was filtered out");
+  check(recv_frame(rx, r3, 1000) && same(r3, c),
+        "frame 0x10f (0 bytes) received next: extended 0x105 was filtered out");
   check(!recv_frame(rx, extra, 200), "nothing else received (filtered ids stay out)");
   check(!recv_frame(tx, extra, 50), "the sending socket does not see its own frames");
 
@@ -152,7 +157,8 @@ int main(int argc, char** argv) {
       clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
       timespec t{};
       clock_gettime(CLOCK_MONOTONIC, &t);
-      late_us.push_back(1e6 * static_cast<double>(t.tv_sec - next.tv_sec) + 1e-3 * static_cast<double>(t.tv_nsec - next.tv_nsec));
+      late_us.push_back(1e6 * static_cast<double>(t.tv_sec - next.tv_sec) +
+                        1e-3 * static_cast<double>(t.tv_nsec - next.tv_nsec));
     }
     const double total = now_s() - t0;
     std::printf("TIMING: 1000 x 1 ms clock_nanosleep (absolute, periodic): %.3f s total\n", total);
