@@ -91,7 +91,7 @@ struct RunnerSettings {
   std::uint64_t cycles = 0;   // stop after this many cycles (0: no limit)
   OverrunPolicy overrun = OverrunPolicy::skip;
   std::size_t ring_capacity = 4096;          // records; rounded up to a power of two
-  std::int64_t io_deadline_ns = 10'000'000;  // watchdog deadline of one read or write; 0: off
+  std::int64_t io_deadline_ns = 50'000'000;  // watchdog deadline of one read or write; 0: off
   RealtimeSettings rt;
 };
 

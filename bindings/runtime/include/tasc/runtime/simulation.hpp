@@ -47,7 +47,7 @@ struct RunSettings {
   // ----- pacing -------------------------------------------------------------------------------
   bool realtime = false;  // true: paced in real time by the periodic runner (see above)
   realtime::OverrunPolicy overrun = realtime::OverrunPolicy::skip;
-  double watchdog_deadline = 0.01;   // s: a HAL read or write longer than this stops the drives; 0: off
+  double watchdog_deadline = 0.05;   // s: a HAL read or write longer than this stops the drives; 0: off
   std::size_t ring_capacity = 4096;  // records from the cycle to the logging thread
   realtime::RealtimeSettings rt;     // SCHED_FIFO priority, CPU, memory lock, prefault
 };

@@ -1,0 +1,102 @@
+// The real-time path does not allocate: the RoSta closed loop of `tasc run` (simulated drives
+// and sensors read, kernel step, commands written, timing statistics, ring hand-over) runs in
+// the periodic runner for more than 10 000 cycles after a warm-up, with the heap-allocation
+// counter of tests/support active on the cycle thread around every cycle's real-time
+// section. Any malloc / calloc / realloc / free / new / delete there fails the test. A second
+// run with one deliberate allocation in the section proves that the counter sees it.
+#include <gtest/gtest.h>
+#include <tasc/runtime/closed_loop.hpp>
+
+#include <rosta/rosta.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <new>
+
+#include "support/allocation_counter.hpp"
+
+namespace {
+
+using tasc::runtime::ClosedLoop;
+using tasc::runtime::RunResult;
+using tasc::runtime::RunSettings;
+using tasc::test::AllocationGuard;
+using Rosta = tasc::tasks::rosta::Task;
+
+constexpr std::uint64_t kWarmup = 200;
+
+std::atomic<long> g_allocations{0}, g_deallocations{0};
+std::atomic<std::uint64_t> g_counted_cycles{0};
+std::atomic<bool> g_allocate_once{false};
+
+// The guard lives on the cycle thread from Hooks::begin to Hooks::end of each cycle
+// (trivial thread-local storage: no TLS constructor, nothing allocated).
+alignas(AllocationGuard) thread_local unsigned char t_guard[sizeof(AllocationGuard)];
+thread_local bool t_active = false;
+
+struct CountingHooks {
+  static void begin(std::uint64_t cycle) noexcept {
+    if (cycle < kWarmup) return;
+    new (t_guard) AllocationGuard;
+    t_active = true;
+  }
+  static void end(std::uint64_t) noexcept {
+    if (!t_active) return;
+    auto* g = std::launder(reinterpret_cast<AllocationGuard*>(t_guard));
+    if (g_allocate_once.exchange(false)) {  // the positive control: an allocation in the section
+      int* volatile p = new int(1);
+      delete p;
+    }
+    const auto c = g->counts();
+    g_allocations += c.allocations;
+    g_deallocations += c.deallocations;
+    ++g_counted_cycles;
+    g->~AllocationGuard();
+    t_active = false;
+  }
+};
+
+RunSettings realtime_settings() {
+  RunSettings s;  // the RoSta task, as `tasc run`
+  s.realtime = true;
+  s.rate = 2000;  // 2 kHz: 13 001 periods in 6.5 s
+  s.seconds = 6.5;
+  s.log_rate = 100;
+  s.rt.warn = false;
+  return s;
+}
+
+TEST(RealtimeNoAllocation, ClosedLoopCyclesDoNotTouchTheHeap) {
+  g_allocations = 0;
+  g_deallocations = 0;
+  g_counted_cycles = 0;
+  ClosedLoop<Rosta> loop(realtime_settings());
+  const RunResult r = loop.run_realtime<CountingHooks>();
+  const std::uint64_t counted = g_counted_cycles.load();
+  std::printf("[ info ] %llu cycles counted after %llu warm-up cycles, %llu missed periods\n",
+              static_cast<unsigned long long>(counted), static_cast<unsigned long long>(kWarmup),
+              static_cast<unsigned long long>(r.realtime.report.missed_periods));
+  ASSERT_TRUE(r.realtime.enabled);
+  ASSERT_GE(counted, 10'000u) << "too few cycles ran to make the claim (machine too loaded?)";
+  EXPECT_EQ(counted + kWarmup, r.realtime.report.cycles);
+  EXPECT_EQ(g_allocations.load(), 0) << "the real-time cycle allocated";
+  EXPECT_EQ(g_deallocations.load(), 0) << "the real-time cycle freed memory";
+  EXPECT_EQ(r.faults, 0u);
+  EXPECT_EQ(r.realtime.report.faults, 0u);
+}
+
+TEST(RealtimeNoAllocation, TheCounterSeesAnAllocationInTheCycle) {
+  g_allocations = 0;
+  g_deallocations = 0;
+  g_counted_cycles = 0;
+  g_allocate_once = true;
+  RunSettings s = realtime_settings();
+  s.seconds = 0.5;
+  ClosedLoop<Rosta> loop(s);
+  (void)loop.run_realtime<CountingHooks>();
+  EXPECT_FALSE(g_allocate_once.load()) << "the control allocation did not run";
+  EXPECT_GE(g_allocations.load(), 1);
+  EXPECT_GE(g_deallocations.load(), 1);
+}
+
+}  // namespace
