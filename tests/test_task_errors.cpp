@@ -59,6 +59,8 @@ const BadFile kBadFiles[] = {
     {"missing_include.yaml", 5, "no_such_template.yaml' not found"},
     {"division_by_zero.yaml", 5, "the value of parameter 'stiffness' is not a finite number"},
     {"unknown_function.yaml", 16, "unknown function 'sinh'"},
+    {"rotation_divides_by_zero.yaml", 9, "'rot_x': '1/0' divides by zero"},
+    {"expression_not_finite.yaml", 9, "'tool.x * 1e999' has a constant part that is not finite"},
     {"nominal_not_a_coordinate.yaml", 16, "'nominal' names 'tool.w', which is not a coordinate"},
 };
 

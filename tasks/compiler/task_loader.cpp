@@ -348,9 +348,26 @@ class Loader {
   }
 
   ExprPtr expression(const NodePtr& n, const std::string& what) {
-    return parse_expression(
+    ExprPtr e = parse_expression(
         n->as_scalar(what), n->where,
         [&](const std::string& name, const SourceLocation& at) { return resolve_name(name, at); });
+    // Constant parts fold to numbers; what does not fold divides by zero, and a folded
+    // number can still be infinite (1e999, exp(1000)). Neither may reach generated code.
+    if (const char* why = non_finite_constant(e))
+      throw TaskError(n->where, what + ": '" + n->scalar + "' " + why);
+    return e;
+  }
+
+  /// Why a constant part of `e` is not a finite number, or nullptr if every one is.
+  static const char* non_finite_constant(const ExprPtr& e) {
+    if (e->is_num()) return std::isfinite(e->value) ? nullptr : "has a constant part that is not finite";
+    if (e->op == Expr::Op::Var) return nullptr;
+    std::set<Var> vars;
+    collect_vars(e, vars);
+    if (vars.empty()) return "divides by zero";
+    for (const auto& a : e->args)
+      if (const char* why = non_finite_constant(a)) return why;
+    return nullptr;
   }
 
   const CoordinateGroup* find_group(const std::string& name) const {
