@@ -150,6 +150,24 @@ TEST(TaskErrors, ExpressionErrorsPointIntoTheScalar) {
     EXPECT_THROW(tasc::taskc::parse_expression(text, at, resolve), TaskError) << text;
 }
 
+TEST(TaskErrors, ScalarColumnsCountFromTheFirstCharacterQuotedOrNot) {
+  // Column of the scalar's first character, whether plain, double- or single-quoted, so
+  // that a column inside an expression lands on the offending character.
+  const auto doc =
+      tasc::taskc::parse_document("plain: a + b\ndouble: \"a + b\"\nsingle: 'a + b'\n", "cols.yaml");
+  EXPECT_EQ(doc->get("plain")->where.column, 8);
+  EXPECT_EQ(doc->get("double")->where.column, 10);
+  EXPECT_EQ(doc->get("single")->where.column, 10);
+  // bad_expression.yaml line 18 is `    expr: "kz * * a.z"`: the second '*' is column 17.
+  try {
+    tasc::taskc::load_task(kTaskFiles + "/bad/bad_expression.yaml");
+    FAIL() << "bad_expression.yaml loaded";
+  } catch (const TaskError& e) {
+    EXPECT_EQ(e.where().line, 18) << e.what();
+    EXPECT_EQ(e.where().column, 17) << e.what();
+  }
+}
+
 // ----- good files --------------------------------------------------------------------------
 
 TEST(GoodTaskFile, MinimalLoadsAndGenerates) {

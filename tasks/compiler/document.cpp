@@ -95,12 +95,17 @@ void Node::expect_keys(const std::vector<std::string>& allowed, const std::strin
 
 namespace {
 
-NodePtr convert(const YAML::Node& y, const std::string& file) {
+NodePtr convert(const YAML::Node& y, const std::string& file, const std::string& text) {
   auto n = std::make_shared<Node>();
   const YAML::Mark m = y.Mark();
   n->where.file = file;
   n->where.line = m.line + 1;
   n->where.column = m.column + 1;
+  // yaml-cpp marks a quoted scalar at its opening quote; columns inside the scalar (an
+  // expression's parse error) count from its first character.
+  if (y.IsScalar() && m.pos >= 0 && static_cast<size_t>(m.pos) < text.size() &&
+      (text[static_cast<size_t>(m.pos)] == '"' || text[static_cast<size_t>(m.pos)] == '\''))
+    ++n->where.column;
   switch (y.Type()) {
     case YAML::NodeType::Undefined:
     case YAML::NodeType::Null: n->kind = Node::Kind::Null; break;
@@ -110,18 +115,18 @@ NodePtr convert(const YAML::Node& y, const std::string& file) {
       break;
     case YAML::NodeType::Sequence:
       n->kind = Node::Kind::Sequence;
-      for (const auto& item : y) n->items.push_back(convert(item, file));
+      for (const auto& item : y) n->items.push_back(convert(item, file, text));
       break;
     case YAML::NodeType::Map:
       n->kind = Node::Kind::Map;
       for (const auto& kv : y) {
-        NodePtr key = convert(kv.first, file);
+        NodePtr key = convert(kv.first, file, text);
         if (!key->is_scalar()) throw TaskError(key->where, "mapping keys must be scalars");
         for (const auto& [k, v] : n->entries)
           if (k->scalar == key->scalar)
             throw TaskError(key->where,
                             "duplicate key '" + key->scalar + "' (first at " + k->where.str() + ")");
-        n->entries.emplace_back(key, convert(kv.second, file));
+        n->entries.emplace_back(key, convert(kv.second, file, text));
       }
       break;
   }
@@ -132,7 +137,7 @@ NodePtr convert(const YAML::Node& y, const std::string& file) {
 
 NodePtr parse_document(const std::string& text, const std::string& file_name) {
   try {
-    return convert(YAML::Load(text), file_name);
+    return convert(YAML::Load(text), file_name, text);
   } catch (const YAML::Exception& e) {
     SourceLocation at{file_name, e.mark.line + 1, e.mark.column + 1, {}};
     throw TaskError(at, "YAML syntax: " + e.msg);
