@@ -1,5 +1,5 @@
-add_executable(tasc main.cpp task_commands.cpp run_command.cpp)
-target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::runtime CLI11::CLI11)
+add_executable(tasc main.cpp task_commands.cpp run_command.cpp dds_commands.cpp)
+target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::runtime tasc::dds CLI11::CLI11)
 find_program(TASC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT TASC_PYTHON_EXECUTABLE)
   set(TASC_PYTHON_EXECUTABLE /usr/bin/python3)

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <stdexcept>
 
+#include "dds_commands.hpp"
 #include "run_command.hpp"
 #include "task_commands.hpp"
 
@@ -12,6 +13,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   tasc::cli::add_task_commands(app);
   tasc::cli::add_run_command(app);
+  tasc::cli::add_dds_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,7 @@
 #include "run_command.hpp"
 
+#include "dds_commands.hpp"
+
 #include <tasc/runtime/simulation.hpp>
 
 #include <cstdio>
@@ -29,6 +31,7 @@ struct RunOptions {
   int cpu = realtime::kLastCpu;
   bool no_mlock = false;
   std::vector<std::string> teach, gains, blackouts, uncertainty;
+  DdsRunOptions dds;
 };
 
 std::pair<std::string, double> key_value(const std::string& s, const char* option) {
@@ -66,7 +69,10 @@ int run(RunOptions& o) {
                 static_cast<unsigned long long>(o.settings.seed));
     std::fflush(stdout);
   }
+  const auto bridge = make_dds_bridge(o.dds);
+  o.settings.telemetry = bridge.get();
   runtime::RunResult r = runtime::run_simulation(o.settings);
+  const std::string dds_line = bridge ? dds_summary(*bridge, o.dds) : "";
   std::filesystem::create_directories(o.out);
   const std::string csv = (std::filesystem::path(o.out) / "run.csv").string();
   runtime::write_csv(r, csv);
@@ -91,6 +97,7 @@ int run(RunOptions& o) {
     std::printf("time series: %s (%zu rows)\n%s\n", csv.c_str(), r.rows(), plot_status.c_str());
     std::printf("%s", runtime::timing_text(r).c_str());
   }
+  std::fprintf(o.json ? stderr : stdout, "%s", dds_line.c_str());
   return r.converged ? 0 : 1;
 }
 
@@ -141,6 +148,7 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::Range(2, 1 << 24))
       ->capture_default_str();
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
+  add_dds_run_options(*cmd, o->dds);
   cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");
   cmd->callback([o] {
     const int rc = run(*o);

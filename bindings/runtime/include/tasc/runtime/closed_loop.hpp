@@ -22,6 +22,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -55,6 +56,8 @@ class ClosedLoop {
       throw std::invalid_argument("run: rate, seconds and log rate must be > 0");
     if (s.log_rate > s.rate) throw std::invalid_argument("run: log rate above the control rate");
     if (!(s.watchdog_deadline >= 0)) throw std::invalid_argument("run: the watchdog deadline must be >= 0");
+    if (s.telemetry && !s.realtime)
+      throw std::invalid_argument("run: telemetry (--dds) needs the real-time loop (not --fast)");
   }
 
   RunResult run() { return s_.realtime ? run_realtime() : run_fast(); }
@@ -92,6 +95,7 @@ class ClosedLoop {
     rs.io_deadline_ns = static_cast<std::int64_t>(std::llround(s_.watchdog_deadline * 1e9));
     rs.rt = s_.rt;
     auto runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(app, rs);
+    if (s_.telemetry) s_.telemetry->begin(w->layout());
 
     // The non-real-time consumer: time-series rows from the ring, decimated by period.
     std::atomic<bool> consumer_failed{false}, producer_done{false};
@@ -117,6 +121,7 @@ class ClosedLoop {
     if (consumer_failed) throw std::runtime_error("run: the logging thread failed");
 
     const realtime::RunnerReport rep = runner->report();
+    if (s_.telemetry) s_.telemetry->end(rep);
     w->result.cycles = static_cast<int>(rep.cycles);
     auto& rt = w->result.realtime;
     rt.enabled = true;
@@ -330,7 +335,7 @@ class ClosedLoop {
     }
 
     void write(bool zero) {
-      if (zero) cmd.setZero();
+      if (zero || mode != LoopMode::run) cmd.setZero();
       for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(j)] = cmd[j];
       robot.write(drive_cmd);
     }
@@ -379,18 +384,80 @@ class ClosedLoop {
     }
 
     std::uint32_t last_faults = 0;
+
+    // ----- outside the loop: telemetry out, commands in (telemetry.hpp) -------------------------
+    LoopMode mode = LoopMode::run;
+    VectorY target_rates = VectorY::Constant(std::numeric_limits<double>::infinity());
+
+    /// A validated command, whole, at the cycle boundary (real-time: no allocation).
+    void apply(const LoopCommand& c) {
+      for (int k = 0; k < c.count && k < kMaxCommandChanges; ++k) {
+        const LoopChange& ch = c.changes[static_cast<size_t>(k)];
+        switch (ch.kind) {
+          case LoopChange::reference:
+            targets[ch.index] = ch.value;
+            kernel->references().set_target(ch.index, ch.value);
+            break;
+          case LoopChange::reference_rate:
+            target_rates[ch.index] = ch.value;
+            kernel->references().set_limits(target_rates,
+                                            VectorY::Constant(std::numeric_limits<double>::infinity()));
+            break;
+          case LoopChange::gain: kernel->set_gain(ch.index, ch.value); break;
+          case LoopChange::weight: kernel->set_output_weight(ch.index, ch.value); break;
+          case LoopChange::parameter: kernel->set_parameter(ch.index, ch.value); break;
+        }
+      }
+      if (c.mode != 0) mode = static_cast<LoopMode>(c.mode);
+    }
+
+    LoopLayout layout() const {
+      const auto& info = Task::info();
+      LoopLayout l;
+      l.task = info.name;
+      l.rate = s.rate;
+      for (const auto& o : info.outputs) {
+        l.outputs.emplace_back(o.name);
+        l.units.emplace_back(o.unit);
+        l.tolerances.push_back(o.tolerance);
+      }
+      for (const auto& c : info.robot) l.robot.emplace_back(c.name);
+      for (const auto& c : info.feature) l.features.emplace_back(c.name);
+      for (int k : subset) l.estimated.emplace_back(info.uncertainty[static_cast<size_t>(k)].name);
+      for (int j = 0; j < na; ++j) l.actuators.push_back("cmd." + std::to_string(j));
+      for (int i = 0; i < ny; ++i) {
+        l.targets.push_back(targets[i]);
+        l.target_rates.push_back(target_rates[i]);
+        l.gains.push_back(kernel->settings().gain[i]);
+        l.weights.push_back(kernel->settings().output_weight[i]);
+      }
+      for (const auto& p : info.parameters)
+        if (p.tunable) {
+          l.parameters.emplace_back(p.name);
+          l.parameter_index.push_back(p.index);
+          l.parameter_values.push_back(kernel->parameters()[p.index]);
+          l.parameter_min.push_back(p.min);
+          l.parameter_max.push_back(p.max);
+        }
+      return l;
+    }
   };
 
   // ----- the periodic runner's App -----------------------------------------------------------
   struct Row {
     std::uint64_t period = 0;
     std::array<double, kMaxColumns> values{};
+    VectorF f_hat = VectorF::Zero();  // telemetry only
+    LoopMode mode = LoopMode::run;
   };
 
   class Cycle {
    public:
     using State = Row;
-    explicit Cycle(World& w) : w_(w) {}
+    explicit Cycle(World& w)
+        : w_(w),
+          commands_(w.s.telemetry ? w.s.telemetry->commands() : nullptr),
+          applied_(w.s.telemetry ? w.s.telemetry->applied() : nullptr) {}
 
     bool read(const realtime::CycleTiming& t) {
       // The simulated drives have no separate channel: a zero commanded by the watchdog
@@ -399,6 +466,12 @@ class ClosedLoop {
       return w_.read(time(t), t.cycle == 0 ? 0.0 : static_cast<double>(t.periods_elapsed) * w_.dt);
     }
     void compute(const realtime::CycleTiming& t) {
+      if (commands_)  // the cycle boundary: commands validated outside, applied whole
+        while (const LoopCommand* c = commands_->front()) {
+          w_.apply(*c);
+          if (applied_) applied_->try_push(LoopCommandApplied{c->token, t.cycle});
+          commands_->release();
+        }
       w_.control(time(t), static_cast<double>(t.periods_elapsed) * w_.dt);
     }
     bool write(const realtime::CycleTiming& t) {
@@ -409,12 +482,18 @@ class ClosedLoop {
     void snapshot(const realtime::CycleTiming& t, Row& r) const {
       r.period = t.period;
       w_.row(time(t), r.values);
+      if (w_.s.telemetry) {
+        r.f_hat = w_.kernel->feature_estimate();
+        r.mode = w_.mode;
+      }
     }
 
    private:
     double time(const realtime::CycleTiming& t) const { return static_cast<double>(t.period) * w_.dt; }
     World& w_;
     std::atomic<bool> zero_{false};
+    realtime::SpscRing<LoopCommand>* commands_;
+    realtime::SpscRing<LoopCommandApplied>* applied_;
   };
 
   /// The logging thread: drains the ring, keeps the first record of every decimation slot
@@ -426,6 +505,7 @@ class ClosedLoop {
     std::uint64_t last_slot = 0, last_logged = 0;
     bool any = false;
     Row last;
+    LoopState state;
     const auto log = [&](const Row& r) {
       w.result.data.insert(w.result.data.end(), r.values.begin(),
                            r.values.begin() + static_cast<long>(width));
@@ -438,6 +518,7 @@ class ClosedLoop {
         const Row& r = rec->state;
         const std::uint64_t slot = r.period / static_cast<std::uint64_t>(w.decimation);
         if (!any || slot > last_slot) log(r);
+        if (LoopTelemetry* tel = w.s.telemetry) publish(*tel, runner, w, rec->timing, r, state);
         last_slot = slot;
         any = true;
         last = r;
@@ -448,6 +529,35 @@ class ClosedLoop {
     }
     if (any && last.period != last_logged) log(last);
   }
+
+  /// One record to the telemetry (the logging thread). Mode stop ends the run.
+  template <class Runner>
+  static void publish(LoopTelemetry& tel, Runner& runner, const World& w, const realtime::CycleTiming& t,
+                      const Row& r, LoopState& s) {
+    s.timing = t;
+    s.mode = r.mode;
+    s.nq = nq, s.na = na, s.ny = ny, s.nf = Task::nf, s.ne = static_cast<int>(w.subset.size());
+    int c = 0;
+    s.t = r.values[c++];
+    for (int i = 0; i < ny; ++i) {
+      s.y[i] = r.values[c++];
+      s.y_d[i] = r.values[c++];
+      s.valid[i] = r.values[c++] != 0;
+    }
+    for (int i = 0; i < nq; ++i) s.q[i] = r.values[c++];
+    for (int j = 0; j < na; ++j) s.command[j] = r.values[c++];
+    for (int k = 0; k < s.ne; ++k) s.u_hat[k] = r.values[c++];
+    s.kernel_faults = static_cast<std::uint32_t>(r.values[c++]);
+    for (int i = 0; i < Task::nf; ++i) s.f_hat[i] = r.f_hat[i];
+    s.overruns = runner.overruns();
+    s.missed_periods = runner.missed_periods();
+    s.ring_dropped = runner.ring().dropped();
+    tel.state(s);
+    if (r.mode == LoopMode::stop) runner.request_stop();
+  }
+  static_assert(kMaxColumns > 0 && nq <= kMaxTelemetrySize && na <= kMaxTelemetrySize &&
+                    ny <= kMaxTelemetrySize && Task::nf <= kMaxTelemetrySize && nu <= kMaxTelemetrySize,
+                "the task is too large for LoopState (kMaxTelemetrySize)");
 
   template <class H>
   static void bins(const H& h, std::vector<std::array<std::int64_t, 3>>& out) {

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <tasc/realtime/periodic_runner.hpp>
+#include <tasc/runtime/telemetry.hpp>
 
 #include <array>
 #include <cstdint>
@@ -50,6 +51,9 @@ struct RunSettings {
   double watchdog_deadline = 0.05;   // s: a HAL read or write longer than this stops the drives; 0: off
   std::size_t ring_capacity = 4096;  // records from the cycle to the logging thread
   realtime::RealtimeSettings rt;     // SCHED_FIFO priority, CPU, memory lock, prefault
+
+  // ----- outside the loop (real-time runs only) ---------------------------------------------
+  LoopTelemetry* telemetry = nullptr;  // state out, commands in (the DDS bridge); not owned
 };
 
 /// The timing of a real-time run (RunSettings::realtime).

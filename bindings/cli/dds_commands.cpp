@@ -1,0 +1,431 @@
+// `tasc run --dds`, `tasc monitor` and `tasc set` (docs/dds.md).
+#include "dds_commands.hpp"
+
+#include <tasc/dds/endpoint.hpp>
+#include <tasc/realtime/rt_setup.hpp>
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include "tasc_msgs.h"
+
+namespace tasc::cli {
+
+namespace {
+
+void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
+  cmd.add_option("--domain", n.domain_id, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  cmd.add_option("--namespace", n.ns, "topic namespace: rt/<namespace>/state, ...")->capture_default_str();
+  cmd.add_option("--dds-interface", n.interface,
+                 "network interface to use instead of loopback (multicast allowed on it)");
+  cmd.add_option("--dds-config", n.config,
+                 "Cyclone DDS configuration (XML or file://path) instead of the built-in one (loopback only, "
+                 "no multicast)");
+}
+
+// ----- JSON output -------------------------------------------------------------------------------
+std::string jnum(double v) {
+  if (!std::isfinite(v)) return v > 0 ? "\"inf\"" : v < 0 ? "\"-inf\"" : "\"nan\"";
+  char b[32];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+std::string jstr(const char* s) {
+  std::string o = "\"";
+  for (const char* p = s ? s : ""; *p; ++p) {
+    if (*p == '"' || *p == '\\') o += '\\';
+    if (static_cast<unsigned char>(*p) < 0x20) continue;
+    o += *p;
+  }
+  return o + "\"";
+}
+template <class Seq>
+std::string jseq(const Seq& s) {
+  std::string o = "[";
+  for (std::uint32_t i = 0; i < s._length; ++i) {
+    if (i) o += ",";
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(s._buffer[0])>, char*>)
+      o += jstr(s._buffer[i]);
+    else if constexpr (std::is_same_v<std::remove_cvref_t<decltype(s._buffer[0])>, bool>)
+      o += s._buffer[i] ? "true" : "false";
+    else
+      o += jnum(s._buffer[i]);
+  }
+  return o + "]";
+}
+
+std::string state_json(const tasc_msgs_msg_dds__State_& s, std::int64_t take_ns) {
+  std::ostringstream o;
+  o << "{\"state\": {\"cycle\": " << s.cycle << ", \"period\": " << s.period << ", \"t\": " << jnum(s.t)
+    << ", \"mode\": " << int(s.mode) << ", \"kernel_faults\": " << s.kernel_faults
+    << ", \"runner_faults\": " << s.runner_faults << ", \"y\": " << jseq(s.y) << ", \"y_d\": " << jseq(s.y_d)
+    << ", \"valid\": " << jseq(s.valid) << ", \"q\": " << jseq(s.q) << ", \"command\": " << jseq(s.command)
+    << ", \"f_hat\": " << jseq(s.f_hat) << ", \"u_hat\": " << jseq(s.u_hat)
+    << ", \"latency_ns\": " << s.latency_ns << ", \"compute_ns\": " << s.compute_ns
+    << ", \"overrun\": " << (s.overrun ? "true" : "false") << ", \"overruns\": " << s.overruns
+    << ", \"missed_periods\": " << s.missed_periods << ", \"ring_dropped\": " << s.ring_dropped
+    << ", \"publish_ns\": " << s.publish_ns << ", \"take_ns\": " << take_ns << "}}";
+  return o.str();
+}
+
+std::string diagnostics_json(const tasc_msgs_msg_dds__Diagnostics_& d, double seconds_after_start) {
+  std::ostringstream o;
+  o << "{\"diagnostics\": {\"task\": " << jstr(d.task) << ", \"cycle\": " << d.cycle
+    << ", \"rate\": " << jnum(d.rate) << ", \"mode\": " << int(d.mode)
+    << ", \"commands_enabled\": " << (d.commands_enabled ? "true" : "false")
+    << ", \"kernel_faults\": " << d.kernel_faults << ", \"runner_faults\": " << d.runner_faults
+    << ", \"faults\": [";
+  for (std::uint32_t i = 0; i < d.faults._length; ++i)
+    o << (i ? ", " : "") << "{\"node\": " << jstr(d.faults._buffer[i].node)
+      << ", \"code\": " << d.faults._buffer[i].code << ", \"text\": " << jstr(d.faults._buffer[i].text)
+      << "}";
+  o << "], \"overruns\": " << d.overruns << ", \"missed_periods\": " << d.missed_periods
+    << ", \"ring_dropped\": " << d.ring_dropped << ", \"dds_dropped\": " << d.dds_dropped
+    << ", \"latency_max_ns\": " << d.latency_max_ns << ", \"compute_max_ns\": " << d.compute_max_ns
+    << ", \"drives\": [";
+  for (std::uint32_t i = 0; i < d.drives._length; ++i)
+    o << (i ? ", " : "") << "{\"name\": " << jstr(d.drives._buffer[i].name)
+      << ", \"state\": " << jstr(d.drives._buffer[i].state) << "}";
+  o << "], \"outputs\": " << jseq(d.outputs) << ", \"units\": " << jseq(d.units)
+    << ", \"tolerances\": " << jseq(d.tolerances) << ", \"robot\": " << jseq(d.robot)
+    << ", \"estimated\": " << jseq(d.estimated) << ", \"targets\": " << jseq(d.targets)
+    << ", \"target_rates\": " << jseq(d.target_rates) << ", \"gains\": " << jseq(d.gains)
+    << ", \"weights\": " << jseq(d.weights) << ", \"parameters\": " << jseq(d.parameters)
+    << ", \"parameter_values\": " << jseq(d.parameter_values)
+    << ", \"finished\": " << (d.finished ? "true" : "false")
+    << ", \"received_after_s\": " << jnum(seconds_after_start) << "}}";
+  return o.str();
+}
+
+// ----- tasc monitor --------------------------------------------------------------------------------
+struct MonitorOptions {
+  dds::NetworkSettings net;
+  long count = 0;  // states, 0: until interrupted
+  bool json = false, diagnostics_only = false, latency = false;
+  double timeout = 10, refresh = 0.2;
+};
+
+/// Copies of the strings the interactive display needs.
+struct Names {
+  std::string task;
+  std::vector<std::string> outputs, units;
+  std::vector<double> weights;
+  bool known = false;
+};
+
+int monitor(const MonitorOptions& o) {
+  dds::Participant p(o.net);
+  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
+                                                    dds::topic_name(o.net, "diagnostics"),
+                                                    dds::TopicQos::diagnostics);
+  std::unique_ptr<dds::Reader<tasc_msgs_msg_dds__State_>> state;
+  if (!o.diagnostics_only)
+    state = std::make_unique<dds::Reader<tasc_msgs_msg_dds__State_>>(
+        p, tasc_msgs_msg_dds__State__desc, dds::topic_name(o.net, "state"), dds::TopicQos::state_all);
+  const std::int64_t t0 = realtime::monotonic_ns();
+  std::int64_t last_data = t0, last_draw = 0;
+  long states = 0;
+  Names names;
+  std::vector<std::int64_t> latencies;
+  if (o.latency) latencies.reserve(static_cast<size_t>(std::max(0L, o.count)));
+  std::string screen;
+  const auto draw = [&](const tasc_msgs_msg_dds__State_& s) {
+    std::ostringstream out;
+    out << "\033[H\033[J"
+        << "tasc monitor  " << dds::topic_name(o.net, "state") << "  domain " << o.net.domain_id << "\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "task %s  cycle %llu  t %.3f s  mode %s  faults %u/%u\n",
+                  names.task.c_str(), static_cast<unsigned long long>(s.cycle), s.t,
+                  runtime::to_string(static_cast<runtime::LoopMode>(s.mode)), s.kernel_faults,
+                  s.runner_faults);
+    out << line;
+    std::snprintf(
+        line, sizeof line, "latency %.1f us  compute %.1f us  overruns %llu  missed %llu  ring drops %llu\n",
+        s.latency_ns / 1e3, s.compute_ns / 1e3, static_cast<unsigned long long>(s.overruns),
+        static_cast<unsigned long long>(s.missed_periods), static_cast<unsigned long long>(s.ring_dropped));
+    out << line;
+    std::snprintf(line, sizeof line, "%-16s %14s %14s %14s %-6s %s\n", "output", "reference", "value",
+                  "error", "unit", "");
+    out << line;
+    for (std::uint32_t i = 0; i < s.y._length; ++i) {
+      const std::string name = i < names.outputs.size() ? names.outputs[i] : "y[" + std::to_string(i) + "]";
+      const std::string unit = i < names.units.size() ? names.units[i] : "";
+      const bool off = i < names.weights.size() && names.weights[i] == 0;
+      const bool valid = i < s.valid._length && s.valid._buffer[i];
+      std::snprintf(line, sizeof line, "%-16s %14.6g %14.6g %14.6g %-6s %s%s\n", name.c_str(),
+                    s.y_d._buffer[i], s.y._buffer[i], s.y._buffer[i] - s.y_d._buffer[i], unit.c_str(),
+                    valid ? "" : "not seen ", off ? "constraint off" : "");
+      out << line;
+    }
+    std::fputs(out.str().c_str(), stdout);
+    std::fflush(stdout);
+  };
+  for (;;) {
+    bool got = false;
+    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
+      got = true;
+      names.known = true;
+      names.task = d.task ? d.task : "";
+      names.outputs.clear();
+      names.units.clear();
+      for (std::uint32_t i = 0; i < d.outputs._length; ++i) names.outputs.emplace_back(d.outputs._buffer[i]);
+      for (std::uint32_t i = 0; i < d.units._length; ++i) names.units.emplace_back(d.units._buffer[i]);
+      names.weights.assign(d.weights._buffer, d.weights._buffer + d.weights._length);
+      if (o.json || o.diagnostics_only)
+        std::printf("%s\n",
+                    diagnostics_json(d, static_cast<double>(realtime::monotonic_ns() - t0) * 1e-9).c_str());
+    });
+    if (o.diagnostics_only && got) return 0;
+    if (state)
+      state->take([&](const tasc_msgs_msg_dds__State_& s) {
+        const std::int64_t take = realtime::monotonic_ns();
+        got = true;
+        if (o.count > 0 && states >= o.count) return;
+        ++states;
+        if (o.latency)
+          latencies.push_back(take - s.publish_ns);
+        else if (o.json)
+          std::printf("%s\n", state_json(s, take).c_str());
+        else if (take - last_draw >= static_cast<std::int64_t>(o.refresh * 1e9)) {
+          draw(s);
+          last_draw = take;
+        }
+      });
+    const std::int64_t now = realtime::monotonic_ns();
+    if (got) {
+      last_data = now;
+      if (o.json) std::fflush(stdout);
+    }
+    if (o.count > 0 && states >= o.count) break;
+    if (o.timeout > 0 && now - last_data > static_cast<std::int64_t>(o.timeout * 1e9)) {
+      std::fprintf(stderr, "tasc monitor: nothing on %s for %.1f s (domain %d)%s\n",
+                   dds::topic_name(o.net, o.diagnostics_only ? "diagnostics" : "state").c_str(), o.timeout,
+                   o.net.domain_id,
+                   states ? "" : ": is `tasc run --dds` running with the same --domain/--namespace?");
+      return 1;
+    }
+    if (state)
+      state->wait(DDS_MSECS(20));
+    else
+      diag.wait(DDS_MSECS(20));
+  }
+  if (o.latency) {
+    std::sort(latencies.begin(), latencies.end());
+    const auto q = [&](double f) {
+      return latencies.empty() ? 0.0
+                               : static_cast<double>(latencies[static_cast<size_t>(std::min<double>(
+                                     static_cast<double>(latencies.size()) - 1,
+                                     std::floor(f * static_cast<double>(latencies.size()))))]);
+    };
+    std::printf(
+        "{\"samples\": %zu, \"min_ns\": %.0f, \"median_ns\": %.0f, \"p99_ns\": %.0f, \"max_ns\": %.0f}\n",
+        latencies.size(), q(0), q(0.5), q(0.99), q(1.0));
+  }
+  return 0;
+}
+
+// ----- tasc set --------------------------------------------------------------------------------------
+struct SetOptions {
+  dds::NetworkSettings net;
+  std::vector<std::string> references, rates, gains, weights, parameters;
+  std::string mode;
+  int raw_mode = -1;
+  double timeout = 10;
+  bool json = false;
+};
+
+dds::NamedValues parse(const std::vector<std::string>& items, const char* option) {
+  dds::NamedValues v;
+  for (const auto& s : items) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos) throw CLI::ValidationError(option, "expected NAME=VALUE, got '" + s + "'");
+    try {
+      size_t used = 0;
+      const double x = std::stod(s.substr(eq + 1), &used);
+      if (used != s.size() - eq - 1) throw std::invalid_argument("trailing");
+      v.emplace_back(s.substr(0, eq), x);
+    } catch (const std::exception&) {
+      throw CLI::ValidationError(option, "'" + s.substr(eq + 1) + "' is not a number");
+    }
+  }
+  return v;
+}
+
+int set(const SetOptions& o) {
+  dds::CommandRequest req;
+  req.references = parse(o.references, "--reference");
+  req.reference_rates = parse(o.rates, "--reference-rate");
+  req.gains = parse(o.gains, "--gain");
+  req.weights = parse(o.weights, "--weight");
+  req.parameters = parse(o.parameters, "--parameter");
+  if (!o.mode.empty()) req.mode = static_cast<std::uint8_t>(o.mode == "run" ? 1 : o.mode == "hold" ? 2 : 3);
+  if (o.raw_mode >= 0) req.mode = static_cast<std::uint8_t>(o.raw_mode);
+
+  dds::Participant p(o.net);
+  dds::Reader<tasc_msgs_msg_dds__CommandReply_> replies(p, tasc_msgs_msg_dds__CommandReply__desc,
+                                                        dds::topic_name(o.net, "command_reply"),
+                                                        dds::TopicQos::command);
+  dds::Writer<tasc_msgs_msg_dds__Command_> commands(
+      p, tasc_msgs_msg_dds__Command__desc, dds::topic_name(o.net, "command"), dds::TopicQos::command);
+  const std::int64_t deadline = realtime::monotonic_ns() + static_cast<std::int64_t>(o.timeout * 1e9);
+  while (commands.matched() < 1 || replies.matched() < 1) {
+    if (realtime::monotonic_ns() > deadline) {
+      std::fprintf(stderr,
+                   "tasc set: no run reads %s on domain %d within %.1f s (is `tasc run --dds --dds-commands` "
+                   "running with the same --domain/--namespace?)\n",
+                   dds::topic_name(o.net, "command").c_str(), o.net.domain_id, o.timeout);
+      return 1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const std::string client = "tasc-set-" + std::to_string(getpid());
+  const std::uint64_t id = static_cast<std::uint64_t>(realtime::monotonic_ns());
+  std::vector<std::vector<tasc_msgs_msg_dds__NamedValue_>> storage;
+  const auto seq = [&](const dds::NamedValues& v) {
+    auto& s = storage.emplace_back();
+    for (const auto& [name, value] : v) s.push_back({const_cast<char*>(name.c_str()), value});
+    dds_sequence_tasc_msgs_msg_dds__NamedValue_ out{};
+    out._buffer = s.data();
+    out._length = out._maximum = static_cast<std::uint32_t>(s.size());
+    out._release = false;
+    return out;
+  };
+  storage.reserve(5);
+  tasc_msgs_msg_dds__Command_ c{};
+  c.client = const_cast<char*>(client.c_str());
+  c.id = id;
+  c.mode = req.mode;
+  c.references = seq(req.references);
+  c.reference_rates = seq(req.reference_rates);
+  c.gains = seq(req.gains);
+  c.weights = seq(req.weights);
+  c.parameters = seq(req.parameters);
+  commands.write(c);
+  for (;;) {
+    bool done = false, accepted = false;
+    std::string reason;
+    std::uint64_t cycle = 0;
+    replies.take([&](const tasc_msgs_msg_dds__CommandReply_& r) {
+      if (r.id != id || client != (r.client ? r.client : "")) return;
+      done = true;
+      accepted = r.accepted;
+      reason = r.reason ? r.reason : "";
+      cycle = r.applied_cycle;
+    });
+    if (done) {
+      if (o.json)
+        std::printf("{\"accepted\": %s, \"reason\": %s, \"applied_cycle\": %llu}\n",
+                    accepted ? "true" : "false", jstr(reason.c_str()).c_str(),
+                    static_cast<unsigned long long>(cycle));
+      else if (accepted)
+        std::printf("accepted: applied at cycle %llu\n", static_cast<unsigned long long>(cycle));
+      else
+        std::printf("rejected: %s\n", reason.c_str());
+      return accepted ? 0 : 3;
+    }
+    if (realtime::monotonic_ns() > deadline) {
+      std::fprintf(stderr, "tasc set: no reply on %s within %.1f s\n",
+                   dds::topic_name(o.net, "command_reply").c_str(), o.timeout);
+      return 1;
+    }
+    replies.wait(DDS_MSECS(50));
+  }
+}
+
+}  // namespace
+
+void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
+  run.add_flag("--dds", o.enabled,
+               "publish the state over DDS (rt/<namespace>/state, diagnostics, joint_states; docs/dds.md)");
+  add_network_options(run, o.bridge.network);
+  run.add_flag("--dds-commands", o.bridge.commands,
+               "read rt/<namespace>/command (references, gains, weights, parameters, mode) from the network");
+  run.add_option("--dds-reference-span", o.bridge.limits.reference_span,
+                 "commanded references stay within the start target +- this many output tolerances")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  run.add_option("--dds-gain-max", o.bridge.limits.gain_max, "largest commanded K_p, 1/s")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  run.add_option("--dds-diagnostics-period", o.bridge.diagnostics_period,
+                 "seconds between diagnostics samples (also sent on every change)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+}
+
+std::unique_ptr<dds::DdsBridge> make_dds_bridge(const DdsRunOptions& o) {
+  if (!o.enabled) {
+    if (o.bridge.commands) throw std::invalid_argument("run: --dds-commands needs --dds");
+    return nullptr;
+  }
+  return std::make_unique<dds::DdsBridge>(o.bridge);
+}
+
+std::string dds_summary(const dds::DdsBridge& b, const DdsRunOptions& o) {
+  if (const std::string e = b.error(); !e.empty()) throw std::runtime_error("the DDS publisher failed: " + e);
+  const dds::BridgeStats s = b.stats();
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "dds: %s on domain %d: %llu states published, %llu dropped; %llu diagnostics; commands %s "
+                "(%llu accepted, %llu rejected)\n",
+                dds::topic_name(o.bridge.network, "state").c_str(), o.bridge.network.domain_id,
+                static_cast<unsigned long long>(s.states_published),
+                static_cast<unsigned long long>(s.states_dropped),
+                static_cast<unsigned long long>(s.diagnostics_published), o.bridge.commands ? "on" : "off",
+                static_cast<unsigned long long>(s.commands_accepted),
+                static_cast<unsigned long long>(s.commands_rejected));
+  return line;
+}
+
+void add_dds_commands(CLI::App& app) {
+  auto mo = std::make_shared<MonitorOptions>();
+  CLI::App* m = app.add_subcommand("monitor", "show the live state of a `tasc run --dds`");
+  add_network_options(*m, mo->net);
+  m->add_option("--count", mo->count, "stop after this many states (0: run until interrupted)")
+      ->check(CLI::NonNegativeNumber);
+  m->add_flag("--json", mo->json,
+              "one JSON line per state and per diagnostics sample instead of the live display");
+  m->add_flag("--diagnostics", mo->diagnostics_only, "print the first diagnostics sample as JSON and exit");
+  m->add_flag("--latency", mo->latency,
+              "measure publish -> take latency over --count states, print min/median/p99/max as JSON");
+  m->add_option("--timeout", mo->timeout, "give up after this many seconds without data (0: never)")
+      ->capture_default_str();
+  m->add_option("--refresh", mo->refresh, "seconds between redraws of the live display")
+      ->capture_default_str();
+  m->callback([mo] {
+    if (mo->latency && mo->count <= 0) throw CLI::ValidationError("--latency", "needs --count N");
+    const int rc = monitor(*mo);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+
+  auto so = std::make_shared<SetOptions>();
+  CLI::App* s =
+      app.add_subcommand("set", "send a command to a `tasc run --dds --dds-commands` and print the reply");
+  add_network_options(*s, so->net);
+  s->add_option("--reference", so->references, "y_d target of an output, NAME=VALUE");
+  s->add_option("--reference-rate", so->rates,
+                "max |ydot_d| of an output's reference, NAME=VALUE (inf: step)");
+  s->add_option("--gain", so->gains, "K_p of an output, NAME=VALUE");
+  s->add_option("--weight", so->weights, "constraint weight of an output, NAME=VALUE (0: off)");
+  s->add_option("--parameter", so->parameters, "tunable task parameter, NAME=VALUE");
+  s->add_option("--mode", so->mode, "run, hold (drives zero) or stop (drives zero, the run ends)")
+      ->check(CLI::IsMember({"run", "hold", "stop"}));
+  s->add_option("--raw-mode", so->raw_mode, "send this mode number as is (tests of the validation)")
+      ->check(CLI::Range(0, 255))
+      ->group("");
+  s->add_option("--timeout", so->timeout, "seconds to wait for the run and its reply")->capture_default_str();
+  s->add_flag("--json", so->json, "print the reply as JSON");
+  s->callback([so] {
+    const int rc = set(*so);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+}  // namespace tasc::cli

@@ -1,0 +1,111 @@
+#include <tasc/dds/command_validation.hpp>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace tasc::dds {
+
+namespace {
+
+struct Rejected {
+  std::string reason;
+};
+
+[[noreturn]] void reject(const char* kind, const std::string& what) {
+  throw Rejected{std::string(kind) + ": " + what};
+}
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(9);
+  s << v;
+  return s.str();
+}
+
+int index_of(const std::vector<std::string>& names, const std::string& name) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace
+
+Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, const CommandLimits& limits) {
+  Validation v;
+  runtime::LoopCommand& out = v.command;
+  try {
+    if (c.mode > static_cast<std::uint8_t>(runtime::LoopMode::stop))
+      reject(kMalformed,
+             "mode " + std::to_string(c.mode) + " is not 0 (unchanged), 1 (run), 2 (hold) or 3 (stop)");
+    const size_t total = c.references.size() + c.reference_rates.size() + c.gains.size() + c.weights.size() +
+                         c.parameters.size();
+    if (total == 0 && c.mode == 0) reject(kMalformed, "the command changes nothing");
+    if (total > static_cast<size_t>(runtime::kMaxCommandChanges))
+      reject(kMalformed,
+             std::to_string(total) + " changes, at most " + std::to_string(runtime::kMaxCommandChanges));
+    out.mode = c.mode;
+
+    const auto each = [&](const NamedValues& values, const char* field, runtime::LoopChange::Kind kind) {
+      std::set<std::string> seen;
+      const bool parameter = kind == runtime::LoopChange::parameter;
+      for (const auto& [name, value] : values) {
+        const std::string where = std::string(field) + " '" + name + "'";
+        if (name.empty()) reject(kMalformed, std::string(field) + ": an empty name");
+        if (!seen.insert(name).second) reject(kMalformed, where + " is given twice");
+        const int i = index_of(parameter ? layout.parameters : layout.outputs, name);
+        if (i < 0)
+          reject(kUnknownName, where + ": no " + (parameter ? "tunable parameter" : "output") + " of task " +
+                                   layout.task + " has that name");
+        const bool rate_inf = kind == runtime::LoopChange::reference_rate && value == INFINITY;
+        if (!std::isfinite(value) && !rate_inf) reject(kNonFinite, where + " = " + num(value));
+        const auto k = static_cast<size_t>(i);
+        switch (kind) {
+          case runtime::LoopChange::reference: {
+            const double span = limits.reference_span * layout.tolerances[k];
+            if (std::abs(value - layout.targets[k]) > span)
+              reject(kOutOfLimits, where + " = " + num(value) + " is outside " +
+                                       num(layout.targets[k] - span) + " .. " +
+                                       num(layout.targets[k] + span) + " " + layout.units[k] +
+                                       " (start target +- " + num(limits.reference_span) + " tolerances)");
+            break;
+          }
+          case runtime::LoopChange::reference_rate:
+            if (!(value > 0)) reject(kOutOfLimits, where + " = " + num(value) + " must be > 0 (inf: step)");
+            break;
+          case runtime::LoopChange::gain:
+            if (value < 0 || value > limits.gain_max)
+              reject(kOutOfLimits,
+                     where + " = " + num(value) + " is outside 0 .. " + num(limits.gain_max) + " 1/s");
+            break;
+          case runtime::LoopChange::weight:
+            if (value < 0 || value > limits.weight_max)
+              reject(kOutOfLimits, where + " = " + num(value) + " is outside 0 .. " + num(limits.weight_max) +
+                                       " (0 switches the constraint off)");
+            break;
+          case runtime::LoopChange::parameter:
+            if (value < layout.parameter_min[k] || value > layout.parameter_max[k])
+              reject(kOutOfLimits, where + " = " + num(value) + " is outside " +
+                                       num(layout.parameter_min[k]) + " .. " + num(layout.parameter_max[k]));
+            break;
+        }
+        runtime::LoopChange& ch = out.changes[static_cast<size_t>(out.count++)];
+        ch.kind = kind;
+        ch.index = parameter ? layout.parameter_index[k] : i;
+        ch.value = value;
+      }
+    };
+    each(c.references, "reference", runtime::LoopChange::reference);
+    each(c.reference_rates, "reference rate", runtime::LoopChange::reference_rate);
+    each(c.gains, "gain", runtime::LoopChange::gain);
+    each(c.weights, "weight", runtime::LoopChange::weight);
+    each(c.parameters, "parameter", runtime::LoopChange::parameter);
+    v.accepted = true;
+  } catch (const Rejected& r) {
+    v = Validation{};
+    v.reason = r.reason;
+  }
+  return v;
+}
+
+}  // namespace tasc::dds
