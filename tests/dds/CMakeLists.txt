@@ -1,0 +1,19 @@
+# DDS: the bridge with a real subscriber in-process, and tasc run / monitor / set across
+# processes (loopback, the built-in configuration). Each test has a domain id of its own and
+# each process a namespace of its own (rt/test<pid>/...), so parallel runs never meet.
+add_executable(test_dds_bridge test_dds_bridge.cpp)
+target_link_libraries(test_dds_bridge PRIVATE GTest::gtest_main tasc::dds)
+tasc_warnings(test_dds_bridge)
+gtest_discover_tests(test_dds_bridge TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 120 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=150)
+
+set(domain 160)
+foreach(case state_matches_csv late_diagnostics commands_reference commands_constraint_off_on commands_rejected
+             no_delay_from_dds)
+  add_test(NAME dds.cli.${case}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dds_cli_test.py $<TARGET_FILE:tasc> ${domain}
+                   ${CMAKE_CURRENT_BINARY_DIR}/${case} ${case})
+  set_tests_properties(dds.cli.${case} PROPERTIES TIMEOUT 120 LABELS dds PASS_REGULAR_EXPRESSION "PASS ${case}"
+                                                  FAIL_REGULAR_EXPRESSION "FAIL:")
+  math(EXPR domain "${domain} + 1")
+endforeach()

@@ -1,0 +1,272 @@
+#!/usr/bin/python3
+"""End-to-end DDS tests: `tasc run --dds` in one process, `tasc monitor` / `tasc set` in others.
+
+usage: dds_cli_test.py TASC DOMAIN WORKDIR CASE
+Every case runs on loopback (the built-in configuration), on its own domain id and under a
+namespace unique to this process, so parallel runs never meet.
+"""
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+TASC, DOMAIN, WORK, CASE = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
+NS = "test%d/tasc" % os.getpid()
+NET = ["--domain", DOMAIN, "--namespace", NS]
+os.makedirs(WORK, exist_ok=True)
+
+
+def fail(msg):
+    print("FAIL: " + msg)
+    sys.exit(1)
+
+
+def check(cond, msg):
+    if not cond:
+        fail(msg)
+    print("ok: " + msg)
+
+
+def start_run(out, *args):
+    cmd = [TASC, "run", "--dds", "--no-plots", "--json", "--out", out] + NET + list(args)
+    return subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def finish_run(p, timeout=60):
+    out, err = p.communicate(timeout=timeout)
+    if not out.strip():
+        fail("tasc run printed no summary; stderr: " + err)
+    return json.loads(out), err
+
+
+def tasc(*args, timeout=30):
+    return subprocess.run([TASC] + list(args), capture_output=True, text=True, timeout=timeout)
+
+
+def read_csv(path):
+    with open(path) as f:
+        rows = list(csv.reader(f))
+    head = rows[0]
+    return head, [[float(x) for x in r] for r in rows[1:]]
+
+
+def close(a, b):
+    return abs(a - b) <= 1e-9 * max(1.0, abs(a), abs(b))
+
+
+def diagnostics():
+    r = tasc("monitor", "--diagnostics", "--timeout", "5", *NET)
+    if r.returncode != 0:
+        fail("monitor --diagnostics: " + r.stderr)
+    return json.loads(r.stdout.splitlines()[0])["diagnostics"]
+
+
+def wait_running(seconds=10):
+    """Until the run publishes state (monitor gets one sample)."""
+    r = tasc("monitor", "--count", "1", "--json", "--timeout", str(seconds), *NET)
+    if r.returncode != 0:
+        fail("no state from the run: " + r.stderr)
+
+
+def set_cmd(*args):
+    r = tasc("set", "--json", "--timeout", "10", *NET, *args)
+    if r.returncode not in (0, 3):
+        fail("tasc set %s: exit %d: %s %s" % (args, r.returncode, r.stdout, r.stderr))
+    return r.returncode, json.loads(r.stdout)
+
+
+# ----- the cases ---------------------------------------------------------------------------------
+def state_matches_csv():
+    out = os.path.join(WORK, "run")
+    run = start_run(out, "--seconds", "4", "--log-rate", "1000")
+    mon = subprocess.run([TASC, "monitor", "--count", "1500", "--json", "--timeout", "10"] + NET,
+                         capture_output=True, text=True, timeout=60)
+    summary, _ = finish_run(run)
+    check(mon.returncode == 0, "monitor got 1500 states (%s)" % mon.stderr.strip())
+    states = [json.loads(l)["state"] for l in mon.stdout.splitlines() if l.startswith('{"state"')]
+    check(len(states) == 1500, "1500 state lines")
+    cycles = [s["cycle"] for s in states]
+    check(all(b > a for a, b in zip(cycles, cycles[1:])), "cycle numbers strictly increasing")
+    periods = [s["period"] for s in states]
+    check(all(b > a for a, b in zip(periods, periods[1:])), "periods strictly increasing")
+    head, rows = read_csv(os.path.join(out, "run.csv"))
+    col = {n: i for i, n in enumerate(head)}
+    by_period = {round(r[0] * 1000): r for r in rows}
+    outputs = [n for n in head if n + ".ref" in col]
+    robot = [n for n in head if n.startswith("q.")]
+    cmds = [n for n in head if n.startswith("cmd.")]
+    uhat = [n for n in head if n.startswith("uhat.")]
+    matched = 0
+    for s in states:
+        r = by_period.get(s["period"])
+        if r is None:
+            continue
+        matched += 1
+        if not close(s["t"], r[0]):
+            fail("period %d: t %r vs CSV %r" % (s["period"], s["t"], r[0]))
+        for i, n in enumerate(outputs):
+            if not (close(s["y"][i], r[col[n]]) and close(s["y_d"][i], r[col[n + ".ref"]])
+                    and float(s["valid"][i]) == r[col[n + ".valid"]]):
+                fail("period %d output %s: dds %r/%r/%r vs CSV %r/%r/%r" % (
+                    s["period"], n, s["y"][i], s["y_d"][i], s["valid"][i], r[col[n]], r[col[n + ".ref"]],
+                    r[col[n + ".valid"]]))
+        for names, key in ((robot, "q"), (cmds, "command"), (uhat, "u_hat")):
+            check_vals = [r[col[n]] for n in names]
+            if len(s[key]) != len(names) or not all(close(a, b) for a, b in zip(s[key], check_vals)):
+                fail("period %d: %s %r vs CSV %r" % (s["period"], key, s[key], check_vals))
+        if s["kernel_faults"] != int(r[col["faults"]]):
+            fail("period %d: faults differ" % s["period"])
+    check(matched >= 1400, "%d of 1500 states found in the CSV by period, all equal to its row" % matched)
+    check(len(states[0]["f_hat"]) == 24, "f_hat has the 24 feature coordinates")
+    check(summary["converged"], "the run converged")
+
+
+def late_diagnostics():
+    out = os.path.join(WORK, "run")
+    # Diagnostics every 60 s: a subscriber that joins after the first sample gets it only
+    # through transient-local durability.
+    run = start_run(out, "--seconds", "5", "--dds-diagnostics-period", "60")
+    wait_running()
+    time.sleep(1.0)
+    t0 = time.monotonic()
+    d = diagnostics()
+    took = time.monotonic() - t0
+    finish_run(run)
+    check(d["task"] == "rosta" and len(d["outputs"]) == 11 and len(d["robot"]) == 9,
+          "diagnostics name the task, its 11 outputs and 9 robot coordinates")
+    check(d["received_after_s"] < 2.0, "the late subscriber got the diagnostics %.3f s after it joined "
+          "(the publisher sends every 60 s)" % d["received_after_s"])
+    check(d["commands_enabled"] is False, "commands are off by default")
+    check(len(d["gains"]) == 11 and len(d["targets"]) == 11 and all(w == 1 for w in d["weights"]),
+          "the latest settings are in the diagnostics")
+    print("monitor process took %.3f s" % took)
+    r = tasc("set", "--timeout", "2", "--gain", "a.force_z=1", *NET)
+    check(r.returncode == 1 and "no run reads" in r.stderr, "without --dds-commands nobody reads commands")
+
+
+def commands_reference():
+    out = os.path.join(WORK, "run")
+    run = start_run(out, "--seconds", "8", "--dds-commands")
+    wait_running()
+    rc, reply = set_cmd("--reference", "a.force_z=-8")
+    check(rc == 0 and reply["accepted"] and reply["applied_cycle"] > 0, "reference change accepted: %r" % reply)
+    d = diagnostics()
+    check(d["targets"][0] == -8, "diagnostics show the new target")
+    summary, err = finish_run(run)
+    o = summary["outputs"][0]
+    check(o["name"] == "a.force_z" and o["reference"] == -8, "the run's reference is the commanded one")
+    check(abs(o["final"] + 8) <= o["tolerance"], "a.force_z moved to the new reference: %r" % o["final"])
+    head, rows = read_csv(os.path.join(out, "run.csv"))
+    ref = head.index("a.force_z.ref")
+    check(rows[0][ref] == -10 and rows[-1][ref] == -8, "the CSV reference column steps from -10 to -8")
+    check("1 accepted, 0 rejected" in err, "the run counted one accepted command")
+
+
+def commands_constraint_off_on():
+    out = os.path.join(WORK, "run")
+    run = start_run(out, "--seconds", "9", "--dds-commands")
+    wait_running()
+    rc, reply = set_cmd("--weight", "a.force_z=0", "--reference", "a.force_z=-7")
+    check(rc == 0 and reply["accepted"], "constraint off with a new reference: accepted")
+    time.sleep(2.0)
+    r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
+    s = json.loads(r.stdout.splitlines()[-1])["state"]
+    check(s["y_d"][0] == -7 and abs(s["y"][0] + 7) > 1.0,
+          "with its constraint off a.force_z does not follow its reference (y %.3f, y_d -7)" % s["y"][0])
+    d = diagnostics()
+    check(d["weights"][0] == 0, "diagnostics show the constraint off")
+    rc, reply = set_cmd("--weight", "a.force_z=1")
+    check(rc == 0 and reply["accepted"], "constraint on again: accepted")
+    summary, _ = finish_run(run)
+    o = summary["outputs"][0]
+    check(abs(o["final"] + 7) <= o["tolerance"], "switched on, a.force_z reaches -7: %r" % o["final"])
+
+
+def commands_rejected():
+    out = os.path.join(WORK, "run")
+    run = start_run(out, "--seconds", "6", "--dds-commands")
+    wait_running()
+    before = diagnostics()
+    cases = [
+        (("--gain", "a.force_z=1", "--gain", "a.force_z=2"), "malformed: gain 'a.force_z' is given twice"),
+        (("--raw-mode", "9"), "malformed: mode 9"),
+        (("--raw-mode", "0"), "malformed: the command changes nothing"),
+        (("--reference", "b.u=0.01", "--gain", "b.u=nan"), "non-finite: gain 'b.u' = nan"),
+        (("--reference", "a.force_z=inf"), "non-finite: reference 'a.force_z' = inf"),
+        (("--reference", "b.u=0.01", "--reference", "a.force_z=100"), "out of limits: reference 'a.force_z' = 100"),
+        (("--gain", "a.force_z=1e6"), "out of limits: gain 'a.force_z' = 1000000"),
+        (("--weight", "a.force_z=-1"), "out of limits: weight 'a.force_z' = -1"),
+        (("--reference", "b.u=0.01", "--weight", "no.such=0"), "unknown name: weight 'no.such'"),
+        (("--parameter", "nosuch=1"), "unknown name: parameter 'nosuch'"),
+    ]
+    for args, reason in cases:
+        rc, reply = set_cmd(*args)
+        check(rc == 3 and not reply["accepted"] and reply["reason"].startswith(reason),
+              "%s -> rejected '%s'" % (" ".join(args), reply["reason"]))
+    after = diagnostics()
+    for key in ("targets", "gains", "weights", "target_rates", "parameter_values"):
+        check(before[key] == after[key], "rejected commands changed no %s" % key)
+    check(after["mode"] == 1, "mode still run")
+    summary, err = finish_run(run)
+    head, rows = read_csv(os.path.join(out, "run.csv"))
+    for n in ("a.force_z.ref", "b.u.ref"):
+        i = head.index(n)
+        check(len(set(r[i] for r in rows[1:])) == 1, "the CSV's %s never changed" % n)
+    check("0 accepted, %d rejected" % len(cases) in err, "the run counted %d rejections" % len(cases))
+
+
+def no_delay_from_dds():
+    """A stopped subscriber or none at all must not delay the loop."""
+    seconds = "3"
+    def plain(tag):
+        p = subprocess.run([TASC, "run", "--no-plots", "--json", "--seconds", seconds, "--out",
+                            os.path.join(WORK, tag)], capture_output=True, text=True, timeout=60)
+        return json.loads(p.stdout)
+    results = {"plain": [], "stopped": [], "none": []}
+    for rep in range(2):
+        results["plain"].append(plain("plain%d" % rep))
+        # DDS with a subscriber that is SIGSTOPped while matched.
+        run = start_run(os.path.join(WORK, "stopped%d" % rep), "--seconds", seconds)
+        mon = subprocess.Popen([TASC, "monitor", "--json", "--timeout", "0"] + NET,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(0.5)
+        mon.send_signal(signal.SIGSTOP)
+        t0 = time.monotonic()
+        s, err = finish_run(run)
+        wall = time.monotonic() - t0
+        mon.send_signal(signal.SIGCONT)
+        mon.kill()
+        mon.wait()
+        check(wall < float(seconds) + 5, "the run with a stopped subscriber ended in time (%.1f s)" % wall)
+        results["stopped"].append(s)
+        run = start_run(os.path.join(WORK, "none%d" % rep), "--seconds", seconds)
+        s, _ = finish_run(run)
+        results["none"].append(s)
+    def total(kind, key):
+        if key == "ring_dropped":
+            return sum(r["realtime"]["ring"]["dropped"] for r in results[kind])
+        return sum(r["realtime"][key] for r in results[kind])
+    cycles = total("plain", "cycles")
+    for kind in ("plain", "stopped", "none"):
+        print("%-8s overruns %d, missed %d, ring dropped %d, wake-up p99 %s" % (
+            kind, total(kind, "overruns"), total(kind, "missed_periods"), total(kind, "ring_dropped"),
+            [r["realtime"]["latency_ns"]["p99"] for r in results[kind]]))
+    slack = max(10, int(0.005 * cycles))
+    base = total("plain", "overruns")
+    for kind in ("stopped", "none"):
+        check(total(kind, "overruns") <= 2 * base + slack,
+              "%s subscriber: %d overruns vs %d without DDS (allowed 2x + %d for the machine's load)" % (
+                  kind, total(kind, "overruns"), base, slack))
+        check(total(kind, "ring_dropped") == 0, "%s subscriber: the logging thread never fell behind" % kind)
+
+
+CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference,
+                                  commands_constraint_off_on, commands_rejected, no_delay_from_dds)}
+if CASE not in CASES:
+    fail("unknown case " + CASE)
+CASES[CASE]()
+print("PASS " + CASE)

@@ -1,0 +1,246 @@
+// The DDS bridge in one process with a real subscriber on its own participant (Cyclone on
+// loopback): every state arrives in order with its contents, the JointState view has the
+// ROS 2 layout, and the publisher does not leak over 1e5 samples. Plus the command validator.
+#include <gtest/gtest.h>
+#include <tasc/dds/bridge.hpp>
+#include <tasc/dds/endpoint.hpp>
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include "tasc_msgs.h"
+
+namespace {
+
+using namespace tasc;
+
+/// The test's own domain (CMake gives each test executable one) and a namespace of its own.
+dds::NetworkSettings network() {
+  dds::NetworkSettings n;
+  const char* d = std::getenv("TASC_TEST_DDS_DOMAIN");
+  n.domain_id = d ? std::atoi(d) : 150;
+  n.ns = "gtest" + std::to_string(getpid()) + "/tasc";
+  return n;
+}
+
+runtime::LoopLayout layout() {
+  runtime::LoopLayout l;
+  l.task = "demo";
+  l.rate = 1000;
+  l.outputs = {"a.force_z", "b.u"};
+  l.units = {"N", ""};
+  l.tolerances = {0.2, 0.001};
+  l.robot = {"arm.q1", "arm.q2", "cart.x_r"};
+  l.features = {"f0", "f1", "f2", "f3", "f4", "f5"};
+  l.actuators = {"cmd.0", "cmd.1"};
+  l.targets = {-10, 0};
+  l.target_rates = {INFINITY, INFINITY};
+  l.gains = {2, 2};
+  l.weights = {1, 1};
+  l.parameters = {"a.kz"};
+  l.parameter_index = {3};
+  l.parameter_values = {1000};
+  l.parameter_min = {0};
+  l.parameter_max = {1e300};
+  return l;
+}
+
+runtime::LoopState state(std::uint64_t k) {
+  runtime::LoopState s;
+  s.timing.cycle = k;
+  s.timing.period = k;
+  s.t = static_cast<double>(k) * 1e-3;
+  s.nq = 3, s.na = 2, s.ny = 2, s.nf = 6, s.ne = 0;
+  for (int i = 0; i < 3; ++i) s.q[i] = static_cast<double>(k) + 0.1 * i;
+  s.y[0] = -static_cast<double>(k);
+  s.y_d[0] = -10;
+  s.valid[0] = true;
+  return s;
+}
+
+long rss_kib() {
+  std::ifstream f("/proc/self/statm");
+  long pages = 0, resident = 0;
+  f >> pages >> resident;
+  return resident * (sysconf(_SC_PAGESIZE) / 1024);
+}
+
+TEST(DdsBridge, EveryStateArrivesInOrderAndJointStateHasTheRosLayout) {
+  const auto net = network();
+  dds::BridgeSettings bs;
+  bs.network = net;
+  dds::DdsBridge bridge(bs);
+  dds::Participant sub(net);
+  dds::Reader<tasc_msgs_msg_dds__State_> states(sub, tasc_msgs_msg_dds__State__desc,
+                                                dds::topic_name(net, "state"), dds::TopicQos::state_all);
+  dds::Reader<sensor_msgs_msg_dds__JointState_> joints(sub, sensor_msgs_msg_dds__JointState__desc,
+                                                       dds::topic_name(net, "joint_states"),
+                                                       dds::TopicQos::state_all);
+  bridge.begin(layout());
+  for (int i = 0; i < 500 && (states.matched() < 1 || joints.matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(states.matched(), 1) << "no discovery on loopback";
+  std::uint64_t next = 0;
+  int joint_samples = 0;
+  for (std::uint64_t k = 0; k < 200; ++k) {
+    bridge.state(state(k));
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+    states.take([&](const tasc_msgs_msg_dds__State_& s) {
+      EXPECT_EQ(s.cycle, next) << "lost or reordered on loopback";
+      ASSERT_EQ(s.q._length, 3u);
+      EXPECT_EQ(s.q._buffer[2], static_cast<double>(s.cycle) + 0.2);
+      EXPECT_EQ(s.y._buffer[0], -static_cast<double>(s.cycle));
+      EXPECT_TRUE(s.valid._buffer[0]);
+      EXPECT_EQ(s.f_hat._length, 6u);
+      next = s.cycle + 1;
+    });
+    joints.take([&](const sensor_msgs_msg_dds__JointState_& j) {
+      ASSERT_EQ(j.name._length, 3u);
+      EXPECT_STREQ(j.name._buffer[2], "cart.x_r");
+      ASSERT_EQ(j.position._length, 3u);
+      EXPECT_GT(j.header.stamp.sec, 1'600'000'000);  // wall clock, as ROS 2 stamps
+      ++joint_samples;
+    });
+  }
+  for (int i = 0; i < 100 && next < 200; ++i) {
+    states.wait(DDS_MSECS(10));
+    states.take([&](const tasc_msgs_msg_dds__State_& s) {
+      EXPECT_EQ(s.cycle, next);
+      next = s.cycle + 1;
+    });
+  }
+  EXPECT_EQ(next, 200u);
+  EXPECT_GT(joint_samples, 150);
+  bridge.end({});
+  EXPECT_EQ(bridge.error(), "");
+  EXPECT_EQ(bridge.stats().states_published, 200u);
+}
+
+TEST(DdsBridge, PublisherDoesNotLeakOver1e5Samples) {
+  const auto net = network();
+  dds::BridgeSettings bs;
+  bs.network = net;
+  bs.network.ns += "/leak";
+  dds::DdsBridge bridge(bs);
+  dds::Participant sub(bs.network);
+  dds::Reader<tasc_msgs_msg_dds__State_> states(
+      sub, tasc_msgs_msg_dds__State__desc, dds::topic_name(bs.network, "state"), dds::TopicQos::state_all);
+  bridge.begin(layout());
+  for (int i = 0; i < 500 && states.matched() < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(states.matched(), 1);
+  std::uint64_t taken = 0;
+  const auto drain = [&] { taken += static_cast<std::uint64_t>(states.take([](const auto&) {})); };
+  long warm = 0;
+  constexpr std::uint64_t kWarm = 10'000, kTotal = 110'000;
+  for (std::uint64_t k = 0; k < kTotal; ++k) {
+    bridge.state(state(k));
+    if (k % 256 == 255) {  // the ring holds 4096: let the publisher keep up
+      std::this_thread::sleep_for(std::chrono::microseconds(300));
+      drain();
+    }
+    if (k == kWarm) warm = rss_kib();
+  }
+  for (int i = 0; i < 200 && bridge.stats().states_published + bridge.stats().states_dropped < kTotal; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  drain();
+  const long grown = rss_kib() - warm;
+  bridge.end({});
+  const auto st = bridge.stats();
+  EXPECT_EQ(st.states_published + st.states_dropped, kTotal);
+  EXPECT_GT(st.states_published, kTotal * 9 / 10) << "the publisher fell far behind";
+  // Best effort over UDP at full speed loses some on the way; the subscriber must see many.
+  EXPECT_GT(taken, kTotal / 10) << "the subscriber saw too few";
+  EXPECT_LT(grown, 1024) << "resident memory grew by " << grown << " KiB over " << kTotal - kWarm
+                         << " samples";
+  std::printf("resident memory growth over %llu samples: %ld KiB\n",
+              static_cast<unsigned long long>(kTotal - kWarm), grown);
+}
+
+// ----- validation ------------------------------------------------------------------------------------
+TEST(CommandValidation, AcceptsAWholeCommandAsFixedSizeChanges) {
+  dds::CommandRequest c;
+  c.mode = 2;
+  c.references = {{"a.force_z", -8}};
+  c.reference_rates = {{"b.u", INFINITY}};
+  c.weights = {{"b.u", 0}};
+  c.parameters = {{"a.kz", 500}};
+  const auto v = dds::validate(c, layout(), {});
+  ASSERT_TRUE(v.accepted) << v.reason;
+  EXPECT_EQ(v.command.mode, 2);
+  ASSERT_EQ(v.command.count, 4);
+  EXPECT_EQ(v.command.changes[0].kind, runtime::LoopChange::reference);
+  EXPECT_EQ(v.command.changes[3].index, 3) << "a parameter change carries its index into P";
+}
+
+TEST(CommandValidation, EachReasonIsNamedAndNothingIsKept) {
+  const auto reason = [](dds::CommandRequest c) {
+    const auto v = dds::validate(c, layout(), {});
+    EXPECT_FALSE(v.accepted);
+    EXPECT_EQ(v.command.count, 0) << "a rejected command carries no change";
+    return v.reason;
+  };
+  dds::CommandRequest c;
+  EXPECT_EQ(reason(c), "malformed: the command changes nothing");
+  c.mode = 4;
+  EXPECT_EQ(reason(c).rfind("malformed: mode 4", 0), 0u);
+  c = {};
+  c.gains = {{"b.u", 1}, {"b.u", 2}};
+  EXPECT_EQ(reason(c), "malformed: gain 'b.u' is given twice");
+  c = {};
+  c.gains = {{"", 1}};
+  EXPECT_EQ(reason(c), "malformed: gain: an empty name");
+  c = {};
+  c.references = {{"a.force_z", -9}, {"b.u", NAN}};
+  EXPECT_EQ(reason(c), "non-finite: reference 'b.u' = nan");
+  c = {};
+  c.reference_rates = {{"b.u", -1}};
+  EXPECT_EQ(reason(c).rfind("out of limits: reference rate 'b.u'", 0), 0u);
+  c = {};
+  c.references = {{"a.force_z", -10 + 20.1}};
+  EXPECT_EQ(reason(c).rfind("out of limits: reference 'a.force_z' = 10.1 is outside -30 .. 10 N", 0), 0u);
+  c = {};
+  c.parameters = {{"a.kz", -1}};
+  EXPECT_EQ(reason(c).rfind("out of limits: parameter 'a.kz' = -1", 0), 0u);
+  c = {};
+  c.weights = {{"z.none", 0}};
+  EXPECT_EQ(reason(c).rfind("unknown name: weight 'z.none'", 0), 0u);
+  c = {};
+  for (int i = 0; i < 65; ++i) c.gains.push_back({"g" + std::to_string(i), 1});
+  EXPECT_EQ(reason(c).rfind("malformed: 65 changes", 0), 0u);
+}
+
+TEST(DdsNetwork, DefaultConfigurationIsLoopbackWithoutMulticast) {
+  dds::NetworkSettings n;
+  const std::string c = dds::network_config(n);
+  EXPECT_NE(c.find("<NetworkInterface name=\"lo\"/>"), std::string::npos);
+  EXPECT_NE(c.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
+  n.interface = "eth0";
+  EXPECT_NE(dds::network_config(n).find("name=\"eth0\""), std::string::npos);
+  n.interface = "a\"b";
+  EXPECT_THROW(dds::network_config(n), std::invalid_argument);
+  n.domain_id = 300;
+  EXPECT_THROW(dds::Participant p(n), std::invalid_argument);
+  EXPECT_EQ(dds::topic_name({}, "state"), "rt/tasc/state");
+}
+
+TEST(DdsNetwork, AFailedCallNamesItAndCycloneReason) {
+  dds::NetworkSettings n = network();
+  n.config = "<CycloneDDS><Domain><General><NoSuchSetting>1</NoSuchSetting></General></Domain></CycloneDDS>";
+  n.domain_id = n.domain_id + 1;
+  try {
+    dds::Participant p(n);
+    FAIL() << "a bad configuration was accepted";
+  } catch (const dds::DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("dds_create_domain"), std::string::npos) << e.what();
+    EXPECT_LT(e.code(), 0);
+  }
+}
+
+}  // namespace
