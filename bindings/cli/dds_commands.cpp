@@ -7,6 +7,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -120,7 +122,71 @@ struct Names {
   bool known = false;
 };
 
+/// Publish -> take latency, taken in a data-available listener on Cyclone's receive thread
+/// (no second wake-up of an application thread; ddsperf's default mode as well).
+struct LatencyProbe {
+  std::vector<std::int64_t> ns;
+  std::atomic<std::size_t> count{0};
+  std::atomic<int> error{0};
+};
+
+void on_state(dds_entity_t reader, void* arg) {
+  auto& probe = *static_cast<LatencyProbe*>(arg);
+  std::array<void*, 16> samples{};
+  std::array<dds_sample_info_t, 16> infos{};
+  const dds_return_t n = dds_take(reader, samples.data(), infos.data(), samples.size(), samples.size());
+  const std::int64_t now = realtime::monotonic_ns();
+  if (n < 0) {
+    probe.error = n;
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    const std::size_t k = probe.count.load(std::memory_order_relaxed);
+    if (infos[static_cast<size_t>(i)].valid_data && k < probe.ns.size()) {
+      probe.ns[k] =
+          now - static_cast<const tasc_msgs_msg_dds__State_*>(samples[static_cast<size_t>(i)])->publish_ns;
+      probe.count.store(k + 1, std::memory_order_release);
+    }
+  }
+  if (n > 0 && dds_return_loan(reader, samples.data(), n) < 0) probe.error = -1;
+}
+
+int measure_latency(const MonitorOptions& o) {
+  LatencyProbe probe;
+  probe.ns.assign(static_cast<size_t>(o.count), 0);
+  dds::Participant p(o.net);
+  dds::Listener listener(&probe);
+  dds_lset_data_available(listener.get(), on_state);
+  dds::Reader<tasc_msgs_msg_dds__State_> state(p, tasc_msgs_msg_dds__State__desc,
+                                               dds::topic_name(o.net, "state"), dds::TopicQos::state_all,
+                                               &listener);
+  std::size_t seen = 0;
+  std::int64_t last_data = realtime::monotonic_ns();
+  while (probe.count.load(std::memory_order_acquire) < probe.ns.size()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    const std::int64_t now = realtime::monotonic_ns();
+    if (const std::size_t c = probe.count.load(std::memory_order_acquire); c != seen)
+      seen = c, last_data = now;
+    if (probe.error) throw dds::DdsError("dds_take in the listener", probe.error);
+    if (o.timeout > 0 && now - last_data > static_cast<std::int64_t>(o.timeout * 1e9)) {
+      std::fprintf(stderr, "tasc monitor: %zu of %ld states within the timeout\n", seen, o.count);
+      return 1;
+    }
+  }
+  std::vector<std::int64_t> v = probe.ns;
+  std::sort(v.begin(), v.end());
+  const auto q = [&](double f) {
+    return static_cast<double>(
+        v[std::min(v.size() - 1, static_cast<size_t>(f * static_cast<double>(v.size())))]);
+  };
+  std::printf(
+      "{\"samples\": %zu, \"min_ns\": %.0f, \"median_ns\": %.0f, \"p99_ns\": %.0f, \"max_ns\": %.0f}\n",
+      v.size(), q(0), q(0.5), q(0.99), q(1.0));
+  return 0;
+}
+
 int monitor(const MonitorOptions& o) {
+  if (o.latency) return measure_latency(o);
   dds::Participant p(o.net);
   dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
                                                     dds::topic_name(o.net, "diagnostics"),
@@ -133,8 +199,6 @@ int monitor(const MonitorOptions& o) {
   std::int64_t last_data = t0, last_draw = 0;
   long states = 0;
   Names names;
-  std::vector<std::int64_t> latencies;
-  if (o.latency) latencies.reserve(static_cast<size_t>(std::max(0L, o.count)));
   std::string screen;
   const auto draw = [&](const tasc_msgs_msg_dds__State_& s) {
     std::ostringstream out;
@@ -189,9 +253,7 @@ int monitor(const MonitorOptions& o) {
         got = true;
         if (o.count > 0 && states >= o.count) return;
         ++states;
-        if (o.latency)
-          latencies.push_back(take - s.publish_ns);
-        else if (o.json)
+        if (o.json)
           std::printf("%s\n", state_json(s, take).c_str());
         else if (take - last_draw >= static_cast<std::int64_t>(o.refresh * 1e9)) {
           draw(s);
@@ -215,18 +277,6 @@ int monitor(const MonitorOptions& o) {
       state->wait(DDS_MSECS(20));
     else
       diag.wait(DDS_MSECS(20));
-  }
-  if (o.latency) {
-    std::sort(latencies.begin(), latencies.end());
-    const auto q = [&](double f) {
-      return latencies.empty() ? 0.0
-                               : static_cast<double>(latencies[static_cast<size_t>(std::min<double>(
-                                     static_cast<double>(latencies.size()) - 1,
-                                     std::floor(f * static_cast<double>(latencies.size()))))]);
-    };
-    std::printf(
-        "{\"samples\": %zu, \"min_ns\": %.0f, \"median_ns\": %.0f, \"p99_ns\": %.0f, \"max_ns\": %.0f}\n",
-        latencies.size(), q(0), q(0.5), q(0.99), q(1.0));
   }
   return 0;
 }

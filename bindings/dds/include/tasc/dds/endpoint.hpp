@@ -40,14 +40,16 @@ class Writer {
 template <class T>
 class Reader {
  public:
-  Reader(const Participant& p, const dds_topic_descriptor_t& type, const std::string& name, TopicQos kind)
+  /// `listener` (optional): callbacks on Cyclone's receive thread, e.g. data_available.
+  Reader(const Participant& p, const dds_topic_descriptor_t& type, const std::string& name, TopicQos kind,
+         const Listener* listener = nullptr)
       : name_(name) {
     Qos q;
     set_qos(q, kind);
     topic_ = Entity(dds_create_topic(p.get(), &type, name.c_str(), q.get(), nullptr),
                     "dds_create_topic(" + name + ")");
-    reader_ =
-        Entity(dds_create_reader(p.get(), topic_.get(), q.get(), nullptr), "dds_create_reader(" + name + ")");
+    reader_ = Entity(dds_create_reader(p.get(), topic_.get(), q.get(), listener ? listener->get() : nullptr),
+                     "dds_create_reader(" + name + ")");
     waitset_ = Entity(dds_create_waitset(p.get()), "dds_create_waitset(" + name + ")");
     cond_ = Entity(dds_create_readcondition(reader_.get(), DDS_ANY_STATE),
                    "dds_create_readcondition(" + name + ")");

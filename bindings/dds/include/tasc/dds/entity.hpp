@@ -71,4 +71,20 @@ class Qos {
   dds_qos_t* q_;
 };
 
+/// A listener (dds_create_listener / dds_delete_listener); its callbacks run on Cyclone's
+/// receive thread.
+class Listener {
+ public:
+  explicit Listener(void* arg) : l_(dds_create_listener(arg)) {
+    if (!l_) throw std::runtime_error("dds: dds_create_listener failed (out of memory)");
+  }
+  Listener(const Listener&) = delete;
+  Listener& operator=(const Listener&) = delete;
+  ~Listener() { dds_delete_listener(l_); }
+  dds_listener_t* get() const noexcept { return l_; }
+
+ private:
+  dds_listener_t* l_;
+};
+
 }  // namespace tasc::dds
