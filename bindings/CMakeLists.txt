@@ -1,2 +1,4 @@
 add_subdirectory(runtime)
 add_subdirectory(cli)
+add_subdirectory(c)
+add_subdirectory(python)

@@ -88,3 +88,7 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/CMakeLists.txt)
 endif()
 add_subdirectory(hal)
 add_subdirectory(realtime)
+
+# The faces: the C API, the Python module, the installed package.
+add_subdirectory(c)
+add_subdirectory(python)

@@ -5,8 +5,9 @@ Fig. 5: the cart coordinates x_r, y_r, psi_r (solid) and their references (dashe
 
 Used by `tasc run` (after the loop, never inside it) and importable from Python:
 
-    from tasc.plotting import plot_run
-    plot_run("out/run/run.csv", "out/run")
+    from tasc.plotting import plot_run, plot_result
+    plot_run("out/run/run.csv", "out/run")      # a run.csv written by `tasc run`
+    plot_result(tasc.run("rosta"), "out/py")    # a tasc.RunResult from Python
 
 Command line: python3 plotting.py RUN.csv OUT_DIR [--task NAME]
 """
@@ -68,12 +69,26 @@ _TITLES = {
 
 
 def plot_run(csv_path, out_dir, task=None):
+    """Draws the plots of a run.csv; returns the files made."""
+    header, data = read_run(csv_path)
+    return plot_series(header, data, out_dir, task)
+
+
+def plot_result(result, out_dir, task=None):
+    """Draws the plots of a tasc.RunResult (tasc.run); returns the files made."""
+    header = list(result.columns)
+    data = {name: [float(v) for v in result.data[:, k]] for k, name in enumerate(header)}
+    os.makedirs(out_dir, exist_ok=True)
+    return plot_series(header, data, out_dir, task or result.task)
+
+
+def plot_series(header, data, out_dir, task=None):
+    """Draws Fig. 4 (outputs) and Fig. 5 (cart) from columns `header` and data name -> values."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    header, data = read_run(csv_path)
     t = data["t"]
     kinds, cart = _groups(_outputs(header))
     title = f"tasc run{': ' + task if task else ''}"

@@ -1,0 +1,91 @@
+"""Bad input becomes a Python exception whose message says what was wrong."""
+import numpy as np
+import pytest
+
+import tasc
+
+
+@pytest.fixture
+def rosta():
+    return tasc.Task("rosta")
+
+
+def test_unknown_task():
+    with pytest.raises(ValueError, match=r"unknown task 'nosuchtask' \(compiled tasks: rosta, tripod_laser"):
+        tasc.Task("nosuchtask")
+    with pytest.raises(ValueError, match="unknown task 'nosuchtask'"):
+        tasc.Kernel("nosuchtask")
+    with pytest.raises(ValueError, match="unknown task 'nosuchtask'"):
+        tasc.run("nosuchtask", seconds=1)
+
+
+def test_wrong_shapes(rosta):
+    q, f, u = rosta.nominal_q, rosta.nominal_f, rosta.nominal_u
+    with pytest.raises(ValueError, match=r"chi_q must have shape \(9,\) for task 'rosta', got shape \(8,\)"):
+        rosta.evaluate(q[:8], f, u)
+    with pytest.raises(ValueError, match=r"chi_f must have shape \(24,\) for task 'rosta', got shape \(4, 6\)"):
+        rosta.evaluate(q, f.reshape(4, 6), u)
+    with pytest.raises(ValueError, match=r"chi_u must have shape \(30,\)"):
+        rosta.resolve_features(q, np.zeros(31))
+    with pytest.raises(ValueError, match="chi_q: expected an array of 9 numbers"):
+        rosta.evaluate("abc", f, u)
+    with pytest.raises(ValueError, match=r"parameters must have shape"):
+        rosta.parameters = np.zeros(rosta.sizes["p"] + 1)
+
+
+def test_non_finite(rosta):
+    q, f, u = rosta.nominal_q, rosta.nominal_f.copy(), rosta.nominal_u
+    f[3] = np.nan
+    with pytest.raises(ValueError, match=r"chi_f\[3\] is not finite"):
+        rosta.evaluate(q, f, u)
+    q2 = q.copy()
+    q2[0] = np.inf
+    with pytest.raises(ValueError, match=r"chi_q\[0\] is not finite"):
+        rosta.controller(q2, rosta.nominal_f, u)
+    with pytest.raises(ValueError, match="not finite"):
+        rosta.set_parameter("cart.wheel_radius", float("nan"))
+
+
+def test_parameters(rosta):
+    with pytest.raises(ValueError, match="task 'rosta' has no tunable parameter named 'nope'"):
+        rosta.set_parameter("nope", 1.0)
+    with pytest.raises(ValueError, match="'tool_length' of task 'rosta' is constant"):
+        rosta.set_parameter("tool_length", 0.4)
+    with pytest.raises(ValueError, match=r"'cart.wheel_radius' = 0.000000 is outside \[0.001"):
+        rosta.set_parameter("cart.wheel_radius", 0.0)
+    with pytest.raises(ValueError, match="task 'rosta' has no parameter named 'nope' \\(known: cart.wheel_radius"):
+        rosta.parameter("nope")
+
+
+def test_run_settings():
+    with pytest.raises(ValueError, match="--estimate names 'bogus', which is no uncertainty group or coordinate"):
+        tasc.run("rosta", seconds=1, estimate=["bogus"])
+    with pytest.raises(ValueError, match="rate, seconds and log rate must be > 0"):
+        tasc.run("rosta", seconds=0)
+    with pytest.raises(ValueError, match="no output named 'x.y'"):
+        tasc.run("rosta", seconds=1, gains={"x.y": 1.0})
+
+
+def test_kernel_errors():
+    k = tasc.Kernel("rosta")
+    t = tasc.Task("rosta")
+    with pytest.raises(RuntimeError, match=r"call start\(q, y_ref\) before step"):
+        k.step(t.nominal_q, np.zeros(11), dt=1e-3)
+    with pytest.raises(ValueError, match="estimate names 'nothing'"):
+        tasc.Kernel("rosta", estimate=["nothing"])
+    cell = tasc.SimulatedCell("rosta")
+    q, z, valid = cell.read()
+    k.start(q, cell.targets)
+    with pytest.raises(ValueError, match=r"z must have shape \(11,\) for task 'rosta', got shape \(10,\)"):
+        k.step(q, z[:10], valid, 1e-3)
+    with pytest.raises(ValueError, match=r"valid must have shape \(11,\)"):
+        k.step(q, z, valid[:3], 1e-3)
+    with pytest.raises(ValueError, match="dt must be finite and > 0"):
+        k.step(q, z, valid, 0.0)
+    z[2] = np.nan
+    with pytest.raises(ValueError, match=r"z\[2\] is not finite"):
+        k.step(q, z, valid, 1e-3)
+    with pytest.raises(ValueError, match="task 'rosta' has no output named 'b.w'"):
+        k.set_gain("b.w", 1.0)
+    with pytest.raises(ValueError, match="command must have shape"):
+        cell.write(np.zeros(3), 1e-3)
