@@ -92,3 +92,4 @@ add_subdirectory(realtime)
 # The faces: the C API, the Python module, the installed package.
 add_subdirectory(c)
 add_subdirectory(python)
+add_subdirectory(install)

@@ -19,6 +19,20 @@ namespace tasc::cli {
 
 namespace {
 
+// The plotting script: the installed package's copy next to an installed `tasc`
+// (<prefix>/bin/../TASC_INSTALLED_PLOT_SCRIPT), else the source tree's.
+std::string plot_script() {
+#ifdef TASC_INSTALLED_PLOT_SCRIPT
+  std::error_code ec;
+  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const auto installed = exe.parent_path().parent_path() / TASC_INSTALLED_PLOT_SCRIPT;
+    if (std::filesystem::exists(installed, ec)) return installed.string();
+  }
+#endif
+  return TASC_PLOT_SCRIPT;
+}
+
 struct RunOptions {
   runtime::RunSettings settings;
   std::string out = "out/run";
@@ -72,7 +86,7 @@ int run(RunOptions& o) {
   runtime::write_csv(r, csv);
   std::string plot_status = "plots skipped (--no-plots)";
   if (o.plots) {
-    const std::string script = TASC_PLOT_SCRIPT;
+    const std::string script = plot_script();
     if (script.empty() || !std::filesystem::exists(script)) {
       plot_status = "plots NOT made: plotting script not found at '" + script + "'";
     } else {
