@@ -1,3 +1,5 @@
 add_subdirectory(runtime)
 add_subdirectory(dds)
 add_subdirectory(cli)
+add_subdirectory(c)
+add_subdirectory(python)

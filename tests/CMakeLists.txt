@@ -89,3 +89,8 @@ endif()
 add_subdirectory(hal)
 add_subdirectory(realtime)
 add_subdirectory(dds)
+
+# The faces: the C API, the Python module, the installed package.
+add_subdirectory(c)
+add_subdirectory(python)
+add_subdirectory(install)
