@@ -9,7 +9,7 @@ gtest_discover_tests(test_dds_bridge TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
 
 set(domain 160)
 foreach(case state_matches_csv late_diagnostics commands_reference commands_constraint_off_on commands_rejected
-             no_delay_from_dds)
+             commands_mode_rate_parameter no_delay_from_dds)
   add_test(NAME dds.cli.${case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dds_cli_test.py $<TARGET_FILE:tasc> ${domain}
                    ${CMAKE_CURRENT_BINARY_DIR}/${case} ${case})

@@ -219,6 +219,39 @@ def commands_rejected():
     check("0 accepted, %d rejected" % len(cases) in err, "the run counted %d rejections" % len(cases))
 
 
+def commands_mode_rate_parameter():
+    out = os.path.join(WORK, "run")
+    run = start_run(out, "--seconds", "20", "--dds-commands")
+    wait_running()
+    rc, reply = set_cmd("--mode", "hold")
+    check(rc == 0 and reply["accepted"], "mode hold accepted")
+    time.sleep(0.3)
+    r = tasc("monitor", "--count", "5", "--json", "--timeout", "5", *NET)
+    states = [json.loads(l)["state"] for l in r.stdout.splitlines() if l.startswith('{"state"')]
+    check(all(s["mode"] == 2 and all(c == 0 for c in s["command"]) for s in states),
+          "hold: the drives get zero velocity")
+    d = diagnostics()
+    check(d["mode"] == 2 and all(x["state"] == "zero (hold)" for x in d["drives"]), "diagnostics: drives held")
+    rc, reply = set_cmd("--mode", "run", "--reference-rate", "a.force_z=0.5", "--reference", "a.force_z=-8")
+    check(rc == 0 and reply["accepted"], "run again, with a reference rate limit and a new reference")
+    time.sleep(1.0)
+    r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
+    s = json.loads(r.stdout.splitlines()[-1])["state"]
+    check(s["mode"] == 1 and -9.95 < s["y_d"][0] < -8.05,
+          "the reference ramps at 0.5 N/s instead of stepping (y_d %.3f after about 1 s)" % s["y_d"][0])
+    d = diagnostics()
+    check(d["target_rates"][0] == 0.5 and d["targets"][0] == -8, "diagnostics: rate limit and target")
+    name, value = d["parameters"][0], d["parameter_values"][0]
+    rc, reply = set_cmd("--parameter", "%s=%r" % (name, value))
+    check(rc == 0 and reply["accepted"], "tunable parameter %s accepted" % name)
+    rc, reply = set_cmd("--mode", "stop")
+    check(rc == 0 and reply["accepted"], "mode stop accepted")
+    t0 = time.monotonic()
+    summary, _ = finish_run(run)
+    check(time.monotonic() - t0 < 5 and summary["realtime"]["cycles"] < 15000,
+          "stop ended the run early (%d cycles of 20000)" % summary["realtime"]["cycles"])
+
+
 def no_delay_from_dds():
     """A stopped subscriber or none at all must not delay the loop."""
     seconds = "3"
@@ -265,7 +298,8 @@ def no_delay_from_dds():
 
 
 CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference,
-                                  commands_constraint_off_on, commands_rejected, no_delay_from_dds)}
+                                  commands_constraint_off_on, commands_rejected, commands_mode_rate_parameter,
+                                  no_delay_from_dds)}
 if CASE not in CASES:
     fail("unknown case " + CASE)
 CASES[CASE]()

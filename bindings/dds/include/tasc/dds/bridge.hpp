@@ -24,7 +24,7 @@ struct BridgeSettings {
   NetworkSettings network;
   bool commands = false;  // read rt/<ns>/command (off by default: an explicit setting)
   CommandLimits limits;
-  std::size_t ring_capacity = 4096;  // states between the logging thread and the publisher
+  std::size_t ring_capacity = 1024;  // states between the logging thread and the publisher (~3.7 KB each)
   double diagnostics_period = 0.5;   // s between diagnostics (and on every change)
 };
 
