@@ -17,3 +17,11 @@ foreach(case state_matches_csv late_diagnostics commands_reference commands_cons
                                                   FAIL_REGULAR_EXPRESSION "FAIL:")
   math(EXPR domain "${domain} + 1")
 endforeach()
+
+# The cycle with telemetry and commands on, under the heap-allocation counter.
+add_executable(test_dds_no_allocation test_dds_no_allocation.cpp)
+target_link_libraries(test_dds_no_allocation PRIVATE GTest::gtest_main tasc_test_support tasc::dds tasc::task::rosta)
+target_include_directories(test_dds_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+tasc_warnings(test_dds_no_allocation)
+gtest_discover_tests(test_dds_no_allocation TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 120 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=151)
