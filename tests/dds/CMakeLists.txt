@@ -9,7 +9,7 @@ gtest_discover_tests(test_dds_bridge TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
 
 set(domain 160)
 foreach(case state_matches_csv late_diagnostics commands_reference commands_constraint_off_on commands_rejected
-             no_delay_from_dds)
+             commands_mode_rate_parameter no_delay_from_dds)
   add_test(NAME dds.cli.${case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dds_cli_test.py $<TARGET_FILE:tasc> ${domain}
                    ${CMAKE_CURRENT_BINARY_DIR}/${case} ${case})
@@ -17,3 +17,11 @@ foreach(case state_matches_csv late_diagnostics commands_reference commands_cons
                                                   FAIL_REGULAR_EXPRESSION "FAIL:")
   math(EXPR domain "${domain} + 1")
 endforeach()
+
+# The cycle with telemetry and commands on, under the heap-allocation counter.
+add_executable(test_dds_no_allocation test_dds_no_allocation.cpp)
+target_link_libraries(test_dds_no_allocation PRIVATE GTest::gtest_main tasc_test_support tasc::dds tasc::task::rosta)
+target_include_directories(test_dds_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+tasc_warnings(test_dds_no_allocation)
+gtest_discover_tests(test_dds_no_allocation TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 120 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=151)
