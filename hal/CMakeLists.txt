@@ -3,6 +3,7 @@
 # configuration file, the simulated drives; and the tools tasc-simcart and tasc-canopen-hil.
 set(tasc_hal_sources
   src/simulated_robot.cpp
+  src/wheel_odometry.cpp
   src/hardware.cpp
   src/sim_backend.cpp
   src/hal_config.cpp

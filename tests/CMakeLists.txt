@@ -88,3 +88,5 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/CMakeLists.txt)
 endif()
 add_subdirectory(hal)
 add_subdirectory(realtime)
+# Hardware-in-the-loop tests in a QEMU VM with vcan (label hil; tests/hil/README.md).
+add_subdirectory(hil)

@@ -64,6 +64,7 @@ int run(RunOptions& o) {
                 o.settings.task.c_str(), o.settings.rate, o.settings.seconds,
                 o.fast ? "as fast as possible (--fast)" : "in real time", o.settings.disturbance,
                 static_cast<unsigned long long>(o.settings.seed));
+    if (!o.settings.hal_config.empty()) std::printf("hardware: %s\n", o.settings.hal_config.c_str());
     std::fflush(stdout);
   }
   runtime::RunResult r = runtime::run_simulation(o.settings);
@@ -98,7 +99,8 @@ int run(RunOptions& o) {
 
 void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
-  CLI::App* cmd = app.add_subcommand("run", "run a task's closed loop on the built-in simulated robot");
+  CLI::App* cmd = app.add_subcommand(
+      "run", "run a task's closed loop on the built-in simulated robot (or --hal hardware)");
   cmd->add_option("--task", o->settings.task, "compiled task")->capture_default_str();
   cmd->add_option("--seconds", o->settings.seconds, "simulated time")->capture_default_str();
   cmd->add_option("--rate", o->settings.rate, "control rate, Hz")->capture_default_str();
@@ -140,6 +142,9 @@ void add_run_command(CLI::App& app) {
                   "records from the cycle to the logging thread (rounded up to a power of two)")
       ->check(CLI::Range(2, 1 << 24))
       ->capture_default_str();
+  cmd->add_option("--hal", o->settings.hal_config,
+                  "hardware configuration file (YAML, docs/hal.md): drive the robot through its backend "
+                  "(e.g. CiA 402 drives over SocketCAN) instead of the built-in simulation");
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
   cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");
   cmd->callback([o] {

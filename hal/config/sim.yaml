@@ -1,7 +1,7 @@
 # The built-in simulated robot (ideal velocity drives, unicycle cart) behind the same
 # interface; the drives list gives the joint and wheel count. See docs/hal.md.
 backend: sim
-sim:
+cart:
   wheel_radius: 0.1
   track: 0.5
 drive_defaults:

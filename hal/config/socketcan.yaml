@@ -14,7 +14,7 @@ canopen:
   sdo_timeout_ms: 50
   sdo_retries: 2
   enable_timeout_ms: 1000
-sim:
+cart:
   wheel_radius: 0.1
   track: 0.5
 drive_defaults:

@@ -2,34 +2,16 @@
 #include <tasc/hal/sim_backend.hpp>
 #include <tasc/hal/socketcan_bus.hpp>
 
-#include <time.h>
-
-#include <cerrno>
 #include <cstdio>
 
 #include <array>
 
 namespace tasc::hal {
 
-std::int64_t MonotonicClock::now_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
-
-void MonotonicClock::sleep_ns(std::int64_t ns) {
-  timespec t{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
-  clock_nanosleep(CLOCK_MONOTONIC, 0, &t, nullptr);
-}
-
-void MonotonicClock::sleep_until_ns(std::int64_t t_ns) {
-  timespec t{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
-  }
-}
-
 CanopenBackend::CanopenBackend(const HalConfig& config, canopen::CanBus& bus, Clock& clock)
-    : config_(config), master_(config, bus), clock_(clock) {}
+    : config_(config), master_(config, bus), clock_(clock) {
+  if (config.wheel_count() == 2) set_cart(config.cart);
+}
 
 DriveFeedback CanopenBackend::drive(int i) const {
   using canopen::Cia402State;

@@ -20,6 +20,18 @@ int HalConfig::wheel_count() const {
   return static_cast<int>(drives.size()) - joint_count();
 }
 
+std::string HalConfig::error_prefix(const std::string& field) const {
+  int line = 1;
+  for (std::string f = field;; f = f.substr(0, f.rfind('.'))) {
+    if (const auto it = lines.find(f); it != lines.end()) {
+      line = it->second;
+      break;
+    }
+    if (f.find('.') == std::string::npos) break;
+  }
+  return source + ":" + std::to_string(line) + ":1: error: field '" + field + "': ";
+}
+
 namespace {
 
 class Parser {
@@ -129,7 +141,14 @@ class Parser {
     c.source = source_;
     if (!root.IsMap())
       throw ConfigError(source_ + ":1:1: error: expected a mapping with 'backend' and 'drives'");
-    require_map(root, "", {"backend", "sim", "canopen", "drive_defaults", "drives"});
+    require_map(root, "", {"backend", "cart", "canopen", "drive_defaults", "drives"});
+    for (const auto& kv : root) {
+      const std::string key = kv.first.as<std::string>();
+      c.lines[key] = kv.first.Mark().line + 1;
+      if (kv.second.IsMap())
+        for (const auto& sub : kv.second)
+          c.lines[key + "." + sub.first.as<std::string>()] = sub.first.Mark().line + 1;
+    }
     const auto b = root["backend"];
     if (!b) fail(root, "backend", "missing (sim or socketcan)");
     const std::string kind = text(b, "backend");
@@ -140,10 +159,10 @@ class Parser {
     else
       fail(b, "backend", "expected 'sim' or 'socketcan'");
 
-    if (const auto s = root["sim"]) {
-      require_map(s, "sim", {"wheel_radius", "track"});
-      if (const auto v = s["wheel_radius"]) c.sim.wheel_radius = number(v, "sim.wheel_radius", 0, 10);
-      if (const auto v = s["track"]) c.sim.track = number(v, "sim.track", 0, 100);
+    if (const auto s = root["cart"]) {
+      require_map(s, "cart", {"wheel_radius", "track"});
+      if (const auto v = s["wheel_radius"]) c.cart.wheel_radius = number(v, "cart.wheel_radius", 0, 10);
+      if (const auto v = s["track"]) c.cart.track = number(v, "cart.track", 0, 100);
     }
     if (const auto s = root["canopen"]) {
       auto& o = c.canopen;

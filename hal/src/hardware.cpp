@@ -1,8 +1,31 @@
 #include <tasc/hal/hardware.hpp>
 
+#include <time.h>
+
+#include <cerrno>
+
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace tasc::hal {
+
+std::int64_t MonotonicClock::now_ns() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return static_cast<std::int64_t>(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
+}
+
+void MonotonicClock::sleep_ns(std::int64_t ns) {
+  timespec t{static_cast<time_t>(ns / 1'000'000'000), static_cast<long>(ns % 1'000'000'000)};
+  clock_nanosleep(CLOCK_MONOTONIC, 0, &t, nullptr);
+}
+
+void MonotonicClock::sleep_until_ns(std::int64_t t_ns) {
+  timespec t{static_cast<time_t>(t_ns / 1'000'000'000), static_cast<long>(t_ns % 1'000'000'000)};
+  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR) {
+  }
+}
 
 const char* to_string(LifecycleState s) {
   switch (s) {
@@ -57,17 +80,51 @@ bool RobotHardware::deactivate() {
   return transition(on_deactivate(), LifecycleState::inactive);
 }
 
+void RobotHardware::set_cart(const CartGeometry& g) {
+  odometry_ = WheelOdometry(g);
+  has_cart_ = true;
+}
+
+bool RobotHardware::set_cart_pose(double x, double y, double heading, std::int64_t now_ns) {
+  if (!has_cart_) return false;
+  const int n = drive_count();
+  const DriveFeedback l = drive(n - 2), r = drive(n - 1);
+  if (!l.valid || !r.valid) return false;
+  odometry_.reset(x, y, heading, l.position, r.position, now_ns);
+  return true;
+}
+
+bool RobotHardware::honour_stop_request(std::int64_t now_ns) {
+  if (state_ != LifecycleState::active || !stop_request_.load(std::memory_order_acquire)) return false;
+  set_fault(-1, 0, "stop requested (zero velocity / quick stop until recover)");
+  state_ = LifecycleState::error;
+  on_stop_request(now_ns);
+  return true;
+}
+
 bool RobotHardware::recover() {
   if (state_ != LifecycleState::error) return false;
   if (!on_recover()) return false;  // still in error
   fault_ = HardwareFault{};
+  stop_request_.store(false, std::memory_order_release);
   state_ = LifecycleState::unconfigured;
   return true;
 }
 
 bool RobotHardware::read(std::int64_t now_ns) {
-  if (state_ != LifecycleState::active) return false;
-  if (on_read(now_ns)) return true;
+  if (honour_stop_request(now_ns) || state_ != LifecycleState::active) return false;
+  const bool ok = on_read(now_ns);
+  if (has_cart_) {
+    const int n = drive_count();
+    const DriveFeedback l = drive(n - 2), r = drive(n - 1);
+    if (l.valid && r.valid) {  // the first valid wheel angles: the cart at the origin, until set_cart_pose()
+      if (odometry_.pose().valid)
+        odometry_.update(l.position, r.position, now_ns);
+      else
+        odometry_.reset(0, 0, 0, l.position, r.position, now_ns);
+    }
+  }
+  if (ok) return true;
   state_ = LifecycleState::error;
   return false;
 }
@@ -75,9 +132,55 @@ bool RobotHardware::read(std::int64_t now_ns) {
 bool RobotHardware::write(std::int64_t now_ns, std::span<const double> velocity) {
   // In error the backend still writes (zero / quick stop): the drives must keep hearing it.
   if (state_ != LifecycleState::active && state_ != LifecycleState::error) return false;
+  honour_stop_request(now_ns);
   const bool ok = on_write(now_ns, velocity);
   if (!ok) state_ = LifecycleState::error;
   return ok && state_ == LifecycleState::active;
+}
+
+bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> target, const MoveSettings& m,
+                    std::string& error) {
+  const int n = hw.drive_count();
+  if (static_cast<int>(target.size()) != n) {
+    error = "move: " + std::to_string(target.size()) + " targets for " + std::to_string(n) + " drives";
+    return false;
+  }
+  std::array<double, kMaxDrives> v{};
+  const std::span<const double> cmd(v.data(), static_cast<std::size_t>(n));
+  const std::int64_t start = clock.now_ns(), end = start + static_cast<std::int64_t>(m.timeout_s * 1e9);
+  std::int64_t next = start;
+  for (;;) {
+    const std::int64_t now = clock.now_ns();
+    if (!hw.read(now)) {
+      error = "move: " + hw.fault().text();
+      return false;
+    }
+    double worst = 0;
+    for (int i = 0; i < n; ++i) {
+      const DriveFeedback f = hw.drive(i);
+      if (!f.valid) {
+        error = "move: drive " + std::to_string(i) + " has no valid position";
+        return false;
+      }
+      const double e = target[static_cast<std::size_t>(i)] - f.position;
+      worst = std::max(worst, std::abs(e));
+      v[static_cast<std::size_t>(i)] = std::clamp(m.gain * e, -m.max_velocity[static_cast<std::size_t>(i)],
+                                                  m.max_velocity[static_cast<std::size_t>(i)]);
+    }
+    if (worst <= m.tolerance) v.fill(0.0);
+    if (!hw.write(now, cmd)) {
+      error = "move: " + hw.fault().text();
+      return false;
+    }
+    if (worst <= m.tolerance) return true;
+    if (now > end) {
+      error = "move: not within " + std::to_string(m.tolerance) + " rad of the target after " +
+              std::to_string(m.timeout_s) + " s (worst " + std::to_string(worst) + " rad)";
+      return false;
+    }
+    next += m.period_ns;
+    clock.sleep_until_ns(next);
+  }
 }
 
 }  // namespace tasc::hal

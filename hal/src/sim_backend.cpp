@@ -1,5 +1,6 @@
 #include <tasc/hal/sim_backend.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 namespace tasc::hal {
@@ -8,9 +9,19 @@ SimulatedRobotConfig simulated_robot_config(const HalConfig& c) {
   SimulatedRobotConfig r;
   r.joints = c.joint_count();
   r.cart = c.wheel_count() == 2;
-  r.wheel_radius = c.sim.wheel_radius;
-  r.track = c.sim.track;
+  r.wheel_radius = c.cart.wheel_radius;
+  r.track = c.cart.track;
   return r;
+}
+
+SimBackend::SimBackend(const SimulatedRobotConfig& c) : robot_(c) {
+  if (c.cart) set_cart({c.wheel_radius, c.track});
+}
+
+bool SimBackend::set_initial_positions(std::span<const double> position) {
+  const int n = std::min(static_cast<int>(position.size()), robot_.drive_count());
+  for (int i = 0; i < n; ++i) robot_.set_joint_position(i, position[static_cast<std::size_t>(i)]);
+  return true;
 }
 
 bool SimBackend::on_activate() {
@@ -56,11 +67,6 @@ DriveFeedback SimBackend::drive(int i) const {
             : enabled_ && state() == LifecycleState::active ? DriveState::enabled
                                                             : DriveState::disabled;
   return f;
-}
-
-CartPose SimBackend::cart_pose() const {
-  const CartPoseReading r = robot_.cart_pose();
-  return {r.x, r.y, r.heading, r.valid, r.stamp_ns};
 }
 
 }  // namespace tasc::hal

@@ -24,12 +24,6 @@ void SimulatedRobot::set_joint_position(int joint, double position) {
   position_[static_cast<size_t>(joint)] = position;
 }
 
-void SimulatedRobot::set_cart_pose(double x, double y, double heading) {
-  x_ = x;
-  y_ = y;
-  heading_ = heading;
-}
-
 void SimulatedRobot::write(std::span<const double> velocity) {
   const size_t n = std::min(velocity.size(), static_cast<size_t>(drives_));
   for (size_t i = 0; i < n; ++i)
@@ -42,20 +36,6 @@ void SimulatedRobot::advance(double dt) {
     velocity_[static_cast<size_t>(i)] = command_[static_cast<size_t>(i)];
     position_[static_cast<size_t>(i)] += command_[static_cast<size_t>(i)] * dt;
   }
-  if (config_.cart) {
-    const double ql = command_[static_cast<size_t>(config_.joints)];
-    const double qr = command_[static_cast<size_t>(config_.joints + 1)];
-    const double v = config_.wheel_radius * (ql + qr) / 2.0;
-    const double w = config_.wheel_radius * (qr - ql) / config_.track;
-    if (std::abs(w * dt) < 1e-9) {
-      x_ += v * std::cos(heading_) * dt;
-      y_ += v * std::sin(heading_) * dt;
-    } else {  // exact arc
-      x_ += v / w * (std::sin(heading_ + w * dt) - std::sin(heading_));
-      y_ -= v / w * (std::cos(heading_ + w * dt) - std::cos(heading_));
-    }
-    heading_ += w * dt;
-  }
   time_ += dt;
 }
 
@@ -63,10 +43,6 @@ DriveReading SimulatedRobot::drive(int i) const {
   check_drive(i);
   return {position_[static_cast<size_t>(i)], velocity_[static_cast<size_t>(i)], true,
           static_cast<std::int64_t>(std::llround(time_ * 1e9))};
-}
-
-CartPoseReading SimulatedRobot::cart_pose() const {
-  return {x_, y_, heading_, config_.cart, static_cast<std::int64_t>(std::llround(time_ * 1e9))};
 }
 
 }  // namespace tasc::hal

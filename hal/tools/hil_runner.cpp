@@ -53,6 +53,7 @@ class Runner {
       velocity_[i] = master_.phase() == MasterPhase::operational ? v : 0.0;
     }
     master_.write(now, velocity_);
+    last_now_ = now;
   }
 
   bool cycle_until(bool motion, std::int64_t timeout_ns, auto done) {
@@ -101,15 +102,26 @@ class Runner {
     for (std::size_t i = 0; i < start.size(); ++i) start[i] = master_.drive(static_cast<int>(i)).position;
     const auto cycles = static_cast<long>(o_.seconds / c_.canopen.sync_period_s);
     double moved = 0, worst = 0;
-    std::vector<double> commanded(c_.drives.size(), 0.0);
-    for (long k = 0; k < cycles && master_.phase() == MasterPhase::operational; ++k) {
-      cycle(true);
+    // The drives integrate each command from the SYNC that applies it to the next one, over
+    // the real interval between them (longer after a skipped cycle): integrate the same way.
+    std::vector<double> commanded(c_.drives.size(), 0.0), held(c_.drives.size(), 0.0);
+    std::int64_t last_sync = -1;
+    const auto integrate = [&] {
       for (std::size_t i = 0; i < commanded.size(); ++i) {
-        commanded[i] += velocity_[i] * c_.canopen.sync_period_s;
+        if (last_sync >= 0) commanded[i] += held[i] * static_cast<double>(last_now_ - last_sync) * 1e-9;
+        held[i] = velocity_[i];
         moved = std::max(moved, std::abs(master_.drive(static_cast<int>(i)).position - start[i]));
       }
+      last_sync = last_now_;
+    };
+    for (long k = 0; k < cycles && master_.phase() == MasterPhase::operational; ++k) {
+      cycle(true);
+      integrate();
     }
-    for (int k = 0; k < 3; ++k) cycle(false);  // the last commands take effect and come back
+    for (int k = 0; k < 3; ++k) {  // the last commands take effect and come back
+      cycle(false);
+      integrate();
+    }
     for (std::size_t i = 0; i < start.size(); ++i) {
       const double d = master_.drive(static_cast<int>(i)).position - start[i];
       worst = std::max(worst, std::abs(d - commanded[i]));
@@ -215,7 +227,7 @@ class Runner {
   Injector& inj_;
   HilOptions o_;
   std::ostream& out_;
-  std::int64_t period_, next_ = 0, t0_ = 0;
+  std::int64_t period_, next_ = 0, t0_ = 0, last_now_ = 0;
   std::vector<double> velocity_, integrated_;
   int failures_ = 0;
   long overruns_ = 0;

@@ -6,6 +6,8 @@ tasc_test(test_hal_config tasc::hal)
 tasc_test(test_canopen_master tasc::hal)
 tasc_test(test_hal_backends tasc::hal)
 tasc_test(test_frame_recorder tasc::hal)
+tasc_test(test_odometry_and_stop tasc::hal)
+tasc_test(test_closed_loop_hardware tasc::runtime tasc::task::rosta)
 
 set(hal_config ${PROJECT_SOURCE_DIR}/hal/config/socketcan.yaml)
 # The static HIL client (what the VM runs) against in-process drives: every check passes.
@@ -21,8 +23,37 @@ tasc_cli_test(hal_hil_needs_can nonzero MATCH "FAIL tasc-canopen-hil: socketcan"
   COMMAND $<TARGET_FILE:tasc-canopen-hil> --config ${hal_config} --interface tascnone0)
 tasc_cli_test(hal_simcart_needs_can nonzero MATCH "tasc-simcart: socketcan"
   COMMAND $<TARGET_FILE:tasc-simcart> --config ${hal_config} --interface tascnone0 --no-control)
+# tasc run --hal: the closed loop on the hardware a configuration names; a configuration
+# that does not fit the task is an error naming file:line:field.
+set(run_configs ${CMAKE_CURRENT_SOURCE_DIR}/configs)
+tasc_cli_test(run_hal_sim_file zero MATCH "\"converged\": true" "\"hardware\": {\"backend\": \"sim\", \"config\": \"[^\"]*sim\\.yaml\""
+  COMMAND $<TARGET_FILE:tasc> run --hal ${PROJECT_SOURCE_DIR}/hal/config/sim.yaml --fast --seconds 6 --json --no-plots
+          --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_sim)
+tasc_cli_test(run_hal_wrong_drives nonzero
+  MATCH "five_joints\\.yaml:4:1: error: field 'drives': 5 joint drives and 2 wheel drives, the task 'rosta' needs 6 joint drives and 2"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/five_joints.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_wrong_geometry nonzero
+  MATCH "wrong_track\\.yaml:5:1: error: field 'cart\\.track': 0\\.6 m, but the task 'rosta' models 0\\.5 m"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/wrong_track.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_parse_error nonzero MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_field.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_rate_mismatch nonzero
+  MATCH "socketcan\\.yaml:7:1: error: field 'canopen\\.sync_period_ms': 2 ms \\(500 Hz\\) is the control period, but the run's rate is 1000 Hz"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${hal_config} --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_socketcan_fast nonzero MATCH "socketcan\\.yaml:3:1: error: field 'backend': socketcan runs on the bus's clock"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${hal_config} --rate 500 --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+# This host has no CAN: the real bus fails loudly.
+tasc_cli_test(run_hal_needs_can nonzero MATCH "tasc: error: .*(CAN|vcan0)"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${hal_config} --rate 500 --seconds 1 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+
 add_test(NAME hal.static_binaries_are_static
   COMMAND bash -c "for b in \"$0\" \"$1\"; do readelf -lW \"$b\" | grep -q 'Requesting program interpreter' && { echo \"dynamically linked: $b\"; exit 1; }; readelf -dW \"$b\" | grep -q NEEDED && { echo \"needs shared libraries: $b\"; exit 1; }; done; echo static"
           $<TARGET_FILE:tasc-simcart-static> $<TARGET_FILE:tasc-canopen-hil-static>)
+if(TARGET tasc-static)
+  add_test(NAME hal.tasc_static_is_static
+    COMMAND bash -c "readelf -lW \"$0\" | grep -q 'Requesting program interpreter' && exit 1; readelf -dW \"$0\" | grep -q NEEDED && exit 1; \"$0\" task list"
+            $<TARGET_FILE:tasc-static>)
+  set_tests_properties(hal.tasc_static_is_static PROPERTIES PASS_REGULAR_EXPRESSION "rosta")
+endif()
 
 add_subdirectory(fuzz)

@@ -54,7 +54,7 @@ if(TARGET tasc-simcart-static AND TARGET tasc-canopen-hil-static)
     --bin $<TARGET_FILE:tasc-simcart-static> --bin $<TARGET_FILE:tasc-canopen-hil-static>
     --bin ${CMAKE_CURRENT_SOURCE_DIR}/canopen-guest.sh
     --file ${CMAKE_CURRENT_SOURCE_DIR}/canopen-vm.yaml:/hil/canopen.yaml
-    -- canopen-guest.sh /hil/canopen.yaml --realtime --slack-ms 50 --sync-tolerance 1.0 --sync-outliers 0.1)
+    -- canopen-guest.sh /hil/canopen.yaml --realtime --slack-ms 50 --sync-tolerance 0.5 --sync-outliers 0.25)
   set_tests_properties(hil.canopen PROPERTIES RUN_SERIAL TRUE)
 else()
   message(STATUS "hil.canopen not registered: hal/ has no tasc-simcart-static and tasc-canopen-hil-static")

@@ -14,7 +14,7 @@ canopen:
   sdo_timeout_ms: 200
   sdo_retries: 2
   enable_timeout_ms: 3000
-sim:
+cart:
   wheel_radius: 0.1
   track: 0.5
 drive_defaults:

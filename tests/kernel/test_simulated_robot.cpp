@@ -1,8 +1,8 @@
-// The simulated backend: ideal velocity drives, and a cart integrated by ordinary
-// unicycle kinematics in the world that agrees with the seed's eq. (15) in cart
-// coordinates.
+// The simulated backend: ideal velocity drives, and a cart whose world pose (wheel
+// odometry, exact arcs) agrees with the seed's eq. (15) in cart coordinates.
 #include <gtest/gtest.h>
 #include <tasc/differential_drive.hpp>
+#include <tasc/hal/sim_backend.hpp>
 #include <tasc/hal/simulated_robot.hpp>
 
 #include <cmath>
@@ -43,20 +43,23 @@ TEST(SimulatedRobot, BadConfigurationIsAnError) {
   EXPECT_THROW(r.drive(5), std::out_of_range);
 }
 
-TEST(SimulatedRobot, CartAgreesWithEq15) {
-  // The backend integrates the world pose by the unicycle (v, omega); the kernel's model is
-  // eq. (15) in the cart's coordinates (x_r, y_r, psi_r) = pose of the world seen from the
-  // cart. Integrate eq. (15) alongside with small Euler steps and compare.
+TEST(SimBackend, CartOdometryAgreesWithEq15) {
+  // The cart's world pose comes from the wheel angles by the odometry every backend uses;
+  // the kernel's model is eq. (15) in the cart's coordinates (x_r, y_r, psi_r) = pose of
+  // the world seen from the cart. Integrate eq. (15) alongside with small Euler steps and
+  // compare.
   const double R = 0.1, B = 0.5;
-  SimulatedRobot r({.joints = 0, .cart = true, .wheel_radius = R, .track = B});
-  r.set_cart_pose(-1.6, 0.2, 0.3);
+  tasc::hal::SimBackend r(SimulatedRobotConfig{.joints = 0, .cart = true, .wheel_radius = R, .track = B});
+  ASSERT_TRUE(r.configure() && r.activate());
+  ASSERT_TRUE(r.read(0));
+  ASSERT_TRUE(r.set_cart_pose(-1.6, 0.2, 0.3, 0));
   Eigen::Vector3d c = tasc::cart_coordinates_from_world_pose(-1.6, 0.2, 0.3);
   const double dt = 1e-4;
   for (int k = 0; k < 40000; ++k) {  // 4 s of changing wheel speeds, turning both ways
     const double t = k * dt;
     const double wheels[2] = {2.0 + std::sin(t), 1.0 + 2.0 * std::cos(1.3 * t)};
-    r.write(wheels);
-    r.advance(dt);
+    ASSERT_TRUE(r.write(std::int64_t{k} * 100'000, wheels));
+    ASSERT_TRUE(r.read((std::int64_t{k} + 1) * 100'000));
     const Eigen::Vector2d qd(wheels[0], wheels[1]);
     // midpoint step of eq. (15)
     const Eigen::Vector3d k1 = tasc::cart_rate_matrix(c[0], c[1], R, B) * qd;
@@ -65,6 +68,7 @@ TEST(SimulatedRobot, CartAgreesWithEq15) {
   }
   const auto p = r.cart_pose();
   ASSERT_TRUE(p.valid);
+  EXPECT_EQ(p.stamp_ns, 40000LL * 100'000);
   const Eigen::Vector3d from_backend = tasc::cart_coordinates_from_world_pose(p.x, p.y, p.heading);
   EXPECT_NEAR(from_backend[0], c[0], 1e-6);
   EXPECT_NEAR(from_backend[1], c[1], 1e-6);
@@ -72,10 +76,11 @@ TEST(SimulatedRobot, CartAgreesWithEq15) {
   // It really moved and turned.
   EXPECT_GT(std::hypot(p.x + 1.6, p.y - 0.2), 0.5);
   // Sign convention: right wheel faster turns the cart counter-clockwise (omega > 0).
-  SimulatedRobot s({.joints = 0, .cart = true, .wheel_radius = R, .track = B});
+  tasc::hal::SimBackend s(SimulatedRobotConfig{.joints = 0, .cart = true, .wheel_radius = R, .track = B});
+  ASSERT_TRUE(s.configure() && s.activate() && s.read(0) && s.set_cart_pose(0, 0, 0, 0));
   const double turn_left[2] = {0.0, 1.0};
-  s.write(turn_left);
-  s.advance(0.1);
+  ASSERT_TRUE(s.write(0, turn_left));
+  ASSERT_TRUE(s.read(100'000'000));
   EXPECT_GT(s.cart_pose().heading, 0.0);
 }
 

@@ -207,7 +207,12 @@ std::string summary_json(const RunResult& r) {
     o << (i ? ", " : "") << "{\"name\": " << str(r.estimated[i])
       << ", \"estimate\": " << num(r.estimate_final[i]) << ", \"true\": " << num(r.estimate_true[i]) << "}";
   o << "], \"mode\": " << (r.realtime.enabled ? "\"realtime\"" : "\"fast\"")
-    << ", \"realtime\": " << realtime_json(r) << "}";
+    << ", \"realtime\": " << realtime_json(r);
+  const auto& h = r.hardware;
+  o << ", \"hardware\": {\"backend\": " << str(h.backend) << ", \"config\": " << str(h.config)
+    << ", \"start_move_seconds\": " << num(h.start_move_seconds) << ", \"drive_positions\": [";
+  for (size_t i = 0; i < h.drive_positions.size(); ++i) o << (i ? ", " : "") << num(h.drive_positions[i]);
+  o << "], \"fault\": " << (h.fault.empty() ? "null" : str(h.fault)) << "}}";
   return o.str();
 }
 
@@ -237,6 +242,20 @@ std::string summary_text(const RunResult& r) {
                 r.converged ? "converged" : "NOT converged", r.seconds, r.cycles, r.faults,
                 r.max_loop_residual);
   o << line;
+  if (!r.hardware.config.empty()) {
+    o << "hardware: " << r.hardware.backend << " (" << r.hardware.config << ")";
+    if (r.hardware.start_move_seconds > 0) {
+      std::snprintf(line, sizeof line, ", moved to the start pose in %.2f s", r.hardware.start_move_seconds);
+      o << line;
+    }
+    o << ", last drive positions (rad):";
+    for (double p : r.hardware.drive_positions) {
+      std::snprintf(line, sizeof line, " %.6f", p);
+      o << line;
+    }
+    o << "\n";
+  }
+  if (!r.hardware.fault.empty()) o << "hardware fault: " << r.hardware.fault << "\n";
   return o.str();
 }
 

@@ -56,27 +56,37 @@ CheckResult check_sync_period(const std::vector<RecordedFrame>& r, const HalConf
   CheckResult res{"sync period", false, ""};
   const double period = c.canopen.sync_period_s;
   std::int64_t last = -1;
-  int n = 0, outliers = 0;
+  std::vector<double> dts;
+  dts.reserve(r.size());
+  int outliers = 0, long_gaps = 0;
   double sum = 0, worst = 0;
   for (const auto& x : r) {
     if (!x.from_master || !is_sync(x.frame, c.canopen.sync_cob_id)) continue;
     if (last >= 0) {
       const double dt = static_cast<double>(x.t_ns - last) * 1e-9;
       sum += dt;
-      ++n;
+      dts.push_back(dt);
       worst = std::max(worst, std::abs(dt - period));
       if (std::abs(dt - period) > tolerance * period) ++outliers;
+      if (dt > 1.5 * period) ++long_gaps;
     }
     last = x.t_ns;
   }
+  const int n = static_cast<int>(dts.size());
   if (n < 10) {
     res.detail = fmt("only %.0f SYNC intervals recorded", n);
     return res;
   }
-  const double mean = sum / n;
-  res.ok = std::abs(mean - period) <= 0.05 * period && outliers <= max_outlier_fraction * n;
-  res.detail = fmt("mean %.3f ms, worst deviation %.3f ms, ", mean * 1e3, worst * 1e3) +
-               fmt("%.0f of %.0f intervals outside +-%.0f %%", outliers, n, tolerance * 100);
+  // The median is the producer's period; the mean also counts the periods a starved
+  // scheduler skipped (reported, not judged: that is the machine, not the protocol).
+  std::nth_element(dts.begin(), dts.begin() + n / 2, dts.end());
+  const double median = dts[static_cast<std::size_t>(n / 2)];
+  res.ok = std::abs(median - period) <= 0.05 * period && outliers <= max_outlier_fraction * n;
+  res.detail = fmt("median %.3f ms, ", median * 1e3) + fmt("mean %.3f ms, ", sum / n * 1e3) +
+               fmt("worst deviation %.3f ms, ", worst * 1e3) + fmt("%.0f of ", outliers) +
+               fmt("%.0f intervals outside ", n) + fmt("+-%.0f %% ", tolerance * 100) +
+               fmt("(allowed %.0f %%), ", max_outlier_fraction * 100) +
+               fmt("%.0f longer than 1.5 periods (skipped cycles)", long_gaps);
   return res;
 }
 

@@ -18,6 +18,7 @@ const char* to_string(FaultKind k) {
     case FaultKind::sdo_failed: return "SDO failed";
     case FaultKind::enable_timeout: return "enable timeout";
     case FaultKind::invalid_command: return "invalid command";
+    case FaultKind::stop_requested: return "stop requested";
   }
   return "?";
 }

@@ -44,6 +44,9 @@ add_executable(tasc-rtsan-closed-loop
   rtsan_closed_loop.cpp
   "${TASC_SOURCE_DIR}/bindings/runtime/src/simulation.cpp"
   "${TASC_SOURCE_DIR}/hal/src/simulated_robot.cpp"
+  "${TASC_SOURCE_DIR}/hal/src/wheel_odometry.cpp"
+  "${TASC_SOURCE_DIR}/hal/src/hardware.cpp"
+  "${TASC_SOURCE_DIR}/hal/src/sim_backend.cpp"
   "${TASC_SOURCE_DIR}/kernel/src/realtime/rt_setup.cpp"
   "${TASC_GENERATED_DIR}/rosta/rosta.cpp")
 target_include_directories(tasc-rtsan-closed-loop PRIVATE

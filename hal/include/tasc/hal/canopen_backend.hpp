@@ -12,26 +12,6 @@
 
 namespace tasc::hal {
 
-/// Time for the non-real-time lifecycle waits: the real clock, or a simulated one.
-class Clock {
- public:
-  virtual ~Clock() = default;
-  virtual std::int64_t now_ns() = 0;
-  virtual void sleep_ns(std::int64_t ns) = 0;
-  /// Sleeps until an absolute time of now_ns()'s clock.
-  virtual void sleep_until_ns(std::int64_t t_ns) {
-    const std::int64_t n = now_ns();
-    if (t_ns > n) sleep_ns(t_ns - n);
-  }
-};
-/// CLOCK_MONOTONIC and clock_nanosleep.
-class MonotonicClock : public Clock {
- public:
-  std::int64_t now_ns() override;
-  void sleep_ns(std::int64_t ns) override;
-  void sleep_until_ns(std::int64_t t_ns) override;
-};
-
 class CanopenBackend : public RobotHardware {
  public:
   /// The bus and the clock must outlive the backend.
@@ -40,6 +20,7 @@ class CanopenBackend : public RobotHardware {
   int drive_count() const override { return master_.drive_count(); }
   DriveFeedback drive(int i) const override;
   const canopen::CanopenMaster& master() const { return master_; }
+  bool needs_monotonic_time() const override { return true; }
 
  protected:
   bool on_configure() override;
@@ -48,6 +29,7 @@ class CanopenBackend : public RobotHardware {
   bool on_recover() override;
   bool on_read(std::int64_t now_ns) override;
   bool on_write(std::int64_t now_ns, std::span<const double> velocity) override;
+  void on_stop_request(std::int64_t now_ns) override { master_.quick_stop(now_ns); }
 
  private:
   bool report_master_fault();

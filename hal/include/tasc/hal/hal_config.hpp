@@ -4,7 +4,10 @@
 // The format is documented in docs/hal.md.
 #pragma once
 
+#include <tasc/hal/wheel_odometry.hpp>
+
 #include <cstdint>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -50,20 +53,21 @@ struct CanopenConfig {
   int enable_timeout_ms = 1000;  // from NMT start to every drive operation enabled
 };
 
-struct SimConfig {
-  double wheel_radius = 0.1;  // m
-  double track = 0.5;         // m
-};
-
 struct HalConfig {
   std::string source;  // the file it came from
   BackendKind backend = BackendKind::sim;
-  SimConfig sim;
+  CartGeometry cart;  // the differential-drive cart's geometry (both backends' odometry)
   CanopenConfig canopen;
   std::vector<DriveConfig> drives;  // joints first, then the left and right wheel
 
+  std::map<std::string, int> lines;  // line (1-based) of each field given: "drives", "cart.track", ...
+
   int joint_count() const;
   int wheel_count() const;
+  /// "file:line:1: error: field 'f': " for errors found after parsing (by a user of the
+  /// configuration, e.g. a task that needs other drives); the line of the field if given,
+  /// else of its section, else 1.
+  std::string error_prefix(const std::string& field) const;
 };
 
 /// Parses a configuration; source names it in errors. Throws ConfigError.

@@ -16,12 +16,17 @@
 // and activate() again. Nothing leaves error on its own.
 #pragma once
 
+#include <tasc/hal/wheel_odometry.hpp>
+
 #include <array>
+#include <atomic>
 #include <cstdint>
 #include <span>
 #include <string>
 
 namespace tasc::hal {
+
+constexpr int kMaxDrives = 16;
 
 enum class LifecycleState : std::uint8_t { unconfigured, inactive, active, error };
 const char* to_string(LifecycleState s);
@@ -54,12 +59,6 @@ struct CameraFeatureReading {
 
 struct LaserRangeReading {
   double range = 0;  // m
-  bool valid = false;
-  std::int64_t stamp_ns = 0;
-};
-
-struct CartPose {
-  double x = 0, y = 0, heading = 0;  // the cart frame in the world
   bool valid = false;
   std::int64_t stamp_ns = 0;
 };
@@ -98,7 +97,32 @@ class RobotHardware {
   virtual ForceTorqueReading force_torque() const { return {}; }
   virtual CameraFeatureReading camera_features() const { return {}; }
   virtual LaserRangeReading laser_range() const { return {}; }
-  virtual CartPose cart_pose() const { return {}; }
+  /// The cart's world pose by wheel odometry from the two wheel drives (the last two),
+  /// updated in every read(); the origin at the first valid wheel readings unless
+  /// set_cart_pose() says otherwise; invalid without a cart.
+  CartPose cart_pose() const { return odometry_.pose(); }
+  bool has_cart() const { return has_cart_; }
+  const CartGeometry& cart_geometry() const { return odometry_.geometry(); }
+  /// Declares the cart to be at this world pose with its wheels where they are now (not
+  /// real-time; the wheel drives' positions must be valid). False without a cart.
+  bool set_cart_pose(double x, double y, double heading, std::int64_t now_ns);
+
+  /// Puts the drives at these positions (rad), as the initial condition of a simulation.
+  /// Real hardware cannot be put anywhere and returns false: move it there (move_drives_to).
+  virtual bool set_initial_positions(std::span<const double> /*position*/) { return false; }
+  /// True if read()/write() need the CLOCK_MONOTONIC time (a real bus: timeouts, SYNC);
+  /// false if any consistent time base will do (a simulation advances by the differences).
+  virtual bool needs_monotonic_time() const { return false; }
+
+  // ----- the stop request, from any thread -----
+  /// Asks for zero velocity / quick stop on every drive at the next possible moment: the
+  /// cycle thread honours it at the start of its next read() or write() (the hardware goes
+  /// to error, "stop requested", and from then on write() sends only zero / quick stop
+  /// until recover()). Lock-free and noexcept: the watchdog thread calls it while the
+  /// cycle thread may hang in read() or write(). (If the cycle thread never comes back,
+  /// real drives stop on their own: CANopen drives watch the master's heartbeat, 0x1016.)
+  void request_stop() noexcept { stop_request_.store(true, std::memory_order_release); }
+  bool stop_requested() const noexcept { return stop_request_.load(std::memory_order_acquire); }
 
  protected:
   // Backends implement these; a false return moves to error with fault_ set.
@@ -108,12 +132,56 @@ class RobotHardware {
   virtual bool on_recover() = 0;
   virtual bool on_read(std::int64_t now_ns) = 0;
   virtual bool on_write(std::int64_t now_ns, std::span<const double> velocity) = 0;
+  /// The stop request reached the cycle thread (state is error already): put the drives
+  /// to zero / quick stop on the next write (the default: on_write() in error does that).
+  virtual void on_stop_request(std::int64_t /*now_ns*/) {}
   void set_fault(int drive, std::uint32_t code, const char* message);  // copies, no allocation
+  /// Backends with two wheel drives (the last two) call this in their constructor.
+  void set_cart(const CartGeometry& g);
   HardwareFault fault_;
 
  private:
   bool transition(bool ok, LifecycleState next);
+  bool honour_stop_request(std::int64_t now_ns);
+  WheelOdometry odometry_;
+  bool has_cart_ = false;
+  std::atomic<bool> stop_request_{false};
+  static_assert(std::atomic<bool>::is_always_lock_free);
   LifecycleState state_ = LifecycleState::unconfigured;
 };
+
+/// Time for the non-real-time lifecycle waits: the real clock, or a simulated one.
+class Clock {
+ public:
+  virtual ~Clock() = default;
+  virtual std::int64_t now_ns() = 0;
+  virtual void sleep_ns(std::int64_t ns) = 0;
+  /// Sleeps until an absolute time of now_ns()'s clock.
+  virtual void sleep_until_ns(std::int64_t t_ns) {
+    const std::int64_t n = now_ns();
+    if (t_ns > n) sleep_ns(t_ns - n);
+  }
+};
+/// CLOCK_MONOTONIC and clock_nanosleep.
+class MonotonicClock : public Clock {
+ public:
+  std::int64_t now_ns() override;
+  void sleep_ns(std::int64_t ns) override;
+  void sleep_until_ns(std::int64_t t_ns) override;
+};
+
+/// A joint-space positioning move (not real-time): every drive at a proportional velocity
+/// towards its target, clamped to its limit, one cycle per period, until all are within
+/// the tolerance (then zero is written once). What a robot does to reach the start pose.
+struct MoveSettings {
+  std::int64_t period_ns = 10'000'000;
+  double gain = 4.0;        // 1/s
+  double tolerance = 1e-4;  // rad
+  double timeout_s = 30;
+  std::array<double, kMaxDrives> max_velocity{};  // rad/s per drive
+};
+/// False with `error` set on a hardware fault, an invalid reading or the timeout.
+bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> target, const MoveSettings& m,
+                    std::string& error);
 
 }  // namespace tasc::hal

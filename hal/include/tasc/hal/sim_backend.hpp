@@ -1,7 +1,7 @@
 // The `sim` backend: the built-in SimulatedRobot behind the RobotHardware interface.
 // read(now) advances the simulation to now; write() sets the velocity commands. Sensor
 // readings that need task math (force/torque, camera, laser) are computed outside hal
-// and published here with set_*(); the cart pose comes from the simulated cart.
+// and published here with set_*(); the cart pose is the wheel odometry of every backend.
 #pragma once
 
 #include <tasc/hal/hal_config.hpp>
@@ -15,13 +15,14 @@ SimulatedRobotConfig simulated_robot_config(const HalConfig& c);
 
 class SimBackend : public RobotHardware {
  public:
-  explicit SimBackend(const SimulatedRobotConfig& c) : robot_(c) {}
-  explicit SimBackend(const HalConfig& c) : robot_(simulated_robot_config(c)) {}
+  explicit SimBackend(const SimulatedRobotConfig& c);
+  explicit SimBackend(const HalConfig& c) : SimBackend(simulated_robot_config(c)) {}
 
   SimulatedRobot& robot() { return robot_; }
   int drive_count() const override { return robot_.drive_count(); }
   DriveFeedback drive(int i) const override;
-  CartPose cart_pose() const override;
+  /// A simulation starts anywhere: sets the drive positions (joints, then wheels).
+  bool set_initial_positions(std::span<const double> position) override;
   ForceTorqueReading force_torque() const override { return force_torque_; }
   CameraFeatureReading camera_features() const override { return camera_; }
   LaserRangeReading laser_range() const override { return laser_; }

@@ -1,9 +1,11 @@
 // The built-in simulated backend: a robot with ideal velocity dynamics (the study's
 // "robot with ideal velocity dynamics"): every drive follows its velocity command exactly
-// and integrates its position at the control rate; a differential-drive cart integrates
-// its world pose from the two wheel speeds by ordinary unicycle kinematics (exact for
-// wheel speeds constant over a period). It knows nothing about tasks.
+// and integrates its position at the control rate. A differential-drive cart is its two
+// wheel drives; its world pose comes from their angles by the wheel odometry every backend
+// uses (RobotHardware::cart_pose(), wheel_odometry.hpp). It knows nothing about tasks.
 #pragma once
+
+#include <tasc/hal/hardware.hpp>
 
 #include <array>
 #include <cstdint>
@@ -12,8 +14,6 @@
 
 namespace tasc::hal {
 
-constexpr int kMaxDrives = 16;
-
 struct DriveReading {
   double position = 0;  // rad
   double velocity = 0;  // rad/s
@@ -21,17 +21,10 @@ struct DriveReading {
   std::int64_t stamp_ns = 0;
 };
 
-/// Pose of the cart frame in the world (a localisation system, eq. (14)).
-struct CartPoseReading {
-  double x = 0, y = 0, heading = 0;
-  bool valid = false;
-  std::int64_t stamp_ns = 0;
-};
-
 struct SimulatedRobotConfig {
   int joints = 6;
   bool cart = false;          // two more drives: left, right wheel
-  double wheel_radius = 0.1;  // m
+  double wheel_radius = 0.1;  // m, the cart's geometry (odometry of SimBackend)
   double track = 0.5;         // m
 };
 
@@ -43,7 +36,6 @@ class SimulatedRobot {
   const SimulatedRobotConfig& config() const { return config_; }
 
   void set_joint_position(int joint, double position);
-  void set_cart_pose(double x, double y, double heading);
 
   /// Velocity commands, one per drive: joints, then left and right wheel.
   void write(std::span<const double> velocity);
@@ -51,7 +43,6 @@ class SimulatedRobot {
   void advance(double dt);
 
   DriveReading drive(int i) const;
-  CartPoseReading cart_pose() const;
   double time() const { return time_; }
 
  private:
@@ -59,7 +50,6 @@ class SimulatedRobot {
   SimulatedRobotConfig config_;
   int drives_;
   std::array<double, kMaxDrives> position_{}, velocity_{}, command_{};
-  double x_ = 0, y_ = 0, heading_ = 0;
   double time_ = 0;
 };
 

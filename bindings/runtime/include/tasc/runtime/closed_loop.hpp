@@ -1,17 +1,23 @@
-// ClosedLoop<Task>: the kernel of a compiled task on the simulated robot (see simulation.hpp).
+// ClosedLoop<Task>: the kernel of a compiled task on a robot behind hal::RobotHardware (see
+// simulation.hpp): the built-in `sim` backend, or the one a hal configuration names (e.g.
+// CiA 402 drives over SocketCAN). The simulated sensors stay in this process and are
+// computed from the positions read from the hardware; the cart pose is the hardware's
+// wheel odometry.
 //
 // One cycle, the same in both modes:
-//   read     the simulated robot integrates the time since the last cycle, then the drives
-//            and the simulated sensors are read (blackouts applied)
+//   read     RobotHardware::read(now) (a simulation integrates the time since the last
+//            cycle), then the drives, the cart pose and the simulated sensors (blackouts)
 //   compute  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping
-//   write    the commands to the simulated drives (zero after a runner fault)
+//   write    RobotHardware::write(now, commands) (zero after a runner fault)
+// The watchdog's zero command is RobotHardware::request_stop() (lock-free, any thread).
 // run_fast() runs the cycles back to back on the calling thread and logs directly;
 // run_realtime() hands them to tasc::realtime::PeriodicRunner at `rate` in real time and
 // logs through the runner's ring on a separate, non-real-time thread.
 #pragma once
 
 #include <tasc/differential_drive.hpp>
-#include <tasc/hal/simulated_robot.hpp>
+#include <tasc/hal/hardware.hpp>
+#include <tasc/hal/sim_backend.hpp>
 #include <tasc/realtime/periodic_runner.hpp>
 #include <tasc/simulated_sensors.hpp>
 #include <tasc/task_kernel.hpp>
@@ -30,6 +36,7 @@
 #include <thread>
 #include <vector>
 
+#include "hardware_setup.hpp"
 #include "simulation.hpp"
 
 namespace tasc::runtime {
@@ -50,7 +57,12 @@ class ClosedLoop {
   /// estimated chi_u, faults.
   static constexpr int kMaxColumns = 2 + 3 * ny + nq + na + nu;
 
-  explicit ClosedLoop(const RunSettings& s) : s_(s) {
+  /// Opens the hardware for the run; nullptr: only the built-in sim backend.
+  using OpenHardware = std::unique_ptr<hal::RobotHardware> (*)(const RunSettings&, const RobotLayout&);
+
+  explicit ClosedLoop(const RunSettings& s, OpenHardware open = nullptr) : s_(s), open_(open) {
+    if (!s.hal_config.empty() && !open)
+      throw std::invalid_argument("run: this build of the loop has no hal configuration support (--hal)");
     if (!(s.rate > 0) || !(s.seconds > 0) || !(s.log_rate > 0))
       throw std::invalid_argument("run: rate, seconds and log rate must be > 0");
     if (s.log_rate > s.rate) throw std::invalid_argument("run: log rate above the control rate");
@@ -61,19 +73,21 @@ class ClosedLoop {
 
   /// The simulated time as fast as possible (RunSettings::realtime = false).
   RunResult run_fast() {
-    World w(s_);
+    World w(s_, open_);
     for (int k = 0; k <= w.cycles; ++k) {
       const double t = k * w.dt;
-      if (!w.read(t, k == 0 ? 0.0 : w.dt))
-        throw std::runtime_error("run: the true features cannot be computed");
+      if (!w.read(t, w.sim_time_ns(t)))
+        throw std::runtime_error(w.hw_ok ? "run: the true features cannot be computed"
+                                         : "run: hardware: " + w.hw->fault().text());
       w.control(t, w.dt);
       if (k % w.decimation == 0 || k == w.cycles) {
         w.row(t, row_);
         w.result.data.insert(w.result.data.end(), row_.begin(), row_.begin() + w.columns);
       }
-      w.write(false);
+      if (!w.write(false)) throw std::runtime_error("run: hardware: " + w.hw->fault().text());
     }
     w.result.cycles = w.cycles + 1;
+    w.stop_hardware();
     w.finish();
     return std::move(w.result);
   }
@@ -82,7 +96,7 @@ class ClosedLoop {
   /// the real-time section of each cycle (tests: allocation counting, RealtimeSanitizer).
   template <class Hooks = realtime::DefaultCycleHooks>
   RunResult run_realtime() {
-    auto w = std::make_unique<World>(s_);
+    auto w = std::make_unique<World>(s_, open_);
     Cycle app(*w);
     realtime::RunnerSettings rs;
     rs.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s_.rate));
@@ -123,6 +137,7 @@ class ClosedLoop {
     rt.report = rep;
     bins(runner->latency(), rt.latency_bins);
     bins(runner->compute_time(), rt.compute_bins);
+    w->stop_hardware();
     w->finish();
     if (rep.faults) w->result.converged = false;
     return std::move(w->result);
@@ -131,20 +146,24 @@ class ClosedLoop {
  private:
   // ----- the simulated cell and the kernel, built before the first cycle --------------------
   struct World {
-    explicit World(const RunSettings& settings) : s(settings), robot(robot_config()) { build(); }
+    World(const RunSettings& settings, OpenHardware open) : s(settings) { build(open); }
 
     const RunSettings& s;
     VectorP P = Task::default_parameters();
     VectorU u_nominal = Kernel::nominal_uncertainty(), u_true = Kernel::nominal_uncertainty();
     std::vector<int> free, subset;
     VectorY targets;
-    hal::SimulatedRobot robot;
+    std::unique_ptr<hal::RobotHardware> hw;
+    hal::MonotonicClock clock;
+    bool monotonic = false;   // the hardware runs on CLOCK_MONOTONIC (a bus), else on simulated time
+    bool hw_ok = true;        // the last hardware read succeeded
+    std::int64_t now_ns = 0;  // the time of this cycle's read, for its write
     std::unique_ptr<SimulatedSensors<Task>> sensors;
     std::vector<std::vector<bool>> blind;
     std::unique_ptr<Kernel> kernel;
     typename Kernel::Inputs in;
     VectorA cmd = VectorA::Zero();
-    std::vector<double> drive_cmd, zero_cmd;
+    std::vector<double> drive_cmd;
     VectorQ q;
     typename Task::VectorL l;
     std::vector<double> last_outside;
@@ -153,20 +172,72 @@ class ClosedLoop {
     int cycles = 0, decimation = 1, columns = 0;
     RunResult result;
 
-    static hal::SimulatedRobotConfig robot_config() {
-      hal::SimulatedRobotConfig rc;
-      int joints = 0;
+    static RobotLayout layout() {
+      RobotLayout rl;
+      rl.task = Task::info().name;
       for (int j = 0; j < nq; ++j)
-        if (!TaskController<Task>::is_cart_coordinate(j)) ++joints;
-      rc.joints = joints;
-      rc.cart = Task::has_differential_drive;
-      const VectorP P = Task::default_parameters();
-      rc.wheel_radius = Task::wheel_radius(P);
-      rc.track = Task::track(P);
-      return rc;
+        if (!TaskController<Task>::is_cart_coordinate(j)) ++rl.joints;
+      rl.cart = Task::has_differential_drive;
+      if constexpr (Task::has_differential_drive) {
+        const VectorP P = Task::default_parameters();
+        rl.wheel_radius = Task::wheel_radius(P);
+        rl.track = Task::track(P);
+      }
+      return rl;
     }
 
-    void build() {
+    /// The hardware's time of the simulated time t (the sim backend advances by differences).
+    std::int64_t sim_time_ns(double t) const { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
+
+    /// Opens, configures and activates the hardware and brings it to the start pose: a
+    /// simulation is put there, real drives are moved there (a joint-space move at half
+    /// the kernel's velocity limits). The cart's odometry starts at the start pose.
+    void start_hardware(OpenHardware open, const VectorQ& q_start, const typename Kernel::Settings& ks) {
+      const RobotLayout rl = layout();
+      hw = open ? open(s, rl) : simulated_hardware(rl);
+      result.hardware.config = s.hal_config;
+      monotonic = hw->needs_monotonic_time();
+      result.hardware.backend = monotonic ? "socketcan" : "sim";
+      const int nd = hw->drive_count();
+      if (nd != na)
+        throw std::invalid_argument("run: the hardware has " + std::to_string(nd) + " drives, the task " +
+                                    std::to_string(na) + " commands");
+      if (!hw->configure() || !hw->activate())
+        throw std::runtime_error("run: the hardware did not start: " + hw->fault().text());
+      const std::int64_t t0 = monotonic ? clock.now_ns() : 0;
+      if (!hw->read(t0)) throw std::runtime_error("run: hardware: " + hw->fault().text());
+      std::vector<double> target(static_cast<size_t>(nd), 0.0);
+      for (size_t k = 0; k < free.size(); ++k) target[k] = q_start[free[k]];
+      if (!hw->set_initial_positions(target)) {
+        for (int j = static_cast<int>(free.size()); j < nd; ++j)  // the wheels stay where they are
+          target[static_cast<size_t>(j)] = hw->drive(j).position;
+        hal::MoveSettings m;
+        m.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
+        for (int j = 0; j < nd; ++j) m.max_velocity[static_cast<size_t>(j)] = 0.5 * ks.max_velocity[j];
+        std::string error;
+        if (!hal::move_drives_to(*hw, clock, target, m, error))
+          throw std::runtime_error("run: moving to the start pose: " + error);
+        result.hardware.start_move_seconds = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+      }
+      now_ns = monotonic ? clock.now_ns() : 0;
+      if (!hw->read(now_ns)) throw std::runtime_error("run: hardware: " + hw->fault().text());
+      if constexpr (Task::has_differential_drive) {
+        const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
+                                                         q_start[Task::drive_psi]);
+        if (!hw->set_cart_pose(wp[0], wp[1], wp[2], now_ns))
+          throw std::runtime_error("run: the hardware has no valid wheel positions for the cart's odometry");
+      }
+    }
+
+    /// After the last cycle (not real-time): the drives disabled, the last readings kept.
+    void stop_hardware() {
+      for (int i = 0; i < hw->drive_count(); ++i)
+        result.hardware.drive_positions.push_back(hw->drive(i).position);
+      if (hw->fault().active) result.hardware.fault = hw->fault().text();
+      if (hw->state() == hal::LifecycleState::active) hw->deactivate();
+    }
+
+    void build(OpenHardware open) {
       const auto& info = Task::info();
       result.task = info.name;
       dt = 1.0 / s.rate;
@@ -229,15 +300,6 @@ class ClosedLoop {
         }
       }
 
-      // The simulated robot.
-      for (size_t k = 0; k < free.size(); ++k)
-        robot.set_joint_position(static_cast<int>(k), q_start[free[k]]);
-      if constexpr (Task::has_differential_drive) {
-        const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
-                                                         q_start[Task::drive_psi]);
-        robot.set_cart_pose(wp[0], wp[1], wp[2]);
-      }
-
       // Sensors.
       VectorZ noise_std = VectorZ::Zero();
       for (int i = 0; i < nz; ++i)
@@ -273,6 +335,7 @@ class ClosedLoop {
         ks.estimator.measurement_std[i] =
             std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);
       kernel = std::make_unique<Kernel>(ks);
+      start_hardware(open, q_start, ks);
 
       // Logging, preallocated.
       column_names(result, subset);
@@ -283,9 +346,8 @@ class ClosedLoop {
       last_outside.assign(ny, 0.0);
       ever_inside.assign(ny, false);
       drive_cmd.assign(static_cast<size_t>(na), 0.0);
-      zero_cmd.assign(static_cast<size_t>(na), 0.0);
 
-      q = read_q(robot, free);
+      q = read_q(*hw, free);
       if (!sensors->measure(q, in.z, in.valid))
         throw std::runtime_error("run: the true features cannot be computed");
       VectorF f_guess = sensors->true_features();
@@ -298,18 +360,20 @@ class ClosedLoop {
     }
 
     // ----- the cycle's phases (no allocation) ----------------------------------------------------
-    /// The robot integrates `elapsed` seconds of its last command, then drives and sensors
-    /// are read at time t. False if the true features cannot be computed.
-    bool read(double t, double elapsed) {
-      if (elapsed > 0) robot.advance(elapsed);
-      q = read_q(robot, free);
+    /// The hardware takes in its feedback up to `now` (a simulation integrates its last
+    /// command up to it), then drives and sensors are read at time t. False if the
+    /// hardware read failed (hw_ok) or the true features cannot be computed.
+    bool read(double t, std::int64_t now) {
+      now_ns = now;
+      hw_ok = hw->read(now);
+      q = read_q(*hw, free);
       if (!sensors->measure(q, in.z, in.valid)) return false;
       for (size_t b = 0; b < s.blackouts.size(); ++b)
         if (t >= s.blackouts[b].from && t < s.blackouts[b].to)
           for (int i = 0; i < nz; ++i)
             if (blind[b][static_cast<size_t>(i)]) in.valid[static_cast<size_t>(i)] = false, in.z[i] = 0;
       in.q = q;
-      return true;
+      return hw_ok;
     }
 
     void control(double t, double step_dt) {
@@ -329,10 +393,11 @@ class ClosedLoop {
       }
     }
 
-    void write(bool zero) {
+    /// False if the hardware refused the command (it is in error: zero / quick stop went out).
+    bool write(bool zero) {
       if (zero) cmd.setZero();
       for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(j)] = cmd[j];
-      robot.write(drive_cmd);
+      return hw->write(now_ns, drive_cmd);
     }
 
     /// One time-series row at time t into `out` (columns values).
@@ -392,20 +457,14 @@ class ClosedLoop {
     using State = Row;
     explicit Cycle(World& w) : w_(w) {}
 
-    bool read(const realtime::CycleTiming& t) {
-      // The simulated drives have no separate channel: a zero commanded by the watchdog
-      // applies to everything integrated from now on.
-      if (zero_.load(std::memory_order_acquire)) w_.robot.write(w_.zero_cmd);
-      return w_.read(time(t), t.cycle == 0 ? 0.0 : static_cast<double>(t.periods_elapsed) * w_.dt);
-    }
+    bool read(const realtime::CycleTiming& t) { return w_.read(time(t), hw_time(t)); }
     void compute(const realtime::CycleTiming& t) {
       w_.control(time(t), static_cast<double>(t.periods_elapsed) * w_.dt);
     }
-    bool write(const realtime::CycleTiming& t) {
-      w_.write(t.faults != 0 || zero_.load(std::memory_order_acquire));
-      return true;
-    }
-    void command_zero() noexcept { zero_.store(true, std::memory_order_release); }
+    bool write(const realtime::CycleTiming& t) { return w_.write(t.faults != 0); }
+    /// From the watchdog thread too: the hardware's lock-free stop request, honoured by
+    /// this thread's next read() or write() (zero / quick stop until recover()).
+    void command_zero() noexcept { w_.hw->request_stop(); }
     void snapshot(const realtime::CycleTiming& t, Row& r) const {
       r.period = t.period;
       w_.row(time(t), r.values);
@@ -413,8 +472,11 @@ class ClosedLoop {
 
    private:
     double time(const realtime::CycleTiming& t) const { return static_cast<double>(t.period) * w_.dt; }
+    /// A bus gets the schedule's CLOCK_MONOTONIC time; a simulation the period's time.
+    std::int64_t hw_time(const realtime::CycleTiming& t) const {
+      return w_.monotonic ? t.scheduled_ns : w_.sim_time_ns(time(t));
+    }
     World& w_;
-    std::atomic<bool> zero_{false};
   };
 
   /// The logging thread: drains the ring, keeps the first record of every decimation slot
@@ -491,11 +553,11 @@ class ClosedLoop {
     return subset;
   }
 
-  static VectorQ read_q(const hal::SimulatedRobot& robot, const std::vector<int>& free) {
+  static VectorQ read_q(const hal::RobotHardware& hw, const std::vector<int>& free) {
     VectorQ q = VectorQ::Zero();
-    for (size_t k = 0; k < free.size(); ++k) q[free[k]] = robot.drive(static_cast<int>(k)).position;
+    for (size_t k = 0; k < free.size(); ++k) q[free[k]] = hw.drive(static_cast<int>(k)).position;
     if constexpr (Task::has_differential_drive) {
-      const auto c = robot.cart_pose();
+      const auto c = hw.cart_pose();
       const auto r = cart_coordinates_from_world_pose(c.x, c.y, c.heading);
       q[Task::drive_x] = r[0];
       q[Task::drive_y] = r[1];
@@ -520,6 +582,7 @@ class ClosedLoop {
   }
 
   RunSettings s_;
+  OpenHardware open_ = nullptr;
   std::array<double, kMaxColumns> row_{};
 };
 

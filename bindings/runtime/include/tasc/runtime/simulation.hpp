@@ -43,6 +43,7 @@ struct RunSettings {
   std::map<std::string, double> gains;  // K_p per output name (default 2)
   std::vector<double> start_offset;     // added to the taught chi_q (default: a fixed offset)
   std::vector<Blackout> blackouts;      // sensors that cannot see for a while
+  std::string hal_config;               // hal configuration file (YAML); empty: the built-in sim backend
 
   // ----- pacing -------------------------------------------------------------------------------
   bool realtime = false;  // true: paced in real time by the periodic runner (see above)
@@ -59,6 +60,15 @@ struct RealtimeRunSummary {
   /// The non-empty histogram bins: {lower ns, upper ns (exclusive), count}.
   std::vector<std::array<std::int64_t, 3>> latency_bins, compute_bins;
   std::uint64_t rows_from_ring = 0;  // time-series rows the logging thread wrote
+};
+
+/// The hardware the loop drove.
+struct HardwareSummary {
+  std::string backend = "sim";          // "sim" or "socketcan"
+  std::string config;                   // the hal configuration file, empty for the built-in one
+  std::vector<double> drive_positions;  // rad, the last reading of every drive (joints, wheels)
+  double start_move_seconds = 0;        // moving the drives to the start pose (real hardware)
+  std::string fault;                    // the hardware's fault at the end, empty if none
 };
 
 struct OutputSummary {
@@ -82,6 +92,7 @@ struct RunResult {
   std::vector<std::string> columns;  // time series, row-major
   std::vector<double> data;
   RealtimeRunSummary realtime;  // timing statistics of a real-time run
+  HardwareSummary hardware;
   size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
   double at(size_t row, const std::string& column) const;
   std::vector<double> column(const std::string& name) const;

@@ -35,6 +35,7 @@ enum class FaultKind : std::uint8_t {
   sdo_failed,       // configuration: an abort (code = abort code low 16 bits) or a timeout
   enable_timeout,   // a drive did not reach operation enabled in time
   invalid_command,  // a non-finite velocity command (it was replaced by zero)
+  stop_requested,   // quick_stop(): the application asked (e.g. its watchdog)
 };
 const char* to_string(FaultKind k);
 
@@ -87,6 +88,9 @@ class CanopenMaster {
   /// supervision re-armed, then enabling again. Does nothing unless phase() is fault
   /// after start().
   void reset(std::int64_t now_ns);
+  /// The application's stop: latches a fault (stop_requested), so this cycle's write() and
+  /// every one after it send quick stop with zero velocity until reset(). Real-time safe.
+  void quick_stop(std::int64_t now_ns) { latch(FaultKind::stop_requested, 0, 0, 0, now_ns); }
   /// NMT stop for all drives after disabling them (not real-time).
   void stop(std::int64_t now_ns);
 

@@ -1,0 +1,93 @@
+// The closed loop on hal::RobotHardware: the built-in sim backend and the same backend
+// from a hal configuration file give the same run, and the watchdog's zero command from
+// the monitor thread reaches the hardware (its stop request) while a read hangs.
+#include <gtest/gtest.h>
+#include <tasc/runtime/closed_loop.hpp>
+
+#include <rosta/rosta.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+namespace {
+
+using tasc::runtime::RobotLayout;
+using tasc::runtime::RunResult;
+using tasc::runtime::RunSettings;
+using Rosta = tasc::tasks::rosta::Task;
+
+TEST(ClosedLoopHardware, SimFromAHalFileIsTheBuiltInSim) {
+  RunSettings s;
+  s.seconds = 3;
+  const RunResult builtin = tasc::runtime::run_simulation(s);
+  s.hal_config = std::string(TASC_SOURCE_DIR) + "/hal/config/sim.yaml";
+  const RunResult file = tasc::runtime::run_simulation(s);
+  EXPECT_EQ(builtin.hardware.backend, "sim");
+  EXPECT_EQ(file.hardware.config, s.hal_config);
+  ASSERT_EQ(file.outputs.size(), builtin.outputs.size());
+  for (size_t i = 0; i < file.outputs.size(); ++i)
+    EXPECT_EQ(file.outputs[i].final, builtin.outputs[i].final) << file.outputs[i].name;
+  ASSERT_EQ(file.hardware.drive_positions.size(), 8u);
+  EXPECT_EQ(file.hardware.drive_positions, builtin.hardware.drive_positions);
+  // The last row's chi_q are the drive positions the hardware reported (joints).
+  const size_t last = file.rows() - 1;
+  EXPECT_EQ(file.at(last, "q.arm.q1"), file.hardware.drive_positions[0]);
+  EXPECT_TRUE(file.converged);
+}
+
+// The sim backend with one read that hangs (a stuck bus driver).
+class HangingSim : public tasc::hal::SimBackend {
+ public:
+  using SimBackend::SimBackend;
+  static inline std::atomic<int> reads{0};
+  static inline std::atomic<bool> moved_after_stop{false}, honoured{false};
+  static inline double frozen[8] = {};
+
+ protected:
+  bool on_read(std::int64_t now_ns) override {
+    if (++reads == 300) std::this_thread::sleep_for(std::chrono::milliseconds(150));
+    return SimBackend::on_read(now_ns);
+  }
+  bool on_write(std::int64_t now_ns, std::span<const double> v) override {
+    if (state() == tasc::hal::LifecycleState::error) {
+      if (!honoured.exchange(true))
+        for (int i = 0; i < 8; ++i) frozen[i] = drive(i).position;
+      for (double x : v) moved_after_stop = moved_after_stop || x != 0.0;
+    }
+    return SimBackend::on_write(now_ns, v);
+  }
+};
+
+std::unique_ptr<tasc::hal::RobotHardware> open_hanging(const RunSettings&, const RobotLayout& l) {
+  return std::make_unique<HangingSim>(tasc::hal::SimulatedRobotConfig{
+      .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track});
+}
+
+TEST(ClosedLoopHardware, WatchdogZeroIsTheHardwaresStopRequest) {
+  RunSettings s;
+  s.seconds = 1;
+  s.realtime = true;
+  s.rt.warn = false;
+  s.watchdog_deadline = 0.05;
+  const RunResult r = tasc::runtime::ClosedLoop<Rosta>(s, &open_hanging).run();
+  EXPECT_GE(HangingSim::reads.load(), 300);
+  EXPECT_TRUE(r.realtime.report.faults & tasc::realtime::kFaultReadDeadline) << r.realtime.report.faults;
+  EXPECT_FALSE(r.converged);
+  // The hardware took the stop request: error, "stop requested", and only zero after it.
+  EXPECT_NE(r.hardware.fault.find("stop requested"), std::string::npos) << r.hardware.fault;
+  ASSERT_TRUE(HangingSim::honoured.load());
+  EXPECT_FALSE(HangingSim::moved_after_stop.load());
+  ASSERT_EQ(r.hardware.drive_positions.size(), 8u);
+  for (int i = 0; i < 8; ++i)
+    EXPECT_EQ(r.hardware.drive_positions[static_cast<size_t>(i)], HangingSim::frozen[i]) << i;
+}
+
+TEST(ClosedLoopHardware, HalConfigWithoutLoaderSupportIsAnError) {
+  RunSettings s;
+  s.hal_config = "robot.yaml";
+  EXPECT_THROW(tasc::runtime::ClosedLoop<Rosta>{s}, std::invalid_argument);
+}
+
+}  // namespace
