@@ -20,7 +20,7 @@ using Rosta = tasc::tasks::rosta::Task;
 
 TEST(ClosedLoopHardware, SimFromAHalFileIsTheBuiltInSim) {
   RunSettings s;
-  s.seconds = 3;
+  s.seconds = 5;  // converged after ~3 s
   const RunResult builtin = tasc::runtime::run_simulation(s);
   s.hal_config = std::string(TASC_SOURCE_DIR) + "/hal/config/sim.yaml";
   const RunResult file = tasc::runtime::run_simulation(s);
