@@ -11,15 +11,6 @@
 
 namespace tasc::hal {
 
-int HalConfig::joint_count() const {
-  int n = 0;
-  for (const auto& d : drives) n += d.kind == DriveKind::joint;
-  return n;
-}
-int HalConfig::wheel_count() const {
-  return static_cast<int>(drives.size()) - joint_count();
-}
-
 std::string HalConfig::error_prefix(const std::string& field) const {
   int line = 1;
   for (std::string f = field;; f = f.substr(0, f.rfind('.'))) {

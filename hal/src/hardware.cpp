@@ -149,6 +149,7 @@ bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> tar
   const std::span<const double> cmd(v.data(), static_cast<std::size_t>(n));
   const std::int64_t start = clock.now_ns(), end = start + static_cast<std::int64_t>(m.timeout_s * 1e9);
   std::int64_t next = start;
+  int stale = 0;
   for (;;) {
     const std::int64_t now = clock.now_ns();
     if (!hw.read(now)) {
@@ -156,23 +157,27 @@ bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> tar
       return false;
     }
     double worst = 0;
-    for (int i = 0; i < n; ++i) {
+    bool fresh = true;  // a bus may not have answered this cycle's SYNC yet: hold the command
+    for (int i = 0; i < n; ++i) fresh = fresh && hw.drive(i).valid;
+    stale = fresh ? 0 : stale + 1;
+    if (stale > 50) {
+      error = "move: no valid drive positions for 50 periods";
+      return false;
+    }
+    for (int i = 0; fresh && i < n; ++i) {
       const DriveFeedback f = hw.drive(i);
-      if (!f.valid) {
-        error = "move: drive " + std::to_string(i) + " has no valid position";
-        return false;
-      }
       const double e = target[static_cast<std::size_t>(i)] - f.position;
       worst = std::max(worst, std::abs(e));
       v[static_cast<std::size_t>(i)] = std::clamp(m.gain * e, -m.max_velocity[static_cast<std::size_t>(i)],
                                                   m.max_velocity[static_cast<std::size_t>(i)]);
     }
-    if (worst <= m.tolerance) v.fill(0.0);
+    const bool there = fresh && worst <= m.tolerance;
+    if (there) v.fill(0.0);
     if (!hw.write(now, cmd)) {
       error = "move: " + hw.fault().text();
       return false;
     }
-    if (worst <= m.tolerance) return true;
+    if (there) return true;
     if (now > end) {
       error = "move: not within " + std::to_string(m.tolerance) + " rad of the target after " +
               std::to_string(m.timeout_s) + " s (worst " + std::to_string(worst) + " rad)";

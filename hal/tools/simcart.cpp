@@ -14,6 +14,7 @@
 #include <CLI/CLI.hpp>
 
 #include <csignal>
+#include <cstdio>
 #include <cstring>
 #include <iostream>
 
@@ -103,6 +104,14 @@ int main(int argc, char** argv) {
     if (control_fd >= 0) {
       ::close(control_fd);
       ::unlink(control.c_str());
+    }
+    // What the drives did, for a HIL check that positions crossed the bus.
+    for (int i = 0; i < drives.size(); ++i) {
+      char line[160];
+      std::snprintf(line, sizeof line, "tasc-simcart: final node %d position %.9f rad (%.6f counts/rad)",
+                    drives.drive(i).node(), drives.drive(i).position_rad(),
+                    config.drives[static_cast<std::size_t>(i)].counts_per_rad());
+      std::cout << line << '\n';
     }
     std::cout << "tasc-simcart: stopped" << std::endl;
     return 0;

@@ -59,3 +59,19 @@ if(TARGET tasc-simcart-static AND TARGET tasc-canopen-hil-static)
 else()
   message(STATUS "hil.canopen not registered: hal/ has no tasc-simcart-static and tasc-canopen-hil-static")
 endif()
+
+# ----- RoSta's closed loop over CAN: two processes on vcan0 ----------------------------------
+# tasc-simcart-static (the drives) and tasc-static run --hal (the kernel process: the sensors
+# are simulated in it from the positions read over CAN, the cart pose is wheel odometry) at
+# 50 Hz, the rate of rosta-vm.yaml that the emulated machine sustains (README.md). The watchdog
+# deadline is 0.5 s there: a vCPU descheduled by a loaded host must not count as a hung bus.
+if(TARGET tasc-simcart-static AND TARGET tasc-static)
+  tasc_hil_test(rosta_over_can TIMEOUT 400 COMMAND bash ${hil_run} --timeout 300
+    --bin $<TARGET_FILE:tasc-simcart-static> --bin $<TARGET_FILE:tasc-static>
+    --bin ${CMAKE_CURRENT_SOURCE_DIR}/rosta-guest.sh
+    --file ${CMAKE_CURRENT_SOURCE_DIR}/rosta-vm.yaml:/hil/rosta.yaml
+    -- rosta-guest.sh /hil/rosta.yaml --rate 50 --log-rate 50 --seconds 8 --watchdog 0.5)
+  set_tests_properties(hil.rosta_over_can PROPERTIES RUN_SERIAL TRUE)
+else()
+  message(STATUS "hil.rosta_over_can not registered: no tasc-simcart-static and tasc-static")
+endif()

@@ -250,7 +250,7 @@ std::string summary_text(const RunResult& r) {
     }
     o << ", last drive positions (rad):";
     for (double p : r.hardware.drive_positions) {
-      std::snprintf(line, sizeof line, " %.6f", p);
+      std::snprintf(line, sizeof line, " %.7f", p);
       o << line;
     }
     o << "\n";

@@ -62,8 +62,12 @@ struct HalConfig {
 
   std::map<std::string, int> lines;  // line (1-based) of each field given: "drives", "cart.track", ...
 
-  int joint_count() const;
-  int wheel_count() const;
+  int joint_count() const {
+    int n = 0;
+    for (const auto& d : drives) n += d.kind == DriveKind::joint;
+    return n;
+  }
+  int wheel_count() const { return static_cast<int>(drives.size()) - joint_count(); }
   /// "file:line:1: error: field 'f': " for errors found after parsing (by a user of the
   /// configuration, e.g. a task that needs other drives); the line of the field if given,
   /// else of its section, else 1.

@@ -194,7 +194,12 @@ class ClosedLoop {
     /// the kernel's velocity limits). The cart's odometry starts at the start pose.
     void start_hardware(OpenHardware open, const VectorQ& q_start, const typename Kernel::Settings& ks) {
       const RobotLayout rl = layout();
-      hw = open ? open(s, rl) : simulated_hardware(rl);
+      // Without a loader only the built-in simulation (and no yaml or bus code is linked).
+      hw = open ? open(s, rl)
+                : std::make_unique<hal::SimBackend>(hal::SimulatedRobotConfig{.joints = rl.joints,
+                                                                              .cart = rl.cart,
+                                                                              .wheel_radius = rl.wheel_radius,
+                                                                              .track = rl.track});
       result.hardware.config = s.hal_config;
       monotonic = hw->needs_monotonic_time();
       result.hardware.backend = monotonic ? "socketcan" : "sim";
@@ -219,8 +224,19 @@ class ClosedLoop {
           throw std::runtime_error("run: moving to the start pose: " + error);
         result.hardware.start_move_seconds = static_cast<double>(clock.now_ns() - t0) * 1e-9;
       }
-      now_ns = monotonic ? clock.now_ns() : 0;
-      if (!hw->read(now_ns)) throw std::runtime_error("run: hardware: " + hw->fault().text());
+      // A bus answers each SYNC a little later: cycle (zero) until a fresh reading of every drive.
+      const std::vector<double> zero(static_cast<size_t>(nd), 0.0);
+      for (int k = 0;; ++k) {
+        now_ns = monotonic ? clock.now_ns() : 0;
+        if (!hw->read(now_ns)) throw std::runtime_error("run: hardware: " + hw->fault().text());
+        bool fresh = true;
+        for (int j = 0; j < nd; ++j) fresh = fresh && hw->drive(j).valid;
+        if (fresh) break;
+        if (k == 50)
+          throw std::runtime_error("run: the hardware gave no valid drive positions in 50 periods");
+        hw->write(now_ns, zero);
+        clock.sleep_ns(static_cast<std::int64_t>(std::llround(1e9 / s.rate)));
+      }
       if constexpr (Task::has_differential_drive) {
         const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
                                                          q_start[Task::drive_psi]);
