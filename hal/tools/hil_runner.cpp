@@ -122,15 +122,23 @@ class Runner {
       cycle(false);
       integrate();
     }
+    // The drives see each SYNC a little after it was sent, so measured and commanded differ
+    // by about (velocity change) x (delivery delay): judged in seconds of full-speed travel of
+    // each drive, at most 20 ms (a wrong unit or gear ratio is off by the whole travel).
+    double worst_s = 0;
     for (std::size_t i = 0; i < start.size(); ++i) {
       const double d = master_.drive(static_cast<int>(i)).position - start[i];
       worst = std::max(worst, std::abs(d - commanded[i]));
+      worst_s = std::max(worst_s, std::abs(d - commanded[i]) / c_.drives[i].max_velocity);
     }
-    char b[200];
-    std::snprintf(b, sizeof b, "%ld cycles, largest travel %.4f rad, worst |measured - commanded| %.2e rad",
-                  cycles, moved, worst);
+    char b[240];
+    std::snprintf(
+        b, sizeof b,
+        "%ld cycles, largest travel %.4f rad, worst |measured - commanded| %.2e rad = %.1f ms at full "
+        "speed (allowed 20 ms)",
+        cycles, moved, worst, worst_s * 1e3);
     report({"cyclic motion over the bus",
-            master_.phase() == MasterPhase::operational && moved > 1e-3 && worst < 0.02,
+            master_.phase() == MasterPhase::operational && moved > 1e-3 && worst_s < 0.02,
             master_.phase() == MasterPhase::operational ? b : master_.fault().describe()});
     report({"recorder capacity", recorder_.dropped() == 0,
             std::to_string(recorder_.frames().size()) + " frames recorded"});
