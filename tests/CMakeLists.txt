@@ -94,3 +94,5 @@ add_subdirectory(dds)
 add_subdirectory(c)
 add_subdirectory(python)
 add_subdirectory(install)
+# Hardware-in-the-loop tests in a QEMU VM with vcan (label hil; tests/hil/README.md).
+add_subdirectory(hil)
