@@ -4,7 +4,7 @@ find_program(TASC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH
 if(NOT TASC_PYTHON_EXECUTABLE)
   set(TASC_PYTHON_EXECUTABLE /usr/bin/python3)
 endif()
-target_compile_definitions(tasc PRIVATE
+target_compile_definitions(tasc PRIVATE TASC_CLI_DDS=1
   TASC_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/bindings/python/tasc/plotting.py"
   TASC_PYTHON="${TASC_PYTHON_EXECUTABLE}")
 tasc_warnings(tasc)
@@ -19,6 +19,7 @@ if(TASC_HAL_STATIC_TOOLS)
     $<TARGET_PROPERTY:tasc_runtime,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include)
   target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 ${TASC_YAML_CPP_STATIC})
   target_link_options(tasc-static PRIVATE -static)
-  target_compile_definitions(tasc-static PRIVATE TASC_PLOT_SCRIPT="" TASC_PYTHON="/usr/bin/python3")
+  # No DDS in the VM (Debian ships Cyclone DDS as a shared library only): no --dds, monitor, set.
+  target_compile_definitions(tasc-static PRIVATE TASC_CLI_DDS=0 TASC_PLOT_SCRIPT="" TASC_PYTHON="/usr/bin/python3")
   tasc_warnings(tasc-static)
 endif()

@@ -4,7 +4,9 @@
 #include <iostream>
 #include <stdexcept>
 
+#if TASC_CLI_DDS
 #include "dds_commands.hpp"
+#endif
 #include "run_command.hpp"
 #include "task_commands.hpp"
 
@@ -13,7 +15,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   tasc::cli::add_task_commands(app);
   tasc::cli::add_run_command(app);
+#if TASC_CLI_DDS
   tasc::cli::add_dds_commands(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,8 @@
 #include "run_command.hpp"
 
+#if TASC_CLI_DDS
 #include "dds_commands.hpp"
+#endif
 
 #include <tasc/runtime/simulation.hpp>
 
@@ -45,7 +47,9 @@ struct RunOptions {
   int cpu = realtime::kLastCpu;
   bool no_mlock = false;
   std::vector<std::string> teach, gains, blackouts, uncertainty;
+#if TASC_CLI_DDS
   DdsRunOptions dds;
+#endif
 };
 
 std::pair<std::string, double> key_value(const std::string& s, const char* option) {
@@ -84,10 +88,16 @@ int run(RunOptions& o) {
     if (!o.settings.hal_config.empty()) std::printf("hardware: %s\n", o.settings.hal_config.c_str());
     std::fflush(stdout);
   }
+#if TASC_CLI_DDS
   const auto bridge = make_dds_bridge(o.dds);
   o.settings.telemetry = bridge.get();
+#endif
   runtime::RunResult r = runtime::run_simulation(o.settings);
+#if TASC_CLI_DDS
   const std::string dds_line = bridge ? dds_summary(*bridge, o.dds) : "";
+#else
+  const std::string dds_line;  // this build has no DDS (tasc-static)
+#endif
   std::filesystem::create_directories(o.out);
   const std::string csv = (std::filesystem::path(o.out) / "run.csv").string();
   runtime::write_csv(r, csv);
@@ -167,7 +177,9 @@ void add_run_command(CLI::App& app) {
                   "hardware configuration file (YAML, docs/hal.md): drive the robot through its backend "
                   "(e.g. CiA 402 drives over SocketCAN) instead of the built-in simulation");
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
+#if TASC_CLI_DDS
   add_dds_run_options(*cmd, o->dds);
+#endif
   cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");
   cmd->callback([o] {
     const int rc = run(*o);

@@ -195,24 +195,31 @@ class CompiledSimulatedCell final : public SimulatedCell {
     int a = 0;
     for (int i = 0; i < nq; ++i)
       if (!TaskController<Task>::is_cart_coordinate(i)) q_start[i] += arm[a++ % 6];
-    auto& robot = backend_.robot();
-    for (size_t k = 0; k < free_.size(); ++k)
-      robot.set_joint_position(static_cast<int>(k), q_start[free_[k]]);
     if constexpr (Task::has_differential_drive) {
       q_start[Task::drive_x] += 0.15;
       q_start[Task::drive_y] += 0.1;
       q_start[Task::drive_psi] += 0.1;
-      const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
-                                                       q_start[Task::drive_psi]);
-      robot.set_cart_pose(wp[0], wp[1], wp[2]);
     }
     VectorZ noise_std;
     for (int i = 0; i < nz; ++i) noise_std[i] = o.noise * info.measurements[static_cast<size_t>(i)].tolerance;
     sensors_ = std::make_unique<SimulatedSensors<Task>>(P_, u_true_, noise_std, o.seed + 1);
-    if (!backend_.configure() || !backend_.activate())
-      throw std::runtime_error("cell: the sim backend did not start");
-    backend_.read(now_ns_);
+    // The hardware start of `tasc run` (ClosedLoop::World::start_hardware) on the sim
+    // backend: the joints put at the start, the wheels at 0, the odometry at the start pose.
+    if (!backend_.configure() || !backend_.activate() || !backend_.read(now_ns_))
+      throw std::runtime_error("cell: the sim backend did not start: " + backend_.fault().text());
     drive_cmd_.fill(0.0);
+    for (size_t k = 0; k < free_.size(); ++k) drive_cmd_[k] = q_start[free_[k]];
+    if (!backend_.set_initial_positions(
+            std::span<const double>(drive_cmd_.data(), static_cast<size_t>(backend_.drive_count()))) ||
+        !backend_.read(now_ns_))
+      throw std::runtime_error("cell: the sim backend refused the start pose: " + backend_.fault().text());
+    drive_cmd_.fill(0.0);
+    if constexpr (Task::has_differential_drive) {
+      const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
+                                                       q_start[Task::drive_psi]);
+      if (!backend_.set_cart_pose(wp[0], wp[1], wp[2], now_ns_))
+        throw std::runtime_error("cell: the sim backend has no wheel positions for the odometry");
+    }
   }
 
   const TaskModel& model() const override { return model_; }

@@ -109,7 +109,7 @@ class ClosedLoop {
     rs.io_deadline_ns = static_cast<std::int64_t>(std::llround(s_.watchdog_deadline * 1e9));
     rs.rt = s_.rt;
     auto runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(app, rs);
-    if (s_.telemetry) s_.telemetry->begin(w->layout());
+    if (s_.telemetry) s_.telemetry->begin(w->loop_layout());
 
     // The non-real-time consumer: time-series rows from the ring, decimated by period.
     std::atomic<bool> consumer_failed{false}, producer_done{false};
@@ -493,7 +493,7 @@ class ClosedLoop {
       if (c.mode != 0) mode = static_cast<LoopMode>(c.mode);
     }
 
-    LoopLayout layout() const {
+    LoopLayout loop_layout() const {
       const auto& info = Task::info();
       LoopLayout l;
       l.task = info.name;
