@@ -135,6 +135,17 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--task", o->settings.task, "compiled task")->capture_default_str();
   cmd->add_option("--seconds", o->settings.seconds, "simulated time")->capture_default_str();
   cmd->add_option("--rate", o->settings.rate, "control rate, Hz")->capture_default_str();
+  o->settings.progress_interval = 1.0;
+  cmd->add_option("--progress", o->settings.progress_interval,
+                  "seconds of simulated time between progress lines on stderr (0: none)")
+      ->check([](const std::string& v) {
+        try {
+          return std::stod(v) >= 0 ? std::string() : "must be >= 0 seconds, got '" + v + "'";
+        } catch (const std::exception&) {
+          return "expected seconds, got '" + v + "'";
+        }
+      })
+      ->capture_default_str();
   cmd->add_option("--log-rate", o->settings.log_rate, "rows per second in the time series")
       ->capture_default_str();
   cmd->add_option("--disturbance", o->settings.disturbance, "true chi_u = nominal + U(-d, d)")
@@ -167,7 +178,13 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--no-mlock", o->no_mlock, "do not lock the process's memory (mlockall)");
   cmd->add_option("--watchdog", o->settings.watchdog_deadline,
                   "deadline of one HAL read or write, seconds, after which the drives get zero (0: off)")
-      ->check(CLI::NonNegativeNumber)
+      ->check([](const std::string& v) {
+        try {
+          return std::stod(v) >= 0 ? std::string() : "must be >= 0 seconds, got '" + v + "'";
+        } catch (const std::exception&) {
+          return "expected seconds, got '" + v + "'";
+        }
+      })
       ->capture_default_str();
   cmd->add_option("--ring-capacity", o->settings.ring_capacity,
                   "records from the cycle to the logging thread (rounded up to a power of two)")

@@ -93,6 +93,22 @@ tasc_cli_test(run_fast_json zero MATCH "\"mode\": \"fast\", \"realtime\": null"
   COMMAND $<TARGET_FILE:tasc> run --fast --seconds 4 --no-plots --json --out ${CMAKE_CURRENT_BINARY_DIR}/run_fast_json)
 tasc_cli_test(run_immediate zero MATCH "overrun policy immediate: [0-9]+ overruns, 0 missed periods"
   COMMAND $<TARGET_FILE:tasc> run --seconds 4 --overrun immediate --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_imm)
+# A progress line on stderr every --progress seconds of simulated time (default 1), from the
+# fast loop and from the real-time loop's logging thread; none with --progress 0.
+tasc_cli_test(run_progress_fast zero
+  MATCH "^progress: t +0.00 / 4.00 s, +[0-9]+ of 11 outputs within tolerance \\([0-9]+ seen\\)"
+        "^progress: t +1.00 / 4.00 s, +[0-9]+ of 11 outputs within tolerance \\(11 seen\\), worst [a-z_.]+ at [0-9.e+-]+ x tolerance$"
+        "^progress: t +4.00 / 4.00 s, +11 of 11 outputs within tolerance"
+  COMMAND $<TARGET_FILE:tasc> run --fast --seconds 4 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_progress_fast)
+tasc_cli_test(run_progress_realtime zero
+  MATCH "^progress: t +1.00 / 4.00 s, .*, [0-9]+ overruns" "^progress: t +4.00 / 4.00 s"
+  COMMAND $<TARGET_FILE:tasc> run --seconds 4 --progress 1 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_progress_rt)
+set_tests_properties(cli.run_progress_realtime PROPERTIES RESOURCE_LOCK realtime_timing)
+add_test(NAME cli.run_progress_off COMMAND bash -c
+  "out=$(\"$0\" run --fast --seconds 4 --progress 0 --no-plots --out \"$1\" 2>&1) || exit 1; if printf '%s' \"$out\" | grep -q '^progress:'; then echo \"progress printed with --progress 0\"; exit 1; fi; echo none"
+  $<TARGET_FILE:tasc> ${CMAKE_CURRENT_BINARY_DIR}/run_progress_off)
+tasc_cli_test(run_bad_progress nonzero MATCH "--progress: must be >= 0 seconds, got '-1'"
+  COMMAND $<TARGET_FILE:tasc> run --progress -1 --no-plots)
 tasc_cli_test(run_bad_overrun nonzero MATCH "--overrun"
   COMMAND $<TARGET_FILE:tasc> run --overrun sometimes --no-plots)
 add_test(NAME cli.run_unprivileged COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_unprivileged.sh $<TARGET_FILE:tasc>)

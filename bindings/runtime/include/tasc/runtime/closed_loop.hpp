@@ -28,6 +28,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <map>
 #include <memory>
@@ -36,6 +37,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <unistd.h>
 
 #include "hardware_setup.hpp"
 #include "simulation.hpp"
@@ -83,10 +86,11 @@ class ClosedLoop {
         throw std::runtime_error(w.hw_ok ? "run: the true features cannot be computed"
                                          : "run: hardware: " + w.hw->fault().text());
       w.control(t, w.dt);
-      if (k % w.decimation == 0 || k == w.cycles) {
-        w.row(t, row_);
+      const bool due = w.progress_due(t) || k == w.cycles;
+      if (k % w.decimation == 0 || k == w.cycles || due) w.row(t, row_);
+      if (k % w.decimation == 0 || k == w.cycles)
         w.result.data.insert(w.result.data.end(), row_.begin(), row_.begin() + w.columns);
-      }
+      if (due) w.progress(row_, -1, k == w.cycles);
       if (!w.write(false)) throw std::runtime_error("run: hardware: " + w.hw->fault().text());
     }
     w.result.cycles = w.cycles + 1;
@@ -422,6 +426,47 @@ class ClosedLoop {
       return hw->write(now_ns, drive_cmd);
     }
 
+    /// Progress (not real-time: the fast loop or the logging thread): a line on stderr every
+    /// progress_interval of simulated time, rewritten in place on a terminal.
+    bool progress_due(double t) const { return s.progress_interval > 0 && t + 1e-9 >= next_progress; }
+    void progress(const std::array<double, kMaxColumns>& v, long long overruns, bool last) {
+      if (!(s.progress_interval > 0)) return;
+      const double t = v[0];
+      if (last && t == printed_t) {  // the last line is out already: end it on a terminal
+        if (progress_tty) std::fputc('\n', stderr);
+        return;
+      }
+      printed_t = t;
+      next_progress = (std::floor(t / s.progress_interval + 1e-9) + 1) * s.progress_interval;
+      const auto& info = Task::info();
+      double worst = -1;
+      int worst_i = -1, seen = 0, inside = 0;
+      for (int i = 0; i < ny; ++i) {
+        if (v[static_cast<size_t>(3 + 3 * i)] == 0) continue;  // not valid: not seen
+        ++seen;
+        const double tol = info.outputs[static_cast<size_t>(i)].tolerance;
+        const double e = std::abs(v[static_cast<size_t>(1 + 3 * i)] - v[static_cast<size_t>(2 + 3 * i)]) /
+                         (tol > 0 ? tol : 1.0);
+        if (e <= 1) ++inside;
+        if (e > worst) worst = e, worst_i = i;
+      }
+      char over[48] = "";
+      if (overruns >= 0) std::snprintf(over, sizeof over, ", %lld overruns", overruns);
+      const auto faults = static_cast<unsigned>(v[static_cast<size_t>(columns - 1)]);
+      char fault[32] = "";
+      if (faults) std::snprintf(fault, sizeof fault, ", FAULTS 0x%x", faults);
+      std::fprintf(stderr, "%sprogress: t %6.2f / %.2f s, %2d of %d outputs within tolerance (%d seen)",
+                   progress_tty ? "\r" : "", t, s.seconds, inside, ny, seen);
+      if (worst_i >= 0)
+        std::fprintf(stderr, ", worst %s at %.3g x tolerance",
+                     info.outputs[static_cast<size_t>(worst_i)].name, worst);
+      std::fprintf(stderr, "%s%s%s", over, fault, progress_tty && !last ? "\x1b[K" : "\n");
+      if (progress_tty && last) std::fputc('\n', stderr);
+      std::fflush(stderr);
+    }
+    double next_progress = 0, printed_t = -1;
+    bool progress_tty = ::isatty(2) == 1;
+
     /// One time-series row at time t into `out` (columns values).
     void row(double t, std::array<double, kMaxColumns>& out) const {
       int c = 0;
@@ -597,6 +642,8 @@ class ClosedLoop {
         const Row& r = rec->state;
         const std::uint64_t slot = r.period / static_cast<std::uint64_t>(w.decimation);
         if (!any || slot > last_slot) log(r);
+        if (w.progress_due(r.values[0]))
+          w.progress(r.values, static_cast<long long>(runner.overruns()), false);
         if (LoopTelemetry* tel = w.s.telemetry) publish(*tel, runner, w, rec->timing, r, state);
         last_slot = slot;
         any = true;
@@ -607,6 +654,7 @@ class ClosedLoop {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     if (any && last.period != last_logged) log(last);
+    if (any) w.progress(last.values, static_cast<long long>(runner.overruns()), true);
   }
 
   /// One record to the telemetry (the logging thread). Mode stop ends the run.

@@ -34,6 +34,7 @@ struct RunSettings {
   double seconds = 20;
   double rate = 1000;                         // Hz, kernel and simulation
   double log_rate = 100;                      // Hz, rows in the time series
+  double progress_interval = 0;               // s of simulated time between progress lines on stderr; 0: none
   double disturbance = 0.005;                 // true chi_u = nominal + U(-d, d) per coordinate (m, rad)
   std::map<std::string, double> uncertainty;  // true chi_u offsets by name, replacing the random ones
   std::uint64_t seed = 1;
