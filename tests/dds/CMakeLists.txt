@@ -17,6 +17,8 @@ foreach(case state_matches_csv late_diagnostics commands_reference commands_cons
                                                   FAIL_REGULAR_EXPRESSION "FAIL:")
   math(EXPR domain "${domain} + 1")
 endforeach()
+# Its overrun comparison needs the cores to itself (no other test's load in its runs).
+set_tests_properties(dds.cli.no_delay_from_dds PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
 # The cycle with telemetry and commands on, under the heap-allocation counter.
 add_executable(test_dds_no_allocation test_dds_no_allocation.cpp)

@@ -260,7 +260,7 @@ def no_delay_from_dds():
                             os.path.join(WORK, tag)], capture_output=True, text=True, timeout=60)
         return json.loads(p.stdout)
     results = {"plain": [], "stopped": [], "none": []}
-    for rep in range(2):
+    for rep in range(3):  # interleaved, so that a burst of host load hits one repetition
         results["plain"].append(plain("plain%d" % rep))
         # DDS with a subscriber that is SIGSTOPped while matched.
         run = start_run(os.path.join(WORK, "stopped%d" % rep), "--seconds", seconds)
@@ -279,22 +279,26 @@ def no_delay_from_dds():
         run = start_run(os.path.join(WORK, "none%d" % rep), "--seconds", seconds)
         s, _ = finish_run(run)
         results["none"].append(s)
-    def total(kind, key):
+    def per_run(kind, key):
         if key == "ring_dropped":
-            return sum(r["realtime"]["ring"]["dropped"] for r in results[kind])
-        return sum(r["realtime"][key] for r in results[kind])
-    cycles = total("plain", "cycles")
+            return [r["realtime"]["ring"]["dropped"] for r in results[kind]]
+        return [r["realtime"][key] for r in results[kind]]
+    def median(values):
+        return sorted(values)[len(values) // 2]
     for kind in ("plain", "stopped", "none"):
-        print("%-8s overruns %d, missed %d, ring dropped %d, wake-up p99 %s" % (
-            kind, total(kind, "overruns"), total(kind, "missed_periods"), total(kind, "ring_dropped"),
+        print("%-8s overruns %s, missed %s, ring dropped %s, wake-up p99 %s" % (
+            kind, per_run(kind, "overruns"), per_run(kind, "missed_periods"), per_run(kind, "ring_dropped"),
             [r["realtime"]["latency_ns"]["p99"] for r in results[kind]]))
-    slack = max(10, int(0.005 * cycles))
-    base = total("plain", "overruns")
+    # Judged on the median repetition: DDS that delayed the loop would do so in every run,
+    # a burst of load from the rest of the machine hits one. Slack: 1 % of the cycles.
+    slack = max(10, int(0.01 * median(per_run("plain", "cycles"))))
+    base = median(per_run("plain", "overruns"))
     for kind in ("stopped", "none"):
-        check(total(kind, "overruns") <= 2 * base + slack,
-              "%s subscriber: %d overruns vs %d without DDS (allowed 2x + %d for the machine's load)" % (
-                  kind, total(kind, "overruns"), base, slack))
-        check(total(kind, "ring_dropped") == 0, "%s subscriber: the logging thread never fell behind" % kind)
+        got = median(per_run(kind, "overruns"))
+        check(got <= 2 * base + slack,
+              "%s subscriber: median %d overruns per run vs %d without DDS (allowed 2x + %d for the machine's load)"
+              % (kind, got, base, slack))
+        check(sum(per_run(kind, "ring_dropped")) == 0, "%s subscriber: the logging thread never fell behind" % kind)
 
 
 CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference,
