@@ -128,6 +128,15 @@ int run(RunOptions& o) {
 
 }  // namespace
 
+/// CLI11 check of a duration option: a number of seconds >= 0.
+static std::string seconds_not_negative(const std::string& v) {
+  try {
+    return std::stod(v) >= 0 ? std::string() : "must be >= 0 seconds, got '" + v + "'";
+  } catch (const std::exception&) {
+    return "expected seconds, got '" + v + "'";
+  }
+}
+
 void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -138,13 +147,7 @@ void add_run_command(CLI::App& app) {
   o->settings.progress_interval = 1.0;
   cmd->add_option("--progress", o->settings.progress_interval,
                   "seconds of simulated time between progress lines on stderr (0: none)")
-      ->check([](const std::string& v) {
-        try {
-          return std::stod(v) >= 0 ? std::string() : "must be >= 0 seconds, got '" + v + "'";
-        } catch (const std::exception&) {
-          return "expected seconds, got '" + v + "'";
-        }
-      })
+      ->check(seconds_not_negative)
       ->capture_default_str();
   cmd->add_option("--log-rate", o->settings.log_rate, "rows per second in the time series")
       ->capture_default_str();
@@ -178,13 +181,7 @@ void add_run_command(CLI::App& app) {
   cmd->add_flag("--no-mlock", o->no_mlock, "do not lock the process's memory (mlockall)");
   cmd->add_option("--watchdog", o->settings.watchdog_deadline,
                   "deadline of one HAL read or write, seconds, after which the drives get zero (0: off)")
-      ->check([](const std::string& v) {
-        try {
-          return std::stod(v) >= 0 ? std::string() : "must be >= 0 seconds, got '" + v + "'";
-        } catch (const std::exception&) {
-          return "expected seconds, got '" + v + "'";
-        }
-      })
+      ->check(seconds_not_negative)
       ->capture_default_str();
   cmd->add_option("--ring-capacity", o->settings.ring_capacity,
                   "records from the cycle to the logging thread (rounded up to a power of two)")
