@@ -560,7 +560,7 @@ class Generator {
       o << "const tasc::CoordinateInfo k_" << kinds[k] << "[] = {\n";
       for (const auto& c : s_.coords[k])
         o << "    {" << quote(c.name) << ", " << quote(s_.groups[k][c.group].name) << ", " << lit(c.nominal)
-          << "},\n";
+          << ", " << lit(c.min) << ", " << lit(c.max) << "},\n";
       o << "};\nconst tasc::CoordinateGroupInfo k_" << kinds[k] << "_groups[] = {\n";
       for (const auto& g : s_.groups[k])
         o << "    {" << quote(g.name) << ", " << g.offset << ", " << g.size() << "},\n";

@@ -43,6 +43,7 @@ struct Coordinate {
   std::string name;  // full name
   int group = 0;     // index into the groups of its kind
   double nominal = 0;
+  double min = -1e3, max = 1e3;  // the declared range, else tasc::kDefaultCoordinateSpan
 };
 
 struct Parameter {

@@ -22,10 +22,17 @@
 
 namespace tasc {
 
+/// The span a coordinate is given when its task file declares no `range` (its units: m or
+/// rad). The kernel treats a robot coordinate outside its range (widened by a margin) as an
+/// implausible input.
+inline constexpr double kDefaultCoordinateSpan = 1e3;
+
 struct CoordinateInfo {
   const char* name;
   const char* group;
   double nominal;
+  double min = -kDefaultCoordinateSpan;  // the declared range (joint limits), else the default span
+  double max = kDefaultCoordinateSpan;
 };
 
 struct CoordinateGroupInfo {
