@@ -174,6 +174,7 @@ void BM_EstimatorUpdate(benchmark::State& state) {
     Rosta::measurement_jacobians(c.path.P, in.q, c.path.features[static_cast<std::size_t>(k)], z_model, H);
     const EstimatorUpdateInfo info =
         estimator.update(in.z, in.valid, z_model, H.df, c.controllers[j].Lf_inv_Lu(), u);
+    estimator.commit();
     j = next(j, kSamplePoints);
     used += info.used;
     benchmark::DoNotOptimize(u.data());

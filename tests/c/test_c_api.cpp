@@ -145,6 +145,40 @@ TEST(CApi, NonFiniteMeasurementLatchesAFaultAndZeroCommands) {
   EXPECT_EQ(tasc_kernel_step(l.k, l.q.data(), l.z.data(), l.valid.data(), 1e-3, l.cmd.data(), &r), TASC_OK);
 }
 
+TEST(CApi, HugePeriodIsAFaultAndResetGivesAWorkingKernel) {
+  // dt = 1e300 used to be accepted and to wreck the estimator for good.
+  Loop l("rosta");
+  tasc_cycle_report r;
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(l.cycle(&r), 0) << tasc_last_error();
+  ASSERT_EQ(tasc_sim_read(l.sim, l.q.data(), l.z.data(), l.valid.data()), TASC_OK);
+  for (double bad : {1e300, 1e9, 0.05}) {
+    EXPECT_EQ(tasc_kernel_step(l.k, l.q.data(), l.z.data(), l.valid.data(), bad, l.cmd.data(), &r),
+              TASC_ERROR_FAULT)
+        << bad;
+    EXPECT_EQ(r.faults, TASC_FAULT_PERIOD) << bad;
+    for (double c : l.cmd) EXPECT_EQ(c, 0.0);
+    EXPECT_NE(std::string(tasc_last_error()).find("period out of range"), std::string::npos)
+        << tasc_last_error();
+    EXPECT_EQ(tasc_kernel_reset_faults(l.k), TASC_OK);
+  }
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(l.cycle(&r), 0) << "cycle " << k << ": " << tasc_last_error();
+  double moving = 0;
+  for (double c : l.cmd) moving += std::abs(c);
+  EXPECT_GT(moving, 0);
+}
+
+TEST(CApi, PeriodSettingWidensTheAcceptedStep) {
+  tasc_kernel_settings s;
+  tasc_kernel_settings_init(&s);
+  EXPECT_EQ(s.period, 1e-3);
+  s.period = 0.0;
+  tasc_kernel* k = nullptr;
+  EXPECT_EQ(tasc_kernel_create("rosta", &s, &k), TASC_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(tasc_last_error()).find("period"), std::string::npos) << tasc_last_error();
+  s.period = std::nan("");
+  EXPECT_EQ(tasc_kernel_create("rosta", &s, &k), TASC_ERROR_INVALID_ARGUMENT);
+}
+
 TEST(CApi, StateAndSetters) {
   Loop l("rosta");
   tasc_cycle_report r;

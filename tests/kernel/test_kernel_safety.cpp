@@ -71,7 +71,25 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"absurd force 1e9 N", [](RostaKernel::Inputs& in) { in.z[0] = 1e9; },
                  kFaultImplausibleMeasurement},
         BadInput{"absurd image coordinate 1e7", [](RostaKernel::Inputs& in) { in.z[4] = 1e7; },
-                 kFaultImplausibleMeasurement}),
+                 kFaultImplausibleMeasurement},
+        BadInput{"joint position 1e7 rad", [](RostaKernel::Inputs& in) { in.q[2] = 1e7; },
+                 kFaultImplausibleRobotState},
+        BadInput{"joint position 1e300 rad", [](RostaKernel::Inputs& in) { in.q[4] = 1e300; },
+                 kFaultImplausibleRobotState},
+        BadInput{"joint positions 1e300 and -1e300 whose sum is finite",
+                 [](RostaKernel::Inputs& in) {
+                   in.q[0] = 1e300;
+                   in.q[1] = -1e300;
+                 },
+                 kFaultImplausibleRobotState},
+        BadInput{"cart 1e5 m away", [](RostaKernel::Inputs& in) { in.q[6] = 1e5; },
+                 kFaultImplausibleRobotState},
+        BadInput{"joint beyond its limit and margin",
+                 [](RostaKernel::Inputs& in) {
+                   in.q[1] = Rosta::info().robot[1].max +
+                             0.5 * (Rosta::info().robot[1].max - Rosta::info().robot[1].min);
+                 },
+                 kFaultImplausibleRobotState}),
     [](const ::testing::TestParamInfo<BadInput>& i) {
       std::string n = i.param.what;
       for (char& c : n)
@@ -97,8 +115,98 @@ TEST(KernelSafety, NonFiniteTimeStepIsAFault) {
   RostaScene scene;
   auto kernel = scene.make_kernel();
   RostaKernel::VectorA cmd = RostaKernel::VectorA::Constant(7);
-  EXPECT_TRUE(kernel.step(scene.in, kNaN, cmd).faults & kFaultNonFiniteInput);
+  EXPECT_TRUE(kernel.step(scene.in, kNaN, cmd).faults & kFaultPeriod);
   EXPECT_EQ(cmd, RostaKernel::VectorA::Zero());
+}
+
+/// Everything a cycle may change, to compare before and after a faulted one.
+struct KernelState {
+  Rosta::VectorF f;
+  Rosta::VectorU u;
+  Eigen::MatrixXd P;
+  explicit KernelState(const RostaKernel& k)
+      : f(k.feature_estimate()), u(k.uncertainty_estimate()), P(k.estimator().covariance()) {}
+  bool operator==(const KernelState& o) const { return f == o.f && u == o.u && P == o.P; }
+};
+
+class KernelBadPeriod : public ::testing::TestWithParam<double> {};
+
+TEST_P(KernelBadPeriod, IsAFaultThatTouchesNoStateAndResetGivesAWorkingKernel) {
+  // With the workpiece estimator on: a huge dt used to inflate its covariance (dt = 1e300
+  // drove the estimate to ~1e14 and the kernel faulted on every step, even after a reset).
+  RostaScene scene;
+  auto kernel = scene.make_kernel(true);
+  RostaKernel::VectorA cmd;
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(kernel.step(scene.in, dt, cmd).faults, 0u);
+  const KernelState before(kernel);
+  const double bad = GetParam();
+  const auto r = kernel.step(scene.in, bad, cmd);
+  EXPECT_TRUE(r.faults & kFaultPeriod) << "dt " << bad << ": faults 0x" << std::hex << r.faults;
+  EXPECT_EQ(cmd, RostaKernel::VectorA::Zero());
+  EXPECT_TRUE(KernelState(kernel) == before) << "dt " << bad << " changed the kernel's state";
+  kernel.reset_faults();
+  for (int k = 0; k < 20; ++k) {
+    const auto good = kernel.step(scene.in, dt, cmd);
+    ASSERT_EQ(good.latched, 0u) << "cycle " << k << " after the reset";
+  }
+  EXPECT_GT(cmd.norm(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Periods, KernelBadPeriod,
+                         ::testing::Values(1e300, 1e9, 11 * dt, 0.0, -dt, kNaN, kInf, -kInf),
+                         [](const ::testing::TestParamInfo<double>& i) {
+                           return "case" + std::to_string(i.index);
+                         });
+
+TEST(KernelSafety, PeriodRangeFollowsTheSettings) {
+  RostaScene scene;
+  RostaKernel::Settings s = scene.settings();
+  s.nominal_period = 0.02;  // a 50 Hz loop: 20 ms steps are normal, 0.3 s is not
+  RostaKernel kernel(s);
+  Rosta::VectorF f = Rosta::VectorF::Zero();
+  Rosta::features_direct(scene.P, scene.q, scene.u, f);
+  ASSERT_TRUE(kernel.start(scene.q, f, scene.targets));
+  RostaKernel::VectorA cmd;
+  EXPECT_EQ(kernel.step(scene.in, 0.02, cmd).faults, 0u);
+  EXPECT_EQ(kernel.step(scene.in, 0.19, cmd).faults, 0u);
+  EXPECT_TRUE(kernel.step(scene.in, 0.3, cmd).faults & kFaultPeriod);
+}
+
+TEST(KernelSafety, ResetAfterAPollutedEstimateGivesAWorkingKernel) {
+  RostaScene scene;
+  auto kernel = scene.make_kernel(true);
+  RostaKernel::VectorA cmd;
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(kernel.step(scene.in, dt, cmd).faults, 0u);
+  // An estimate far away (what dt = 1e300 used to leave behind): the loops cannot resolve.
+  Rosta::VectorU polluted = kernel.uncertainty_estimate();
+  for (int k = 0; k < 6; ++k) polluted[k] = 1e14;
+  kernel.set_uncertainty_estimate(polluted);
+  EXPECT_NE(kernel.step(scene.in, dt, cmd).faults, 0u);
+  EXPECT_EQ(cmd, RostaKernel::VectorA::Zero());
+  kernel.reset_faults();
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(kernel.step(scene.in, dt, cmd).latched, 0u) << "cycle " << k;
+  EXPECT_GT(cmd.norm(), 0);
+  for (int k = 0; k < 6; ++k) EXPECT_LT(std::abs(kernel.uncertainty_estimate()[k] - scene.u[k]), 0.1) << k;
+  // A non-finite estimate likewise, and start() works again after it.
+  polluted[2] = kNaN;
+  kernel.set_uncertainty_estimate(polluted);
+  Rosta::VectorF f = Rosta::VectorF::Zero();
+  Rosta::features_direct(scene.P, scene.q, scene.u, f);
+  EXPECT_TRUE(kernel.start(scene.q, f, scene.targets));
+  EXPECT_EQ(kernel.step(scene.in, dt, cmd).faults, 0u);
+}
+
+TEST(KernelSafety, RobotRangesComeFromTheTask) {
+  // The plausibility range of chi_q is the task's coordinate range widened by 10 % of it.
+  const auto lo = RostaKernel::robot_range(true), hi = RostaKernel::robot_range(false);
+  for (int i = 0; i < Rosta::nq; ++i) {
+    const auto& c = Rosta::info().robot[static_cast<size_t>(i)];
+    EXPECT_LT(c.min, c.max) << c.name;
+    EXPECT_DOUBLE_EQ(lo[i], c.min - 0.1 * (c.max - c.min)) << c.name;
+    EXPECT_DOUBLE_EQ(hi[i], c.max + 0.1 * (c.max - c.min)) << c.name;
+    EXPECT_LE(c.min, c.nominal) << c.name;
+    EXPECT_GE(c.max, c.nominal) << c.name;
+  }
 }
 
 TEST(KernelSafety, ResolutionThatCannotConvergeIsReported) {

@@ -89,3 +89,40 @@ def test_kernel_errors():
         k.set_gain("b.w", 1.0)
     with pytest.raises(ValueError, match="command must have shape"):
         cell.write(np.zeros(3), 1e-3)
+
+
+def test_complex_arrays_are_rejected(rosta):
+    """numpy would drop the imaginary part silently: a ValueError names the argument."""
+    q, f, u = rosta.nominal_q, rosta.nominal_f, rosta.nominal_u
+    with pytest.raises(ValueError, match=r"chi_q: expected an array of 9 numbers, got an array of dtype complex128 \(not real numbers\)"):
+        rosta.evaluate(q.astype(complex), f, u)
+    with pytest.raises(ValueError, match=r"chi_f: expected an array of 24 numbers, got an array of dtype complex128"):
+        rosta.evaluate(q, [complex(1, 2)] * 24, u)
+    with pytest.raises(ValueError, match=r"chi_u: expected an array of 30 numbers, got an array of dtype <U1"):
+        rosta.resolve_features(q, ["a"] * 30)
+    cell = tasc.SimulatedCell("rosta")
+    qc, z, valid = cell.read()
+    k = tasc.Kernel("rosta")
+    k.start(qc, cell.targets)
+    with pytest.raises(ValueError, match=r"z: expected an array of 11 numbers, got an array of dtype complex128"):
+        k.step(qc, z + 1j, valid, 1e-3)
+
+
+def test_kernel_period_fault_and_reset():
+    """A step with dt far above the nominal period is a fault that leaves the kernel working."""
+    cell = tasc.SimulatedCell("rosta")
+    k = tasc.Kernel("rosta", period=1e-3)
+    q, z, valid = cell.read()
+    k.start(q, cell.targets)
+    for _ in range(5):
+        cmd, rep = k.step(q, z, valid, 1e-3)
+        assert rep["faults"] == 0
+    cmd, rep = k.step(q, z, valid, 1e300)
+    assert rep["faults"] & tasc.FAULT_PERIOD
+    assert not cmd.any()
+    k.reset_faults()
+    cmd, rep = k.step(q, z, valid, 1e-3)
+    assert rep["latched"] == 0
+    assert cmd.any()
+    with pytest.raises(ValueError, match=r"period must be in \(0, 1\] s"):
+        tasc.Kernel("rosta", period=0.0)

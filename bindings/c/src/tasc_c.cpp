@@ -14,6 +14,15 @@
 #include <new>
 #include <stdexcept>
 
+static_assert(TASC_FAULT_NON_FINITE_INPUT == tasc::kFaultNonFiniteInput &&
+                  TASC_FAULT_IMPLAUSIBLE_MEASUREMENT == tasc::kFaultImplausibleMeasurement &&
+                  TASC_FAULT_RESOLUTION == tasc::kFaultResolution &&
+                  TASC_FAULT_SINGULAR_LOOP == tasc::kFaultSingularLoop &&
+                  TASC_FAULT_NON_FINITE_COMMAND == tasc::kFaultNonFiniteCommand &&
+                  TASC_FAULT_PERIOD == tasc::kFaultPeriod &&
+                  TASC_FAULT_IMPLAUSIBLE_ROBOT_STATE == tasc::kFaultImplausibleRobotState,
+              "the C fault bits are the kernel's");
+
 using tasc::embed::DynamicTask;
 using tasc::embed::KernelInstance;
 using tasc::embed::SimulatedCell;
@@ -142,6 +151,7 @@ void tasc_kernel_settings_init(tasc_kernel_settings* s) {
   s->estimate = "default";
   s->estimator_initial_std = o.estimator_initial_std;
   s->measurement_std = o.measurement_std;
+  s->period = o.period;
 }
 
 tasc_status tasc_kernel_create(const char* task, const tasc_kernel_settings* settings, tasc_kernel** out) {
@@ -160,6 +170,7 @@ tasc_status tasc_kernel_create(const char* task, const tasc_kernel_settings* set
     o.max_wheel_acceleration = s.max_wheel_acceleration;
     o.estimator_initial_std = s.estimator_initial_std;
     o.measurement_std = s.measurement_std;
+    o.period = s.period;
     o.estimate.clear();
     const std::string list = s.estimate ? s.estimate : "none";
     size_t a = 0;

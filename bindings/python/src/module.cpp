@@ -31,7 +31,25 @@ std::string shape_text(const py::array& a) {
 }
 
 /// A 1-D array of n finite values, or ValueError naming `what`.
+/// numpy's own reading of `obj` must be real numbers: a complex array (or list of complex
+/// numbers), strings or objects are a ValueError, not silently converted (forcecast would
+/// drop the imaginary part).
+void require_real(const py::handle& obj, int n, const std::string& what) {
+  py::array any;
+  try {
+    any = py::array::ensure(obj);
+  } catch (const py::error_already_set&) {
+  }
+  if (!any) return;  // the cast below reports what it cannot convert
+  const char kind = any.dtype().kind();
+  if (kind != 'f' && kind != 'i' && kind != 'u')
+    throw py::value_error(what + ": expected an array of " + std::to_string(n) +
+                          " numbers, got an array of dtype " + py::str(any.dtype()).cast<std::string>() +
+                          " (not real numbers)");
+}
+
 Eigen::VectorXd vector_in(const py::handle& obj, int n, const std::string& what, const std::string& task) {
+  require_real(obj, n, what);
   Array a;
   try {
     a = py::cast<Array>(obj);
@@ -244,13 +262,14 @@ class PyTask {
 class PyKernel {
  public:
   PyKernel(const std::string& task, double gain, const std::vector<std::string>& estimate, double initial_std,
-           double measurement_std) {
+           double measurement_std, double period) {
     const DynamicTask& t = tasc::embed::find_dynamic_task(task);
     tasc::embed::KernelOptions o;
     o.gain = gain;
     o.estimate = estimate;
     o.estimator_initial_std = initial_std;
     o.measurement_std = measurement_std;
+    o.period = period;
     k_ = t.make_kernel(o);
     na_ = t.na();
     cmd_.assign(static_cast<size_t>(na_), 0.0);
@@ -543,9 +562,11 @@ PYBIND11_MODULE(_tasc, m) {
       .def("__repr__", [](const PyTask& t) { return "<tasc.Task '" + t.name() + "'>"; });
 
   py::class_<PyKernel>(m, "Kernel", "The real-time kernel of a compiled task, stepped cycle by cycle.")
-      .def(py::init<const std::string&, double, const std::vector<std::string>&, double, double>(),
-           py::arg("task"), py::arg("gain") = 2.0, py::arg("estimate") = std::vector<std::string>{"default"},
-           py::arg("estimator_initial_std") = 0.02, py::arg("measurement_std") = 0.1)
+      .def(
+          py::init<const std::string&, double, const std::vector<std::string>&, double, double, double>(),
+          py::arg("task"), py::arg("gain") = 2.0, py::arg("estimate") = std::vector<std::string>{"default"},
+          py::arg("estimator_initial_std") = 0.02, py::arg("measurement_std") = 0.1, py::arg("period") = 1e-3,
+          "period: the nominal period in s; a step with dt above 10 periods is a fault (kernel.FAULT_PERIOD)")
       .def_property_readonly("task", &PyKernel::task)
       .def("start", &PyKernel::start, py::arg("q"), py::arg("y_ref"))
       .def("step", &PyKernel::step, py::arg("q"), py::arg("z"), py::arg("valid") = py::none(), py::arg("dt"),
@@ -585,4 +606,6 @@ PYBIND11_MODULE(_tasc, m) {
   m.attr("FAULT_RESOLUTION") = static_cast<int>(tasc::kFaultResolution);
   m.attr("FAULT_SINGULAR_LOOP") = static_cast<int>(tasc::kFaultSingularLoop);
   m.attr("FAULT_NON_FINITE_COMMAND") = static_cast<int>(tasc::kFaultNonFiniteCommand);
+  m.attr("FAULT_PERIOD") = static_cast<int>(tasc::kFaultPeriod);
+  m.attr("FAULT_IMPLAUSIBLE_ROBOT_STATE") = static_cast<int>(tasc::kFaultImplausibleRobotState);
 }

@@ -55,8 +55,7 @@ class ReducedOrderEstimator {
       seen[static_cast<size_t>(idx)] = true;
       index_[static_cast<size_t>(n_++)] = idx;
     }
-    P_.setZero(n_, n_);
-    P_.diagonal().setConstant(s.initial_std * s.initial_std);
+    reset();
     return true;
   }
 
@@ -64,21 +63,38 @@ class ReducedOrderEstimator {
   int index(int k) const { return index_[static_cast<size_t>(k)]; }
   const Covariance& covariance() const { return P_; }
 
-  /// Random walk: the estimate stays, its covariance grows.
+  /// Re-initialises the covariance from the prior (the estimate is the caller's).
+  void reset() {
+    P_.setZero(n_, n_);
+    P_.diagonal().setConstant(settings_.initial_std * settings_.initial_std);
+    pending_ = false;
+  }
+  /// True if the covariance is finite (a polluted filter is re-initialised by reset()).
+  bool healthy() const { return n_ == 0 || std::isfinite(P_.sum()); }
+  const Settings& settings() const { return settings_; }
+
+  /// Random walk: the estimate stays, its covariance grows. Pending until commit().
   void predict(double dt) {
+    pending_ = n_ > 0;
     if (n_ == 0) return;
-    P_.diagonal().array() += settings_.process_std * settings_.process_std * dt;
+    Pnew_ = P_;
+    Pnew_.diagonal().array() += settings_.process_std * settings_.process_std * dt;
   }
 
-  /// One EKF update. u_hat is updated in place (only the subset's entries).
+  /// One EKF update after predict(), pending until commit(): the correction of u_hat goes
+  /// into `u_new` (a copy of u_hat with the subset's entries corrected), the covariance
+  /// into the filter's pending state. A cycle that fails after the update drops both, so a
+  /// faulted cycle leaves the filter as it was.
   /// Lf_inv_Lu = L_f^-1 L_u and Hf = H_f at the current (chi_q, chi_f_hat, chi_u_hat);
   /// z_model = h(chi_q, chi_f_hat).
   template <class MatLfLu, class MatHf>
   EstimatorUpdateInfo update(const VectorZ& z_measured, const std::array<bool, nz>& valid,
                              const VectorZ& z_model, const MatHf& Hf, const MatLfLu& Lf_inv_Lu,
-                             VectorU& u_hat) {
+                             VectorU& u_new) {
     EstimatorUpdateInfo info;
     if (n_ == 0) return info;
+    if (!pending_) predict(0.0);
+    const Covariance& Pp = Pnew_;  // the predicted covariance
     // H_u for every measurement, subset columns only.
     Hfull_.resize(nz, n_);
     for (int k = 0; k < n_; ++k)
@@ -89,7 +105,7 @@ class ReducedOrderEstimator {
       if (!valid[static_cast<size_t>(i)]) continue;
       const double nu_i = z_measured[i] - z_model[i];
       const double r = settings_.measurement_std[i];
-      const double s_ii = (Hfull_.row(i) * P_ * Hfull_.row(i).transpose())(0, 0) + r * r;
+      const double s_ii = (Hfull_.row(i) * Pp * Hfull_.row(i).transpose())(0, 0) + r * r;
       const double normalized = std::abs(nu_i) / std::sqrt(s_ii);
       if (!std::isfinite(normalized)) {
         ++info.rejected;
@@ -113,7 +129,7 @@ class ReducedOrderEstimator {
       innovation_[r] = z_measured[i] - z_model[i];
       Rdiag_[r] = settings_.measurement_std[i] * settings_.measurement_std[i];
     }
-    PHt_.noalias() = P_ * H_.transpose();
+    PHt_.noalias() = Pp * H_.transpose();
     S_.noalias() = H_ * PHt_;
     S_.diagonal() += Rdiag_;
     ldlt_.compute(S_);
@@ -123,19 +139,28 @@ class ReducedOrderEstimator {
     // Joseph form keeps P symmetric positive definite: P = (I-KH) P (I-KH)^T + K R K^T.
     IKH_.setIdentity(n_, n_);
     IKH_.noalias() -= Kt_.transpose() * H_;
-    Ptmp_.noalias() = IKH_ * P_;
-    P_.noalias() = Ptmp_ * IKH_.transpose();
-    P_.noalias() += Kt_.transpose() * Rdiag_.asDiagonal() * Kt_;
-    for (int k = 0; k < n_; ++k) u_hat[index_[static_cast<size_t>(k)]] += dx_[k];
+    Ptmp_.noalias() = IKH_ * Pp;
+    Pnew_.noalias() = Ptmp_ * IKH_.transpose();
+    Pnew_.noalias() += Kt_.transpose() * Rdiag_.asDiagonal() * Kt_;
+    for (int k = 0; k < n_; ++k) u_new[index_[static_cast<size_t>(k)]] += dx_[k];
     return info;
   }
+
+  /// The cycle succeeded: the pending prediction and update become the filter's state.
+  void commit() {
+    if (pending_) P_ = Pnew_;
+    pending_ = false;
+  }
+  /// The cycle failed: the pending prediction and update are dropped.
+  void discard() { pending_ = false; }
 
  private:
   Settings settings_;
   int n_ = 0, rows_ = 0;
   std::array<int, nu> index_{};
   std::array<int, nz> used_{};
-  Covariance P_, IKH_, Ptmp_;
+  Covariance P_, Pnew_, IKH_, Ptmp_;
+  bool pending_ = false;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, nz, nu> Hfull_, H_, Kt_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, nu, nz> PHt_;
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, nz, nz> S_;

@@ -1,7 +1,7 @@
 // One control cycle of the constraint-based task (the seed's Fig. 6), on a compiled task:
 //
-//   inputs chi_q (drives, cart pose) and z (sensors, each with validity)
-//   -> input guard (non-finite or implausible values: fault)
+//   inputs chi_q (drives, cart pose) and z (sensors, each with validity), the period dt
+//   -> input guard (a period outside its range, non-finite or implausible values: fault)
 //   -> chi_f resolution from the loop constraints (Newton, block diagonal L_f)
 //   -> reduced-order estimator update of the chi_u subset, then chi_f re-resolved
 //   -> Jacobians at (chi_q, chi_f_hat, chi_u_hat), A and B of the task controller
@@ -12,7 +12,9 @@
 //
 // Everything is sized by the compiled task and allocated at construction: step() does
 // not allocate, lock or block (tests/test_kernel_no_allocation.cpp). Faults latch: after
-// one, every command is zero until reset_faults().
+// one, every command is zero until reset_faults(). A cycle that faults changes no state:
+// chi_f_hat, chi_u_hat and the estimator's covariance are committed only at the end of a
+// cycle without a fault, so reset_faults() always gives back a kernel that works.
 #pragma once
 
 #include <array>
@@ -36,6 +38,8 @@ enum KernelFault : std::uint32_t {
   kFaultResolution = 1u << 2,              // chi_f did not converge
   kFaultSingularLoop = 1u << 3,            // an L_f block is singular
   kFaultNonFiniteCommand = 1u << 4,        // the solve produced NaN/Inf
+  kFaultPeriod = 1u << 5,                  // dt <= 0, non-finite or above max_period_ratio x nominal
+  kFaultImplausibleRobotState = 1u << 6,   // a chi_q entry outside its range (with margin)
 };
 
 /// Human-readable names of the fault bits set in `faults`, e.g. "resolution|non-finite input".
@@ -46,6 +50,8 @@ inline const char* fault_name(std::uint32_t bit) {
     case kFaultResolution: return "feature resolution did not converge";
     case kFaultSingularLoop: return "singular loop Jacobian";
     case kFaultNonFiniteCommand: return "non-finite command";
+    case kFaultPeriod: return "period out of range";
+    case kFaultImplausibleRobotState: return "implausible robot coordinates";
     default: return "unknown";
   }
 }
@@ -70,6 +76,14 @@ class TaskKernel {
     VectorA max_velocity = VectorA::Constant(1.0);       // rad/s (joints, wheels)
     VectorA max_acceleration = VectorA::Constant(10.0);  // rad/s^2
     VectorZ measurement_limit = VectorZ::Constant(1e6);  // |z_i| above this is implausible
+    /// chi_q outside [q_min, q_max] is implausible: the task's coordinate ranges (joint
+    /// limits), widened by `range_margin` of their span on each side.
+    VectorQ q_min = robot_range(true), q_max = robot_range(false);
+    double nominal_period = 1e-3;  // s, the loop's period
+    double max_period_ratio = 10;  // a dt above this many nominal periods is a fault
+    /// reset_faults() re-initialises the estimator when an estimated chi_u entry is this
+    /// many prior standard deviations away from where it started (or not finite).
+    double estimate_reset_sigma = 20;
     ResolutionSettings resolution;
     typename TaskController<Task>::Settings controller;
     bool estimate = false;
@@ -100,6 +114,9 @@ class TaskKernel {
     u_hat_ = nominal_uncertainty();
     u_rate_.setZero();
     f_hat_.setZero();
+    f_work_.setZero();
+    f_start_.setZero();
+    u_work_ = u_prior_ = u_hat_;
     limiter_.set_limits(s.max_velocity, s.max_acceleration);
     configure_estimator();
     y_model_.setZero();
@@ -109,16 +126,30 @@ class TaskKernel {
   // ----- set-up (not real-time) --------------------------------------------------------
   /// Resolves chi_f for the first time from `f_guess` (e.g. the nominal or directly
   /// computed features) and starts the references at `y_start`.
+  /// The estimator starts afresh from its prior around the current chi_u estimate (the
+  /// nominal one unless set_uncertainty_estimate() gave another).
   bool start(const VectorQ& q, const VectorF& f_guess, const VectorY& y_start) {
-    f_hat_ = f_guess;
-    const bool ok = resolver_.resolve(P_, q, u_hat_, f_hat_).converged;
+    if (!std::isfinite(u_hat_.sum())) u_hat_ = nominal_uncertainty();
+    u_prior_ = u_hat_;
+    estimator_.reset();
+    f_work_ = f_guess;
+    const bool ok = std::isfinite(f_guess.sum()) && resolver_.resolve(P_, q, u_hat_, f_work_).converged;
+    if (ok) f_hat_ = f_start_ = f_work_;
     references_.reset(y_start);
     limiter_.reset();
     return ok;
   }
+  /// Clears the latched faults. A kernel whose estimate went astray (non-finite, or
+  /// farther than estimate_reset_sigma prior deviations) gets its estimator re-initialised
+  /// from the prior, and non-finite feature estimates go back to the start's.
   void reset_faults() {
     latched_ = 0;
     limiter_.reset();
+    if (!estimate_plausible()) {
+      u_hat_ = u_prior_;
+      estimator_.reset();
+    }
+    if (!std::isfinite(f_hat_.sum())) f_hat_ = f_start_;
   }
 
   // ----- run-time changes, applied between cycles ---------------------------------------
@@ -157,6 +188,18 @@ class TaskKernel {
   const ReducedOrderEstimator<Task>& estimator() const { return estimator_; }
   std::uint32_t latched_faults() const { return latched_; }
 
+  /// The task's robot-coordinate ranges widened by `margin` of their span on each side.
+  static VectorQ robot_range(bool lower, double margin = 0.1) {
+    VectorQ r;
+    const auto& info = Task::info().robot;
+    for (int i = 0; i < nq; ++i) {
+      const auto& c = info[static_cast<size_t>(i)];
+      const double m = margin * (c.max - c.min);
+      r[i] = lower ? c.min - m : c.max + m;
+    }
+    return r;
+  }
+
   static VectorU nominal_uncertainty() {
     VectorU u;
     const auto& info = Task::info().uncertainty;
@@ -171,35 +214,64 @@ class TaskKernel {
                          settings_.estimator);
   }
 
-  std::uint32_t cycle(const Inputs& in, double dt, VectorA& command, CycleReport& r) {
-    command.setZero();
-    // 1. Input guard.
-    if (!std::isfinite(in.q.sum()) || !(dt > 0) || !std::isfinite(dt)) return kFaultNonFiniteInput;
+  /// The estimate is finite and no estimated entry is farther than estimate_reset_sigma
+  /// prior standard deviations from where the estimator started.
+  bool estimate_plausible() const {
+    if (!std::isfinite(u_hat_.sum()) || !estimator_.healthy()) return false;
+    const double bound = settings_.estimate_reset_sigma * estimator_.settings().initial_std;
+    for (int k = 0; k < estimator_.size(); ++k) {
+      const int i = estimator_.index(k);
+      if (!(std::abs(u_hat_[i] - u_prior_[i]) <= bound)) return false;
+    }
+    return true;
+  }
+
+  /// The input guard: nothing of the cycle has run yet when it fails.
+  std::uint32_t guard(const Inputs& in, double dt) const {
+    if (!(dt > 0) || !std::isfinite(dt) || dt > settings_.max_period_ratio * settings_.nominal_period)
+      return kFaultPeriod;
+    for (int i = 0; i < nq; ++i) {
+      if (!std::isfinite(in.q[i])) return kFaultNonFiniteInput;
+      if (!(in.q[i] >= settings_.q_min[i] && in.q[i] <= settings_.q_max[i]))
+        return kFaultImplausibleRobotState;
+    }
     for (int i = 0; i < nz; ++i) {
       if (!in.valid[static_cast<size_t>(i)]) continue;
       if (!std::isfinite(in.z[i])) return kFaultNonFiniteInput;
       if (std::abs(in.z[i]) > settings_.measurement_limit[i]) return kFaultImplausibleMeasurement;
     }
+    return kFaultNone;
+  }
+
+  std::uint32_t cycle(const Inputs& in, double dt, VectorA& command, CycleReport& r) {
+    command.setZero();
+    // 1. Input guard.
+    if (const std::uint32_t bad = guard(in, dt)) return bad;
+    // The cycle works on copies of chi_f_hat and chi_u_hat and on the estimator's pending
+    // state; they are committed at the end of a cycle without a fault.
+    estimator_.discard();
+    f_work_ = f_hat_;
+    u_work_ = u_hat_;
     // 2. chi_f from the loop constraints.
-    r.resolution = resolver_.resolve(P_, in.q, u_hat_, f_hat_);
+    r.resolution = resolver_.resolve(P_, in.q, u_work_, f_work_);
     if (!r.resolution.converged) return kFaultResolution;
     // 3. Estimator: update the chi_u subset through H_u = -H_f L_f^-1 L_u, then re-resolve
     //    chi_f so that l(chi_q, chi_f_hat, chi_u_hat) = 0 holds again.
-    Task::loop_jacobians(P_, in.q, f_hat_, u_hat_, l_, J_);
+    Task::loop_jacobians(P_, in.q, f_work_, u_work_, l_, J_);
     if (!controller_.factor_loops(J_)) return kFaultSingularLoop;
     if (estimator_.size() > 0) {
       estimator_.predict(dt);
-      Task::measurement_jacobians(P_, in.q, f_hat_, z_model_, H_);
-      r.estimator = estimator_.update(in.z, in.valid, z_model_, H_.df, controller_.Lf_inv_Lu(), u_hat_);
+      Task::measurement_jacobians(P_, in.q, f_work_, z_model_, H_);
+      r.estimator = estimator_.update(in.z, in.valid, z_model_, H_.df, controller_.Lf_inv_Lu(), u_work_);
       if (r.estimator.used > 0) {
-        r.resolution = resolver_.resolve(P_, in.q, u_hat_, f_hat_);
+        r.resolution = resolver_.resolve(P_, in.q, u_work_, f_work_);
         if (!r.resolution.converged) return kFaultResolution;
-        Task::loop_jacobians(P_, in.q, f_hat_, u_hat_, l_, J_);
+        Task::loop_jacobians(P_, in.q, f_work_, u_work_, l_, J_);
         if (!controller_.factor_loops(J_)) return kFaultSingularLoop;
       }
     }
     // 4. The controller's linearization at (chi_q, chi_f_hat, chi_u_hat).
-    Task::output_jacobians(P_, in.q, f_hat_, y_model_, F_);
+    Task::output_jacobians(P_, in.q, f_work_, y_model_, F_);
     controller_.linearize(F_);
     // 5. References and desired output rates; outputs without a valid measurement drop out.
     references_.advance(dt);
@@ -225,13 +297,17 @@ class TaskKernel {
     // 7. Limits and the last guard.
     r.limits = limiter_.apply(command, dt);
     if (!r.limits.finite) return kFaultNonFiniteCommand;
+    // 8. Commit.
+    f_hat_ = f_work_;
+    u_hat_ = u_work_;
+    estimator_.commit();
     return kFaultNone;
   }
 
   Settings settings_;
   VectorP P_;
-  VectorF f_hat_;
-  VectorU u_hat_, u_rate_;
+  VectorF f_hat_, f_work_, f_start_;
+  VectorU u_hat_, u_work_, u_prior_, u_rate_;
   FeatureResolver<Task> resolver_;
   TaskController<Task> controller_;
   ReducedOrderEstimator<Task> estimator_;

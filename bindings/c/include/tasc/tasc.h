@@ -45,6 +45,8 @@ typedef enum tasc_status {
 #define TASC_FAULT_RESOLUTION 0x4u
 #define TASC_FAULT_SINGULAR_LOOP 0x8u
 #define TASC_FAULT_NON_FINITE_COMMAND 0x10u
+#define TASC_FAULT_PERIOD 0x20u                 /* dt <= 0, not finite or above 10 periods */
+#define TASC_FAULT_IMPLAUSIBLE_ROBOT_STATE 0x40u /* chi_q outside the task's ranges (with margin) */
 
 typedef struct tasc_kernel tasc_kernel;
 typedef struct tasc_sim tasc_sim;
@@ -60,6 +62,8 @@ typedef struct tasc_kernel_settings {
   const char* estimate;
   double estimator_initial_std; /* prior std of each estimated coordinate, m or rad (0.02) */
   double measurement_std;       /* estimator's measurement std, in units of each tolerance (0.1) */
+  double period;                /* nominal period of tasc_kernel_step, s (0.001); a dt <= 0 or above
+                                   10 periods is a fault (TASC_FAULT_PERIOD) */
 } tasc_kernel_settings;
 
 typedef struct tasc_dimensions {

@@ -80,6 +80,9 @@ class CompiledKernelInstance final : public KernelInstance {
     if (!(o.estimator_initial_std > 0) || !(o.measurement_std > 0))
       throw std::invalid_argument("kernel: estimator standard deviations must be > 0");
     ks.estimator.initial_std = o.estimator_initial_std;
+    if (!(o.period > 0) || !(o.period <= 1))
+      throw std::invalid_argument("kernel: the period must be in (0, 1] s, got " + std::to_string(o.period));
+    ks.nominal_period = o.period;
     for (int i = 0; i < nz; ++i)
       ks.estimator.measurement_std[i] =
           o.measurement_std * info.measurements[static_cast<size_t>(i)].tolerance;

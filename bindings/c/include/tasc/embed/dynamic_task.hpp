@@ -31,6 +31,8 @@ struct KernelOptions {
   double estimator_initial_std = 0.02;
   /// Measurement standard deviation of the estimator, in units of each measurement's tolerance.
   double measurement_std = 0.1;
+  /// The loop's nominal period, s: a step with dt above 10 periods (or <= 0) is a fault.
+  double period = 1e-3;
 };
 
 /// What one cycle reports (no allocation).

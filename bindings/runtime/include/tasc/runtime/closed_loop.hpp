@@ -356,6 +356,10 @@ class ClosedLoop {
       ks.estimated_count = static_cast<int>(subset.size());
       for (size_t k = 0; k < subset.size(); ++k) ks.estimated[k] = subset[k];
       ks.estimator.initial_std = 0.02;  // prior: a few cm / degrees of calibration error
+      ks.nominal_period = dt;
+      // A cycle after a stall integrates the periods it missed; a stall longer than the
+      // watchdog's deadline (10 periods at least) is a fault, as a hanging read or write is.
+      ks.max_period_ratio = std::max(10.0, (s.watchdog_deadline > 0 ? s.watchdog_deadline : 0.1) * s.rate);
       for (int i = 0; i < nz; ++i)
         ks.estimator.measurement_std[i] =
             std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);
