@@ -19,7 +19,9 @@ import numpy as _np
 from ._tasc import (  # noqa: F401  (re-exported)
     FAULT_IMPLAUSIBLE_MEASUREMENT,
     FAULT_NON_FINITE_COMMAND,
+    FAULT_IMPLAUSIBLE_ROBOT_STATE,
     FAULT_NON_FINITE_INPUT,
+    FAULT_PERIOD,
     FAULT_RESOLUTION,
     FAULT_SINGULAR_LOOP,
     Kernel,
