@@ -15,6 +15,8 @@ tasc_warnings(tasc_test_support)
 # The good task files are compiled like the shipped tasks (tasc::task::minimal, ::bare).
 tasc_add_task(minimal task_files/good/minimal.yaml)
 tasc_add_task(bare task_files/good/bare.yaml)
+# Edge cases the compiler accepts (long, deep, odd text): their generated code must compile.
+tasc_add_task(edge_cases task_files/good/edge_cases.yaml)
 
 # tasc_test(<name> LIBS...): tests/<name>.cpp linked with gtest_main and LIBS.
 function(tasc_test name)
@@ -31,7 +33,7 @@ tasc_test(test_task_jacobians tasc::tasks)
 tasc_test(test_loop_closure tasc::task::rosta tasc::task::tripod_laser)
 tasc_test(test_no_allocation tasc::task::rosta tasc::task::tripod_laser)
 target_compile_definitions(test_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
-tasc_test(test_task_errors tasc_taskc_lib tasc::task::minimal tasc::task::bare)
+tasc_test(test_task_errors tasc_taskc_lib tasc::task::minimal tasc::task::bare tasc::task::edge_cases)
 tasc_test(test_expression tasc_taskc_lib)
 tasc_test(test_differential_drive tasc::task::rosta)
 
@@ -87,6 +89,8 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/CMakeLists.txt)
   add_subdirectory(kernel)
 endif()
 add_subdirectory(hal)
+# The task compiler under libFuzzer (clang-19), like tests/hal/fuzz.
+add_subdirectory(fuzz_taskc)
 add_subdirectory(realtime)
 add_subdirectory(dds)
 

@@ -3,6 +3,7 @@
 // an independent evaluator (the derivatives end up in every generated F_q, F_f, H_q, H_f).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <expression.hpp>
 #include <random>
@@ -174,6 +175,78 @@ TEST(Expression, TextRenderingParsesBackToTheSameFunction) {
     for (double x : {0.25, 0.5, 0.8})
       EXPECT_NEAR(eval(back, x, 0.6, 1.3), eval(e, x, 0.6, 1.3), 1e-5) << "rendered as " << rendered;
   }
+}
+
+int depth(const Expr& e) {
+  int d = 0;
+  for (const auto& a : e.args) d = std::max(d, depth(*a));
+  return d + 1;
+}
+
+std::string chain(const std::string& item, const std::string& op, int n) {
+  std::string out = item;
+  for (int i = 1; i < n; ++i) out += op + item;
+  return out;
+}
+
+TEST(Expression, LongChainsBecomeBalancedTreesWithTheSameValue) {
+  // Up to 16 operands fold left to right as written; longer chains are balanced, so that
+  // no recursion over them (derivative, rendering, destruction) is as deep as they are long.
+  EXPECT_EQ(depth(*parse(chain("x", " + ", 16))), 16);
+  const ExprPtr sum = parse(chain("x", " + ", 100000) + " - y");
+  EXPECT_LT(depth(*sum), 40);
+  EXPECT_NEAR(eval(sum, 0.5, 0.25, 0), 50000 - 0.25, 1e-9);
+  const ExprPtr product = parse(chain("x", " * ", 40) + " / y / y / y");
+  EXPECT_LT(depth(*product), 16);
+  EXPECT_NEAR(eval(product, 1.01, 2, 0), std::pow(1.01, 40) / 8, 1e-12);
+  const ExprPtr d = tasc::taskc::derivative(product, kX);
+  EXPECT_NEAR(eval(d, 1.01, 2, 0), 40 * std::pow(1.01, 39) / 8, 1e-10);
+  // Signs are counted, not nested.
+  EXPECT_EQ(depth(*parse(std::string(100001, '-') + "x")), 2);
+  EXPECT_NEAR(eval(parse(std::string(100001, '-') + "x"), 0.5, 0, 0), -0.5, 0);
+}
+
+TEST(Expression, NestingDeeperThanTheLimitIsAnErrorAtItsColumn) {
+  const int limit = tasc::taskc::limits::kExpressionDepth;
+  EXPECT_NO_THROW(parse(std::string(limit, '(') + "x" + std::string(limit, ')')));
+  try {
+    parse(std::string(limit + 1, '(') + "x" + std::string(limit + 1, ')'));
+    FAIL() << "parsed";
+  } catch (const tasc::taskc::TaskError& e) {
+    EXPECT_EQ(e.where().column, 1 + limit) << e.what();
+    EXPECT_NE(std::string(e.what()).find("nested deeper than 256 levels"), std::string::npos);
+  }
+  EXPECT_THROW(parse(chain("x", "^", limit + 2)), tasc::taskc::TaskError);
+}
+
+TEST(Expression, NonFinitePartsAreFoundInTheExpressionAndNotBeyond) {
+  EXPECT_EQ(tasc::taskc::non_finite_part(parse("x * 1e308")), nullptr);
+  EXPECT_STREQ(tasc::taskc::non_finite_part(parse("x * 1e999")), "has a constant part that is not finite");
+  EXPECT_STREQ(tasc::taskc::non_finite_part(parse("x / (1 - 1)")), "divides by zero");
+  EXPECT_STREQ(tasc::taskc::non_finite_part(parse("x + 1/0")), "divides by zero");
+  EXPECT_STREQ(tasc::taskc::non_finite_part(parse("x + sqrt(-1)")), "has a constant part that is not finite");
+  EXPECT_STREQ(tasc::taskc::non_finite_part(tasc::taskc::derivative(parse("x * 1e308 * 1e308"), kX)),
+               "has a constant part that is not finite");
+}
+
+TEST(Expression, CppStatementsNameEachSharedSubexpressionOnce) {
+  auto name = [](Var v) { return std::string(v == kX ? "x" : v == kY ? "y" : "k"); };
+  // d/dx of 20 nested sines: each inner sine appears in its cosine and in the next
+  // derivative; written once each, as a temporary.
+  std::string text = "x";
+  for (int i = 0; i < 20; ++i) text = "sin(" + text + ")";
+  int next = 0;
+  const auto code = tasc::taskc::to_cpp_statements(tasc::taskc::derivative(parse(text), kX), name, next);
+  EXPECT_EQ(next, static_cast<int>(code.temporaries.size()));
+  EXPECT_GE(code.temporaries.size(), 10u);
+  size_t size = code.value.size();
+  for (const auto& t : code.temporaries) size += t.size();
+  EXPECT_LT(size, 3000u) << "each sine written once, not once per use";
+  // Small expressions stay inline, as to_cpp writes them.
+  next = 0;
+  const auto small = tasc::taskc::to_cpp_statements(parse("k * x / y"), name, next);
+  EXPECT_TRUE(small.temporaries.empty());
+  EXPECT_EQ(small.value, "k * x / y");
 }
 
 }  // namespace

@@ -4,14 +4,19 @@
 // tasc_add_task, behave like the shipped tasks).
 #include <gtest/gtest.h>
 #include <bare/bare.hpp>
+#include <edge_cases/edge_cases.hpp>
 #include <minimal/minimal.hpp>
 #include <tasc/jacobian_check.hpp>
 #include <tasc/task_model.hpp>
 
+#include <cmath>
 #include <codegen.hpp>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <random>
 #include <set>
+#include <sstream>
 #include <string>
 #include <task_spec.hpp>
 #include <vector>
@@ -62,6 +67,26 @@ const BadFile kBadFiles[] = {
     {"rotation_divides_by_zero.yaml", 9, "'rot_x': '1/0' divides by zero"},
     {"expression_not_finite.yaml", 9, "'tool.x * 1e999' has a constant part that is not finite"},
     {"nominal_not_a_coordinate.yaml", 16, "'nominal' names 'tool.w', which is not a coordinate"},
+    // The compiler survives any file (issue 11, section 2): each limit is a located error.
+    {"self_alias.yaml", 1, "an alias refers to a node that contains it (a cycle)"},
+    {"alias_bomb.yaml", 4, "more than 100000 YAML nodes with its aliases expanded"},
+    {"include_dev_zero.yaml", 3,
+     "included file '/dev/zero': cannot read task file: it is not a regular file"},
+    {"include_directory.yaml", 3, "bad/.': cannot read task file: it is a directory"},
+    {"include_empty_name.yaml", 3, "an include entry names no file"},
+    {"include_long_name.yaml", 3, "File name too long"},
+    {"derivative_not_finite.yaml", 31,
+     "the derivative of 'contact.z*1e308*1e308' by 'contact.z' has a constant part that is not finite"},
+    {"divides_by_constant_zero.yaml", 31, "'contact.z / (2 - 2)' divides by zero"},
+    {"pose_not_finite.yaml", 19, "is not finite (its translations overflow)"},
+    // Ranges of coordinates and parameters (issue 11, section 5).
+    {"range_unknown_coordinate.yaml", 33, "'range' names 'tool.w', which is not a coordinate"},
+    {"range_empty.yaml", 33, "the range of 'tool.x' is [1, -1]: min must be below max"},
+    {"range_not_finite.yaml", 33, "the maximum of 'tool.x' is not a finite number ('1e999')"},
+    {"range_excludes_nominal.yaml", 33, "the nominal value 0 of 'tool.z' is outside its range [0.5, 1]"},
+    {"range_not_a_pair.yaml", 33, "the range of 'tool.x' needs 2 entries [min, max], got 3"},
+    {"parameter_range_empty.yaml", 5, "parameter 'k' has the range [200, 100]: min must be below max"},
+    {"parameter_range_not_finite.yaml", 5, "'max' of k is not a finite number ('1e999')"},
 };
 
 class BadTaskFile : public ::testing::TestWithParam<BadFile> {};
@@ -168,6 +193,270 @@ TEST(TaskErrors, ScalarColumnsCountFromTheFirstCharacterQuotedOrNot) {
   }
 }
 
+// ----- inputs too big, too deep, too odd (issue 11, section 2) ----------------------------
+
+/// A scratch directory for generated task files (the big reproducers are not committed).
+class Scratch {
+ public:
+  Scratch() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) / (std::string("taskc_") + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  ~Scratch() { fs::remove_all(dir_); }
+  std::string write(const std::string& name, const std::string& text) const {
+    const fs::path p = dir_ / name;
+    std::ofstream(p, std::ios::binary) << text;
+    return p.string();
+  }
+
+ private:
+  fs::path dir_;
+};
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// good/minimal.yaml with its outputs replaced by one output `y = expr` on line kExprLine.
+std::string minimal_with_output(const std::string& expr) {
+  const std::string minimal = read_file(kTaskFiles + "/good/minimal.yaml");
+  return minimal.substr(0, minimal.find("outputs:")) + "outputs:\n  - name: y\n    expr: \"" + expr + "\"\n";
+}
+constexpr int kExprLine = 34;
+
+std::string repeat(const std::string& s, size_t n) {
+  std::string out;
+  out.reserve(s.size() * n);
+  for (size_t i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+std::string joined(const std::string& item, const std::string& op, size_t n) {
+  std::string out = item;
+  for (size_t i = 1; i < n; ++i) out += op + item;
+  return out;
+}
+
+/// Loads `text` as a task file: the TaskError it must raise (line and message), or "" when
+/// it loads.
+std::string load_error(const Scratch& scratch, const std::string& text, int* line = nullptr) {
+  try {
+    tasc::taskc::load_task(scratch.write("task.yaml", text));
+    return "";
+  } catch (const TaskError& e) {
+    if (line) *line = e.where().line;
+    EXPECT_GT(e.where().column, 0) << e.what();
+    return e.what();
+  }
+}
+
+TEST(TaskLimits, DeepNestingIsALocatedErrorNotAStackOverflow) {
+  const Scratch scratch;
+  const std::pair<const char*, std::string> cases[] = {
+      {"20000 parentheses", repeat("(", 20000) + "tool.x" + repeat(")", 20000)},
+      {"50000 nested sin", repeat("sin(", 50000) + "tool.x" + repeat(")", 50000)},
+      {"2000 nested sin", repeat("sin(", 2000) + "tool.x" + repeat(")", 2000)},
+      {"2^2^...^2, 60000 terms", joined("2", "^", 60000)},
+      {"x^x^...^x, 60000 terms", joined("tool.x", "^", 60000)},
+  };
+  for (const auto& [what, expr] : cases) {
+    SCOPED_TRACE(what);
+    int line = 0;
+    const std::string error = load_error(scratch, minimal_with_output(expr), &line);
+    EXPECT_NE(error.find("task.yaml:" + std::to_string(kExprLine) + ":"), std::string::npos) << error;
+    EXPECT_NE(error.find("nested deeper than 256 levels"), std::string::npos) << error;
+    EXPECT_LT(error.size(), 400u) << "the message quotes an excerpt, not the whole expression";
+  }
+}
+
+TEST(TaskLimits, HugeSumsProductsAndSignsLoadAndGenerate) {
+  // Parsed iteratively into balanced trees: no recursion as deep as the input is long.
+  const Scratch scratch;
+  const size_t terms = 1000000 / 7;  // "tool.x+" : a 1 MB sum
+  auto spec =
+      tasc::taskc::load_task(scratch.write("sum.yaml", minimal_with_output(joined("tool.x", "+", terms))));
+  tasc::taskc::GeneratedCode code = tasc::taskc::generate(spec);
+  EXPECT_NE(code.source.find("F.dq(0, 0) = " + std::to_string(terms) + ".0;"), std::string::npos);
+  // A 1 MB product and 100000 signs load; -...-x with an even count is x.
+  EXPECT_EQ(load_error(scratch, minimal_with_output(joined("tool.x", "*", terms))), "");
+  spec = tasc::taskc::load_task(
+      scratch.write("signs.yaml", minimal_with_output(repeat("-", 100000) + "tool.x")));
+  code = tasc::taskc::generate(spec);
+  EXPECT_NE(code.source.find("y[0] = q[0];"), std::string::npos);
+  // Longer than the expression limit: an error, not a slow load.
+  const std::string error =
+      load_error(scratch, minimal_with_output(joined("tool.x", "+", (1u << 20) / 7 + 10)));
+  EXPECT_NE(error.find("more than the limit of 1048576"), std::string::npos) << error;
+}
+
+/// Size of the generated source for `expr` as the only output.
+size_t generated_size(const Scratch& scratch, const std::string& expr) {
+  const auto spec = tasc::taskc::load_task(scratch.write("size.yaml", minimal_with_output(expr)));
+  return tasc::taskc::generate(spec).source.size();
+}
+
+TEST(TaskLimits, GeneratedCodeGrowsLinearlyWithTheExpression) {
+  // The work of code generation is its output: 10x the expression must give about 10x the
+  // code (it gave 100x for nested sin and sine products, whose derivatives repeat their
+  // subexpressions; the generator now names each shared one once).
+  const Scratch scratch;
+  const size_t base = generated_size(scratch, "1");
+  auto growth = [&](const std::string& small, const std::string& large) {
+    return static_cast<double>(generated_size(scratch, large) - base) /
+           static_cast<double>(generated_size(scratch, small) - base);
+  };
+  EXPECT_LT(growth(repeat("sin(", 25) + "tool.x" + repeat(")", 25),
+                   repeat("sin(", 250) + "tool.x" + repeat(")", 250)),
+            15);
+  EXPECT_LT(growth(joined("sin(tool.x)", "*", 300), joined("sin(tool.x)", "*", 3000)), 15);
+  EXPECT_LT(growth(joined("tool.x*tool.y", "+", 2000), joined("tool.x*tool.y", "+", 20000)), 15);
+  EXPECT_LT(growth(joined("(tool.x+1)", "/", 300), joined("(tool.x+1)", "/", 3000)), 15);
+}
+
+TEST(TaskLimits, FilesThatAreNoTaskFilesAreErrorsNamingThem) {
+  const Scratch scratch;
+  for (const char* path : {"/dev/zero", ".", "", "/"}) {
+    SCOPED_TRACE(path);
+    try {
+      tasc::taskc::load_task(path);
+      FAIL() << "loaded";
+    } catch (const TaskError& e) {
+      EXPECT_NE(std::string(e.what()).find(": error: cannot "), std::string::npos) << e.what();
+    }
+  }
+  // Bigger than 2 MiB (a comment), as the task file or as an include.
+  const std::string big = scratch.write("big.yaml", "# " + repeat("x", (2u << 20) + 1) + "\n");
+  try {
+    tasc::taskc::load_task(big);
+    FAIL() << "loaded";
+  } catch (const TaskError& e) {
+    EXPECT_NE(std::string(e.what()).find("more than the limit of 2097152"), std::string::npos) << e.what();
+  }
+  int line = 0;
+  const std::string error = load_error(scratch, "task: t\ninclude:\n  - big.yaml\n", &line);
+  EXPECT_EQ(line, 3) << error;
+  EXPECT_NE(error.find("more than the limit of 2097152"), std::string::npos) << error;
+}
+
+TEST(TaskLimits, CrAndCrLfLineEndsReadLikeLf) {
+  const Scratch scratch;
+  const std::string minimal = read_file(kTaskFiles + "/good/minimal.yaml");
+  const std::string bad = read_file(kTaskFiles + "/bad/unknown_field.yaml");
+  for (const char* eol : {"\r", "\r\n"}) {
+    SCOPED_TRACE(eol[1] ? "CR LF" : "CR");
+    auto convert = [&](std::string text) {
+      for (size_t at = 0; (at = text.find('\n', at)) != std::string::npos; at += std::strlen(eol))
+        text.replace(at, 1, eol);
+      return text;
+    };
+    const auto spec = tasc::taskc::load_task(scratch.write("minimal.yaml", convert(minimal)));
+    EXPECT_EQ(spec.outputs.size(), 2u);
+    EXPECT_EQ(spec.loops.size(), 1u);
+    int line = 0;
+    const std::string error = load_error(scratch, convert(bad), &line);
+    EXPECT_EQ(line, 11) << error;
+    EXPECT_NE(error.find("unknown field 'handels'"), std::string::npos) << error;
+  }
+}
+
+TEST(TaskLimits, AliasBombsInTemplatesAndTemplateInstancesAreBounded) {
+  const Scratch scratch;
+  // A billion laughs inside an included template: an error in the template's file.
+  std::string lol = "template: bomb\narguments:\n  a0: &a0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 9; ++i) {
+    lol += "  a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int k = 0; k < 10; ++k) lol += (k ? ", *a" : "*a") + std::to_string(i - 1);
+    lol += "]\n";
+  }
+  scratch.write("bomb.yaml", lol);
+  try {
+    tasc::taskc::load_task(scratch.write("task.yaml", "task: t\ninclude: [bomb.yaml]\n"));
+    FAIL() << "loaded";
+  } catch (const TaskError& e) {
+    EXPECT_EQ(fs::path(e.where().file).filename(), "bomb.yaml") << e.what();
+    EXPECT_GT(e.where().line, 2) << e.what();
+    EXPECT_NE(std::string(e.what()).find("more than 100000 YAML nodes"), std::string::npos) << e.what();
+  }
+  // Each instance copies its template: 400 instances of a 5000-node template.
+  std::string big = "template: big\nobjects:\n  ${as}:\n    parent: world\n    handles:\n";
+  for (int i = 0; i < 1000; ++i) big += "      h" + std::to_string(i) + ": {trans: [0, 0, 1]}\n";
+  scratch.write("big.yaml", big);
+  std::string task = "task: t\ninclude: [big.yaml]\nuse:\n";
+  for (int i = 0; i < 400; ++i) task += "  - {template: big, as: i" + std::to_string(i) + "}\n";
+  const std::string error = load_error(scratch, task);
+  EXPECT_NE(error.find("the template instances make more than 1000000 nodes"), std::string::npos) << error;
+}
+
+// ----- ranges ------------------------------------------------------------------------------
+
+TEST(TaskRanges, TunableParametersAlwaysHaveAFiniteRange) {
+  const auto spec = tasc::taskc::load_task(TASC_SOURCE_DIR "/tasks/rosta/rosta.yaml");
+  for (const auto& p : spec.parameters) {
+    SCOPED_TRACE(p.name);
+    EXPECT_TRUE(std::isfinite(p.min) && std::isfinite(p.max)) << p.min << " " << p.max;
+    EXPECT_LT(p.min, p.max);
+    EXPECT_LE(p.min, p.value);
+    EXPECT_GE(p.max, p.value);
+    EXPECT_LT(p.max - p.min, 1e8) << "a physical range, not the old +-1e300";
+  }
+  // The default span of a parameter without min and max: value/10 .. 10 value.
+  const Scratch scratch;
+  std::string minimal = read_file(kTaskFiles + "/good/minimal.yaml");
+  const std::string k = "k: {value: 100, tunable: true, unit: N/m, min: 0}";
+  minimal.replace(
+      minimal.find(k), k.size(),
+      "k: {value: 100, tunable: true}\n  n: {value: -2, tunable: true}\n  o: {value: 0, tunable: true}");
+  const auto s2 = tasc::taskc::load_task(scratch.write("span.yaml", minimal));
+  auto find = [&](const std::string& n) {
+    for (const auto& p : s2.parameters)
+      if (p.name == n) return p;
+    throw std::runtime_error("no parameter " + n);
+  };
+  EXPECT_EQ(find("k").min, 10);
+  EXPECT_EQ(find("k").max, 1000);
+  EXPECT_EQ(find("n").min, -20);
+  EXPECT_EQ(find("n").max, -0.2);
+  EXPECT_EQ(find("o").min, -1);
+  EXPECT_EQ(find("o").max, 1);
+}
+
+TEST(TaskRanges, CoordinateRangesComeFromTheTemplatesAndTheTask) {
+  const auto spec = tasc::taskc::load_task(TASC_SOURCE_DIR "/tasks/rosta/rosta.yaml");
+  auto coord = [&](const std::string& name) {
+    for (const auto& c : spec.coords[0])
+      if (c.name == name) return c;
+    throw std::runtime_error("no coordinate " + name);
+  };
+  const double deg = M_PI / 180;
+  EXPECT_NEAR(coord("arm.q1").min, -160 * deg, 1e-12);  // puma560.yaml: the toolbox's qlim
+  EXPECT_NEAR(coord("arm.q2").max, 225 * deg, 1e-12);
+  EXPECT_NEAR(coord("arm.q3").min, -225 * deg, 1e-12);
+  EXPECT_NEAR(coord("arm.q4").max, 266 * deg, 1e-12);  // rosta.yaml widens the template's q4
+  EXPECT_NEAR(coord("arm.q5").max, 100 * deg, 1e-12);
+  EXPECT_EQ(coord("cart.x_r").min, -100);  // diff_drive_cart.yaml
+  for (const auto& cs : spec.coords)
+    for (const auto& c : cs) {
+      EXPECT_LT(c.min, c.max) << c.name;
+      EXPECT_GE(c.nominal, c.min) << c.name;
+      EXPECT_LE(c.nominal, c.max) << c.name;
+    }
+  // Undeclared: the default span.
+  for (const auto& c : spec.coords[2]) {
+    EXPECT_EQ(c.min, -tasc::kDefaultCoordinateSpan) << c.name;
+    EXPECT_EQ(c.max, tasc::kDefaultCoordinateSpan) << c.name;
+  }
+  // The generator writes them into TaskInfo (the kernel's plausibility limits).
+  const std::string source = tasc::taskc::generate(spec).source;
+  const size_t q1 = source.find("{\"arm.q1\", \"arm\", ");
+  ASSERT_NE(q1, std::string::npos);
+  EXPECT_NE(source.substr(q1, source.find('\n', q1) - q1).find(", -2.79252680319092"), std::string::npos);
+}
+
 // ----- good files --------------------------------------------------------------------------
 
 TEST(GoodTaskFile, MinimalLoadsAndGenerates) {
@@ -255,6 +544,18 @@ TEST(GoodTaskFile, CompiledMinimalTaskIsCorrect) {
 
 TEST(GoodTaskFile, CompiledBareTaskIsCorrect) {
   expect_compiled_task_works<tasc::tasks::bare::Task>();
+}
+
+/// Everything the compiler accepts compiles: edge_cases.yaml (long sums and products, deep
+/// nesting, many signs, multi-line text) is compiled by this build; its derivatives, written
+/// with temporaries, are exact.
+TEST(GoodTaskFile, CompiledEdgeCasesTaskIsCorrect) {
+  using Task = tasc::tasks::edge_cases::Task;
+  expect_compiled_task_works<Task>();
+  EXPECT_EQ(std::string(Task::info().parameters[0].unit), "N \"m\" \\\\");  // single-quoted YAML
+  EXPECT_EQ(std::string(Task::info().outputs[8].unit), "a\\nb\t\"c\"");
+  EXPECT_EQ(Task::info().robot[2].min, -1);
+  EXPECT_EQ(Task::info().robot[2].max, 2);
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 // error the compiler reports names the place the user has to fix.
 #pragma once
 
+#include <cstddef>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -12,6 +13,19 @@
 
 namespace tasc::taskc {
 
+/// The task compiler's input limits (docs/task-format.md, "Limits"). Each one exceeded is a
+/// TaskError at the place that exceeds it; within them, loading and code generation take
+/// time and memory linear in the input.
+namespace limits {
+inline constexpr std::size_t kFileBytes = 2u << 20;        // a task or template file: 2 MiB
+inline constexpr int kYamlDepth = 64;                      // nested sequences / mappings
+inline constexpr std::size_t kYamlNodes = 100000;          // nodes of one file, aliases expanded
+inline constexpr std::size_t kInstanceNodes = 1000000;     // nodes made by all template instances
+inline constexpr std::size_t kScalarBytes = 1u << 20;      // one scalar after ${...} splicing: 1 MiB
+inline constexpr std::size_t kExpressionBytes = 1u << 20;  // one expression: 1 MiB
+inline constexpr int kExpressionDepth = 256;               // nested (), f(), ^ in one expression
+}  // namespace limits
+
 struct SourceLocation {
   std::string file;
   int line = 0;         // 1-based
@@ -19,6 +33,9 @@ struct SourceLocation {
   std::string context;  // e.g. "in template 'spring_contact' used as 'a' at rosta.yaml:31"
   std::string str() const;
 };
+
+/// `text` for an error message: itself up to 80 characters, else its start and "...".
+std::string excerpt(const std::string& text);
 
 /// The one error type of the task compiler: "file:line:col: error: message".
 class TaskError : public std::runtime_error {
@@ -74,7 +91,9 @@ NodePtr parse_document(const std::string& text, const std::string& file_name);
 /// Template arguments: a scalar that is exactly "${name}" is replaced by the argument's
 /// whole subtree; "${name}" inside a longer scalar is replaced by the argument's text
 /// (which must then be a scalar). Unknown "${...}" is an error at its location.
+/// `nodes` counts the nodes made, across calls; more than limits::kInstanceNodes is an error.
 using Arguments = std::map<std::string, NodePtr>;
-NodePtr substitute(const NodePtr& body, const Arguments& args, const std::string& context);
+NodePtr substitute(const NodePtr& body, const Arguments& args, const std::string& context,
+                   std::size_t& nodes);
 
 }  // namespace tasc::taskc

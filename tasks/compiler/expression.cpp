@@ -1,10 +1,14 @@
 #include "expression.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 namespace tasc::taskc {
 
@@ -65,6 +69,7 @@ ExprPtr add(ExprPtr a, ExprPtr b) {
   if (a->is_num(0)) return b;
   if (b->is_num(0)) return a;
   if (b->op == Expr::Op::Neg) return sub(a, b->args[0]);
+  if (b->is_num() && b->value < 0) return sub(a, num(-b->value));
   return make(Expr::Op::Add, {a, b});
 }
 
@@ -127,6 +132,9 @@ class Parser {
       : s_(text), where_(where), resolve_(resolve) {}
 
   ExprPtr parse() {
+    if (s_.size() > limits::kExpressionBytes)
+      fail("the expression has " + std::to_string(s_.size()) + " characters, more than the limit of " +
+           std::to_string(limits::kExpressionBytes));
     skip();
     if (i_ >= s_.size()) fail("empty expression");
     ExprPtr e = sum();
@@ -139,8 +147,8 @@ class Parser {
   [[noreturn]] void fail(const std::string& what) const {
     SourceLocation at = where_;
     at.column += static_cast<int>(i_);
-    throw TaskError(
-        at, "expression '" + s_ + "' does not parse: " + what + " at column " + std::to_string(i_ + 1));
+    throw TaskError(at, "expression '" + excerpt(s_) + "' does not parse: " + what + " at column " +
+                            std::to_string(i_ + 1));
   }
   void skip() {
     while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_;
@@ -153,43 +161,98 @@ class Parser {
     }
     return false;
   }
+  // Sums and products are read iteratively. Up to kChain operands fold left to right as
+  // written; a longer chain is combined as a balanced tree, so that its depth (and every
+  // recursion over it: derivatives, code generation) grows with the logarithm of its length.
+  static constexpr size_t kChain = 16;
+
+  template <class Combine>
+  static ExprPtr fold(const std::vector<ExprPtr>& xs, size_t lo, size_t hi, const Combine& combine) {
+    if (hi - lo <= kChain) {
+      ExprPtr e = xs[lo];
+      for (size_t i = lo + 1; i < hi; ++i) e = combine(e, xs[i]);
+      return e;
+    }
+    const size_t mid = lo + (hi - lo) / 2;
+    return combine(fold(xs, lo, mid, combine), fold(xs, mid, hi, combine));
+  }
+
   ExprPtr sum() {
-    ExprPtr e = product();
+    // a - b is a + (-b): the smart constructors turn it back into a subtraction.
+    std::vector<ExprPtr> terms{product()};
     for (;;) {
       if (eat('+'))
-        e = add(e, product());
+        terms.push_back(product());
       else if (eat('-'))
-        e = sub(e, product());
+        terms.push_back(neg(product()));
       else
-        return e;
+        break;
     }
+    return fold(terms, 0, terms.size(), add);
   }
   ExprPtr product() {
-    ExprPtr e = unary();
+    std::vector<ExprPtr> factors{unary()}, divisors;
+    std::vector<std::pair<bool, ExprPtr>> in_order;  // (divide, operand), for short chains
+    in_order.emplace_back(false, factors.back());
     for (;;) {
-      if (eat('*'))
-        e = mul(e, unary());
-      else if (eat('/'))
-        e = div(e, unary());
-      else
-        return e;
+      if (eat('*')) {
+        factors.push_back(unary());
+        in_order.emplace_back(false, factors.back());
+      } else if (eat('/')) {
+        divisors.push_back(unary());
+        in_order.emplace_back(true, divisors.back());
+      } else {
+        break;
+      }
     }
+    if (in_order.size() <= kChain) {
+      ExprPtr e = in_order[0].second;
+      for (size_t i = 1; i < in_order.size(); ++i)
+        e = in_order[i].first ? div(e, in_order[i].second) : mul(e, in_order[i].second);
+      return e;
+    }
+    ExprPtr e = fold(factors, 0, factors.size(), mul);
+    if (!divisors.empty()) e = div(e, fold(divisors, 0, divisors.size(), mul));
+    return e;
   }
   ExprPtr unary() {
-    if (eat('-')) return neg(unary());
-    if (eat('+')) return unary();
-    return power();
+    // Any number of signs, counted (not recursed): "- - -x" is -x.
+    bool negative = false;
+    for (;;) {
+      if (eat('-'))
+        negative = !negative;
+      else if (!eat('+'))
+        break;
+    }
+    ExprPtr e = power();
+    return negative ? neg(e) : e;
   }
   ExprPtr power() {
     ExprPtr base = primary();
-    if (eat('^')) return pow(base, unary());
-    return base;
+    if (!eat('^')) return base;
+    Nesting level(*this);  // a^b^c is a^(b^c): each '^' nests one level deeper
+    return pow(base, unary());
   }
+
+  /// One level of (), f() or ^; more than limits::kExpressionDepth is an error.
+  struct Nesting {
+    explicit Nesting(Parser& p) : p_(p) {
+      if (++p_.depth_ > limits::kExpressionDepth)
+        p_.fail("nested deeper than " + std::to_string(limits::kExpressionDepth) +
+                " levels of parentheses, function calls and powers (the limit)");
+    }
+    ~Nesting() { --p_.depth_; }
+    Nesting(const Nesting&) = delete;
+    Nesting& operator=(const Nesting&) = delete;
+    Parser& p_;
+  };
+
   ExprPtr primary() {
     skip();
     if (i_ >= s_.size()) fail("expression ends too early");
     char c = s_[i_];
     if (c == '(') {
+      Nesting level(*this);
       ++i_;
       ExprPtr e = sum();
       if (!eat(')')) fail("missing ')'");
@@ -217,6 +280,7 @@ class Parser {
           i_ = start;
           fail("unknown function '" + name + "'");
         }
+        Nesting level(*this);
         ++i_;
         std::vector<ExprPtr> args;
         if (!eat(')')) {
@@ -241,6 +305,7 @@ class Parser {
   SourceLocation where_;
   const NameResolver& resolve_;
   size_t i_ = 0;
+  int depth_ = 0;
 };
 
 }  // namespace
@@ -296,8 +361,39 @@ ExprPtr derivative(const ExprPtr& e, Var v) {
 }
 
 void collect_vars(const ExprPtr& e, std::set<Var>& out) {
-  if (e->op == Expr::Op::Var) out.insert(e->var);
-  for (const auto& a : e->args) collect_vars(a, out);
+  // Each node once: derivatives share subexpressions, a tree walk would repeat them.
+  std::unordered_set<const Expr*> seen{e.get()};
+  std::vector<const Expr*> todo{e.get()};
+  while (!todo.empty()) {
+    const Expr* x = todo.back();
+    todo.pop_back();
+    if (x->op == Expr::Op::Var) out.insert(x->var);
+    for (const auto& a : x->args)
+      if (seen.insert(a.get()).second) todo.push_back(a.get());
+  }
+}
+
+const char* non_finite_part(const ExprPtr& e) {
+  // Constant parts fold to numbers; what does not fold divides by zero, and a folded
+  // number can still be infinite or NaN (1e999, exp(1000), sqrt(-1)).
+  std::unordered_map<const Expr*, bool> has_vars;
+  const char* why = nullptr;
+  std::function<bool(const Expr&)> visit = [&](const Expr& x) -> bool {
+    if (auto it = has_vars.find(&x); it != has_vars.end()) return it->second;
+    bool v = false;
+    if (x.op == Expr::Op::Num) {
+      if (!std::isfinite(x.value) && !why) why = "has a constant part that is not finite";
+    } else if (x.op == Expr::Op::Var) {
+      v = true;
+    } else {
+      for (const auto& a : x.args) v = visit(*a) || v;
+      if ((!v || (x.op == Expr::Op::Div && x.args[1]->is_num(0))) && !why) why = "divides by zero";
+    }
+    has_vars.emplace(&x, v);
+    return v;
+  };
+  visit(*e);
+  return why;
 }
 
 bool depends_on_coordinates(const ExprPtr& e) {
@@ -334,51 +430,147 @@ int precedence(const Expr& e) {
   }
 }
 
-std::string render(const ExprPtr& e, const std::function<std::string(Var)>& name, bool cpp) {
-  auto wrap = [&](const ExprPtr& child, int min_prec) {
-    std::string s = render(child, name, cpp);
-    bool negative_literal = child->is_num() && child->value < 0;
-    return (precedence(*child) < min_prec || negative_literal) ? "(" + s + ")" : s;
-  };
-  switch (e->op) {
-    case Expr::Op::Num: {
-      if (!cpp && e->value == M_PI) return "pi";
-      if (cpp) return number_literal(e->value);
-      std::ostringstream s;
-      s << e->value;
-      return s.str();
-    }
-    case Expr::Op::Var: return name(e->var);
-    case Expr::Op::Neg: return "-" + wrap(e->args[0], 4);
-    case Expr::Op::Add: return wrap(e->args[0], 1) + " + " + wrap(e->args[1], 1);
-    case Expr::Op::Sub: return wrap(e->args[0], 1) + " - " + wrap(e->args[1], 2);
-    case Expr::Op::Mul: return wrap(e->args[0], 2) + " * " + wrap(e->args[1], 3);
-    case Expr::Op::Div: return wrap(e->args[0], 2) + " / " + wrap(e->args[1], 3);
-    case Expr::Op::Pow:
-      if (cpp && e->args[1]->is_num(2)) {
-        std::string b = wrap(e->args[0], 4);
-        return "(" + b + " * " + b + ")";
+/// Appends the text of an expression to one string (linear in the output). Nodes in
+/// `named` are written as their name (a temporary of the generated code).
+class Renderer {
+ public:
+  Renderer(const std::function<std::string(Var)>& name, bool cpp,
+           const std::unordered_map<const Expr*, std::string>* named = nullptr)
+      : name_(name), cpp_(cpp), named_(named) {}
+
+  void render(const Expr& e, std::string& out) const {
+    if (named_) {
+      if (auto it = named_->find(&e); it != named_->end()) {
+        out += it->second;
+        return;
       }
-      if (cpp)
-        return "std::pow(" + render(e->args[0], name, cpp) + ", " + render(e->args[1], name, cpp) + ")";
-      return wrap(e->args[0], 4) + "^" + wrap(e->args[1], 4);
-    case Expr::Op::Call: {
-      std::string s = (cpp ? "std::" : "") + e->fn + "(";
-      for (size_t i = 0; i < e->args.size(); ++i) s += (i ? ", " : "") + render(e->args[i], name, cpp);
-      return s + ")";
     }
+    const auto& a = e.args;
+    switch (e.op) {
+      case Expr::Op::Num: {
+        if (!cpp_ && e.value == M_PI) {
+          out += "pi";
+        } else if (cpp_) {
+          out += number_literal(e.value);
+        } else {
+          std::ostringstream s;
+          s << e.value;
+          out += s.str();
+        }
+        return;
+      }
+      case Expr::Op::Var: out += name_(e.var); return;
+      case Expr::Op::Neg:
+        out += '-';
+        child(*a[0], 4, out);
+        return;
+      case Expr::Op::Add: binary(e, 1, " + ", 1, out); return;
+      case Expr::Op::Sub: binary(e, 1, " - ", 2, out); return;
+      case Expr::Op::Mul: binary(e, 2, " * ", 3, out); return;
+      case Expr::Op::Div: binary(e, 2, " / ", 3, out); return;
+      case Expr::Op::Pow:
+        if (cpp_ && a[1]->is_num(2)) {
+          out += '(';
+          child(*a[0], 4, out);
+          out += " * ";
+          child(*a[0], 4, out);
+          out += ')';
+        } else if (cpp_) {
+          out += "std::pow(";
+          render(*a[0], out);
+          out += ", ";
+          render(*a[1], out);
+          out += ')';
+        } else {
+          binary(e, 4, "^", 4, out);
+        }
+        return;
+      case Expr::Op::Call:
+        if (cpp_) out += "std::";
+        out += e.fn;
+        out += '(';
+        for (size_t i = 0; i < a.size(); ++i) {
+          if (i) out += ", ";
+          render(*a[i], out);
+        }
+        out += ')';
+        return;
+    }
+    out += '?';
   }
-  return "?";
-}
+
+ private:
+  bool atomic(const Expr& c) const { return named_ && named_->count(&c); }
+  void child(const Expr& c, int min_prec, std::string& out) const {
+    const bool parens = !atomic(c) && (precedence(c) < min_prec || (c.is_num() && c.value < 0));
+    if (parens) out += '(';
+    render(c, out);
+    if (parens) out += ')';
+  }
+  void binary(const Expr& e, int left_prec, const char* op, int right_prec, std::string& out) const {
+    child(*e.args[0], left_prec, out);
+    out += op;
+    child(*e.args[1], right_prec, out);
+  }
+
+  const std::function<std::string(Var)>& name_;
+  bool cpp_;
+  const std::unordered_map<const Expr*, std::string>* named_;
+};
 
 }  // namespace
 
 std::string to_cpp(const ExprPtr& e, const std::function<std::string(Var)>& name) {
-  return render(e, name, true);
+  std::string out;
+  Renderer(name, true).render(*e, out);
+  return out;
 }
 
 std::string to_text(const ExprPtr& e, const std::function<std::string(Var)>& name) {
-  return render(e, name, false);
+  std::string out;
+  Renderer(name, false).render(*e, out);
+  return out;
+}
+
+CppStatements to_cpp_statements(const ExprPtr& e, const std::function<std::string(Var)>& name,
+                                int& next_temporary) {
+  // Uses of each node in the DAG (x^2 is written x * x: its base counts twice).
+  std::unordered_map<const Expr*, int> uses{{e.get(), 1}};
+  std::vector<const Expr*> todo{e.get()};
+  while (!todo.empty()) {
+    const Expr* x = todo.back();
+    todo.pop_back();
+    for (const auto& a : x->args) {
+      const int extra = (x->op == Expr::Op::Pow && x->args[1]->is_num(2) && a == x->args[0]) ? 2 : 1;
+      if ((uses[a.get()] += extra) == extra) todo.push_back(a.get());
+    }
+  }
+  // Bottom-up: a node used more than once, or whose inline text would nest deeper than
+  // kInlineDepth, becomes a temporary; every node is written once.
+  constexpr int kInlineDepth = 12;
+  CppStatements out;
+  std::unordered_map<const Expr*, std::string> named;
+  std::unordered_map<const Expr*, int> depth;
+  const Renderer renderer(name, true, &named);
+  std::function<int(const Expr&)> visit = [&](const Expr& x) -> int {
+    if (auto it = depth.find(&x); it != depth.end()) return it->second;
+    int d = 0;
+    for (const auto& a : x.args) d = std::max(d, visit(*a) + 1);
+    const bool leaf = x.op == Expr::Op::Num || x.op == Expr::Op::Var;
+    if (!leaf && &x != e.get() && (uses[&x] > 1 || d >= kInlineDepth)) {
+      std::string t = "e" + std::to_string(next_temporary++);
+      std::string line = "const double " + t + " = ";
+      renderer.render(x, line);
+      out.temporaries.push_back(line + ";");
+      named.emplace(&x, std::move(t));
+      d = 0;
+    }
+    depth.emplace(&x, d);
+    return d;
+  };
+  visit(*e);
+  renderer.render(*e, out.value);
+  return out;
 }
 
 }  // namespace tasc::taskc

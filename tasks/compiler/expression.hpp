@@ -59,11 +59,23 @@ ExprPtr parse_expression(const std::string& text, const SourceLocation& where, c
 ExprPtr derivative(const ExprPtr& e, Var v);
 void collect_vars(const ExprPtr& e, std::set<Var>& out);
 bool depends_on_coordinates(const ExprPtr& e);
+/// Why a constant part of `e` is not a finite number ("divides by zero", "has a constant
+/// part that is not finite"), or nullptr when every one is. Linear in the nodes of `e`.
+const char* non_finite_part(const ExprPtr& e);
 /// Value when the expression has no variables; throws otherwise.
 double constant_value(const ExprPtr& e);
 
 /// Emits C++ for `e`; `name(var)` gives the C++ spelling of a variable.
 std::string to_cpp(const ExprPtr& e, const std::function<std::string(Var)>& name);
+/// C++ for generated code: temporaries `const double e<N> = ...;` for every subexpression
+/// used more than once (derivatives share them) and every 12 levels of nesting, then the
+/// value; linear in the number of distinct nodes. `next_temporary` numbers the temporaries.
+struct CppStatements {
+  std::vector<std::string> temporaries;
+  std::string value;
+};
+CppStatements to_cpp_statements(const ExprPtr& e, const std::function<std::string(Var)>& name,
+                                int& next_temporary);
 /// Human-readable form for comments and `tasc task info`.
 std::string to_text(const ExprPtr& e, const std::function<std::string(Var)>& name);
 

@@ -2,9 +2,11 @@
 // reduction to elementary chains, loop expansion and every validity check.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <map>
 #include <set>
+#include <unordered_map>
 
 #include "task_spec.hpp"
 
@@ -80,9 +82,10 @@ class Loader {
     spec_.source_file = path;
     NodePtr root = load_document(path);
     spec_.dependencies.push_back(path);
-    root->expect_keys({"task", "description", "include", "use", "layout", "parameters", "coordinates",
-                       "nominal", "objects", "joints", "loops", "outputs", "measurements", "platform"},
-                      "the task file");
+    root->expect_keys(
+        {"task", "description", "include", "use", "layout", "parameters", "coordinates", "nominal", "range",
+         "objects", "joints", "loops", "outputs", "measurements", "platform"},
+        "the task file");
     spec_.name = root->require("task", "the task file")->as_scalar("'task'");
     check_identifier(root->get("task"), spec_.name, "task name", false);
     if (auto d = root->get("description")) spec_.description = d->as_scalar("'description'");
@@ -108,6 +111,11 @@ class Loader {
     for (const auto& b : bodies_) declare_outputs(b, "measurements", spec_.measurements, false);
     order_outputs(root->get("layout"));
     for (const auto& b : bodies_) declare_nominal(b);
+    // The task's own ranges come last and override a template's (the task knows its arm).
+    for (const auto& b : bodies_)
+      if (!b.instance.empty()) declare_range(b);
+    declare_range(bodies_.front());
+    check_nominal_in_range();
     for (const auto& b : bodies_) declare_platform(b);
     check_features();
     check_identifiers();
@@ -146,12 +154,27 @@ class Loader {
   };
 
   void load_template_file(const Node& entry, const fs::path& dir) {
-    fs::path p = dir / entry.as_scalar("an include entry");
-    if (!fs::exists(p)) throw TaskError(entry.where, "included file '" + p.string() + "' not found");
-    NodePtr t = load_document(p.string());
+    const std::string& file = entry.as_scalar("an include entry");
+    if (file.empty()) throw TaskError(entry.where, "an include entry names no file (\"\")");
+    fs::path p = dir / file;
+    std::error_code ec;
+    if (!fs::exists(p, ec)) {
+      if (ec && ec != std::errc::no_such_file_or_directory)
+        throw TaskError(entry.where, "included file '" + excerpt(p.string()) + "': " + ec.message());
+      throw TaskError(entry.where, "included file '" + p.string() + "' not found");
+    }
+    NodePtr t;
+    try {
+      t = load_document(p.string());
+    } catch (const TaskError& e) {
+      // Errors about the file itself (a directory, a device, too big) belong to the include
+      // entry; errors inside it keep their own line.
+      if (e.where().line > 0) throw;
+      throw TaskError(entry.where, "included file '" + excerpt(p.string()) + "': " + e.message());
+    }
     spec_.dependencies.push_back(p.string());
-    t->expect_keys({"template", "description", "arguments", "parameters", "coordinates", "nominal", "objects",
-                    "joints", "loops", "outputs", "measurements", "platform"},
+    t->expect_keys({"template", "description", "arguments", "parameters", "coordinates", "nominal", "range",
+                    "objects", "joints", "loops", "outputs", "measurements", "platform"},
                    "a template file");
     std::string name = t->require("template", "a template file")->as_scalar("'template'");
     if (templates_.count(name))
@@ -205,7 +228,7 @@ class Loader {
                                                 kv.first->scalar == "description";
                                        }),
                         body->entries.end());
-    bodies_.push_back({substitute(body, args, context), as->scalar});
+    bodies_.push_back({substitute(body, args, context, instance_nodes_), as->scalar});
   }
 
   // ----- parameters --------------------------------------------------------------------
@@ -225,16 +248,31 @@ class Loader {
         value = v->require("value", "parameter '" + p.name + "'");
         if (auto t = v->get("tunable")) p.tunable = t->as_bool("'tunable'");
         if (auto u = v->get("unit")) p.unit = u->as_scalar("'unit'");
-        if (auto m = v->get("min")) p.min = constant(m, "'min' of " + p.name);
-        if (auto m = v->get("max")) p.max = constant(m, "'max' of " + p.name);
       }
       p.value = constant(value, "the value of parameter '" + p.name + "'");
       if (!std::isfinite(p.value)) throw TaskError(value->where, "parameter '" + p.name + "' is not finite");
+      // Every parameter has a finite range: the declared min and max, or the default span
+      // around its value (docs/task-format.md): v/10 .. 10 v for v > 0, 10 v .. v/10 for
+      // v < 0, -1 .. 1 for 0. A declared bound the default does not fit moves it out.
+      const double v0 = p.value;
+      p.min = v0 > 0 ? v0 / 10 : v0 < 0 ? v0 * 10 : -1;
+      p.max = v0 > 0 ? v0 * 10 : v0 < 0 ? v0 / 10 : 1;
+      NodePtr min_node = v->is_map() ? v->get("min") : nullptr,
+              max_node = v->is_map() ? v->get("max") : nullptr;
+      if (min_node) p.min = constant(min_node, "'min' of " + p.name);
+      if (max_node) p.max = constant(max_node, "'max' of " + p.name);
+      if (min_node && !max_node && p.max <= p.min) p.max = p.min + std::max(1.0, std::abs(p.min) * 10);
+      if (max_node && !min_node && p.min >= p.max) p.min = p.max - std::max(1.0, std::abs(p.max) * 10);
+      if (!(p.min < p.max) || !std::isfinite(p.max - p.min))
+        throw TaskError(min_node   ? min_node->where
+                        : max_node ? max_node->where
+                                   : k->where,
+                        "parameter '" + p.name + "' has the range [" + number_text(p.min) + ", " +
+                            number_text(p.max) + "]: min must be below max and the span finite");
       if (p.value < p.min || p.value > p.max)
         throw TaskError(value->where, "parameter '" + p.name + "' = " + value->scalar +
-                                          " is outside its bounds [" +
-                                          (p.min > -1e299 ? std::to_string(p.min) : "-inf") + ", " +
-                                          (p.max < 1e299 ? std::to_string(p.max) : "inf") + "]");
+                                          " is outside its bounds [" + number_text(p.min) + ", " +
+                                          number_text(p.max) + "]");
       if (p.tunable) p.index = spec_.tunable_count++;
       params_[p.name] = spec_.parameters.size();
       spec_.parameters.push_back(p);
@@ -250,9 +288,11 @@ class Loader {
             return num(spec_.parameters[it->second].value);
           throw TaskError(at, what + " must be constant; '" + name + "' is not a constant parameter");
         });
-    // Everything but a division by zero folds to a number.
+    // Everything but a division by zero folds to a number, which may still overflow.
     if (!e->is_num())
       throw TaskError(n->where, what + " is not a finite number ('" + n->scalar + "' divides by zero)");
+    if (!std::isfinite(e->value))
+      throw TaskError(n->where, what + " is not a finite number ('" + n->scalar + "')");
     return constant_value(e);
   }
 
@@ -268,10 +308,9 @@ class Loader {
       groups->expect_map(std::string("'coordinates.") + kinds[k] + "'");
       for (const auto& [gk, gv] : groups->entries) {
         check_identifier(gk, gk->scalar, "coordinate group name", true);
-        for (const auto& g : group_decl_)
-          if (g.name == gk->scalar)
-            throw TaskError(gk->where, "duplicate coordinate group '" + gk->scalar + "'; first declared at " +
-                                           g.where.str());
+        if (auto [it, fresh] = group_names_.emplace(gk->scalar, gk->where); !fresh)
+          throw TaskError(gk->where, "duplicate coordinate group '" + gk->scalar + "'; first declared at " +
+                                         it->second.str());
         gv->expect_sequence("the entries of coordinate group '" + gk->scalar + "'");
         if (gv->items.empty()) throw TaskError(gv->where, "coordinate group '" + gk->scalar + "' is empty");
         CoordinateGroup g;
@@ -352,22 +391,20 @@ class Loader {
         n->as_scalar(what), n->where,
         [&](const std::string& name, const SourceLocation& at) { return resolve_name(name, at); });
     // Constant parts fold to numbers; what does not fold divides by zero, and a folded
-    // number can still be infinite (1e999, exp(1000)). Neither may reach generated code.
-    if (const char* why = non_finite_constant(e))
-      throw TaskError(n->where, what + ": '" + n->scalar + "' " + why);
-    return e;
-  }
-
-  /// Why a constant part of `e` is not a finite number, or nullptr if every one is.
-  static const char* non_finite_constant(const ExprPtr& e) {
-    if (e->is_num()) return std::isfinite(e->value) ? nullptr : "has a constant part that is not finite";
-    if (e->op == Expr::Op::Var) return nullptr;
+    // number can still be infinite (1e999, exp(1000)). Neither may reach generated code,
+    // nor may they appear in the derivatives the generator writes (x * 1e308 * 1e308 is
+    // finite for small x, its derivative is not).
+    if (const char* why = non_finite_part(e))
+      throw TaskError(n->where, what + ": '" + excerpt(n->scalar) + "' " + why);
     std::set<Var> vars;
     collect_vars(e, vars);
-    if (vars.empty()) return "divides by zero";
-    for (const auto& a : e->args)
-      if (const char* why = non_finite_constant(a)) return why;
-    return nullptr;
+    for (const Var& v : vars) {
+      if (v.kind == VarKind::Tunable) continue;
+      if (const char* why = non_finite_part(derivative(e, v)))
+        throw TaskError(
+            n->where, what + ": the derivative of '" + n->scalar + "' by '" + spec_.var_name(v) + "' " + why);
+    }
+    return e;
   }
 
   const CoordinateGroup* find_group(const std::string& name) const {
@@ -534,9 +571,12 @@ class Loader {
     }
   }
 
-  int frame_index(const NodePtr& at, const std::string& name, const std::string& what) const {
-    for (size_t i = 0; i < spec_.frames.size(); ++i)
-      if (spec_.frames[i].name == name) return static_cast<int>(i);
+  int frame_index(const NodePtr& at, const std::string& name, const std::string& what) {
+    // Lookups by name are hashed (a file may hold tens of thousands of frames).
+    if (frame_lookup_.size() != spec_.frames.size())
+      for (size_t i = frame_lookup_.size(); i < spec_.frames.size(); ++i)
+        frame_lookup_.emplace(spec_.frames[i].name, static_cast<int>(i));
+    if (auto it = frame_lookup_.find(name); it != frame_lookup_.end()) return it->second;
     throw TaskError(at->where, what + " names '" + name +
                                    "', which is no frame (world, an object or "
                                    "a handle 'object.handle')");
@@ -565,17 +605,23 @@ class Loader {
       if (p.parent) {
         f.parent = frame_index(p.parent, p.parent->as_scalar("'parent'"), "the parent of '" + f.name + "'");
       }
-      f.pose_in_parent = p.pose ? normalize(transform(p.pose, f.name)) : Chain{};
+      f.pose_in_parent = p.pose ? finite(normalize(transform(p.pose, f.name)), p.pose->where) : Chain{};
     }
-    // Every frame must reach world through its parents.
+    // Every frame must reach world through its parents (each frame visited once).
+    std::vector<char> state(spec_.frames.size(), 0);  // 0 unknown, 1 on the current path, 2 reaches world
+    state[0] = 2;
     for (size_t i = 1; i < spec_.frames.size(); ++i) {
-      int at = static_cast<int>(i), hops = 0;
-      while (at != 0) {
+      std::vector<int> path;
+      int at = static_cast<int>(i);
+      while (state[at] == 0) {
+        state[at] = 1;
+        path.push_back(at);
         at = spec_.frames[at].parent;
-        if (++hops > static_cast<int>(spec_.frames.size()))
-          throw TaskError(spec_.frames[i].where, "frame '" + spec_.frames[i].name +
-                                                     "' is in a cycle of parents and never reaches world");
       }
+      if (state[at] == 1)
+        throw TaskError(spec_.frames[i].where, "frame '" + spec_.frames[i].name +
+                                                   "' is in a cycle of parents and never reaches world");
+      for (int f : path) state[f] = 2;
     }
     for (size_t i = 0; i < spec_.joints.size(); ++i) {
       Joint& j = spec_.joints[i];
@@ -583,8 +629,17 @@ class Loader {
       j.from = frame_index(p.from, p.from->as_scalar("'from'"), "joint '" + j.name + "'");
       j.to = frame_index(p.to, p.to->as_scalar("'to'"), "joint '" + j.name + "'");
       if (j.from == j.to) throw TaskError(p.to->where, "joint '" + j.name + "' connects a frame to itself");
-      j.pose = p.pose ? normalize(transform(p.pose, "joint " + j.name)) : Chain{};
+      j.pose = p.pose ? finite(normalize(transform(p.pose, "joint " + j.name)), p.pose->where) : Chain{};
     }
+  }
+
+  /// A chain whose constant poses (products of the constant elementaries) are finite.
+  static Chain finite(Chain c, const SourceLocation& at) {
+    for (const auto& e : c)
+      if (e.kind == Elementary::Kind::Constant && !(e.constant.R.allFinite() && e.constant.p.allFinite()))
+        throw TaskError(
+            at, "the constant pose " + excerpt(e.origin) + " is not finite (its translations overflow)");
+    return c;
   }
 
   /// Chain from frame a to frame b along the frame tree (through their common ancestor).
@@ -625,9 +680,9 @@ class Loader {
     ls->expect_map("'loops'");
     for (const auto& [k, v] : ls->entries) {
       check_identifier(k, k->scalar, "loop name", true);
-      for (const auto& l : spec_.loops)
-        if (l.name == k->scalar)
-          throw TaskError(k->where, "duplicate loop '" + k->scalar + "'; first declared at " + l.where.str());
+      if (auto [it, fresh] = loop_names_.emplace(k->scalar, k->where); !fresh)
+        throw TaskError(k->where,
+                        "duplicate loop '" + k->scalar + "'; first declared at " + it->second.str());
       v->expect_sequence("loop '" + k->scalar + "' (an ordered list of frames and joints)");
       Loop loop;
       loop.name = k->scalar;
@@ -645,8 +700,10 @@ class Loader {
         loop.items.push_back(name);
         Item item;
         item.at = it;
-        for (size_t j = 0; j < spec_.joints.size(); ++j)
-          if (spec_.joints[j].name == name) item.joint = static_cast<int>(j);
+        if (joint_lookup_.size() != spec_.joints.size())
+          for (size_t j = joint_lookup_.size(); j < spec_.joints.size(); ++j)
+            joint_lookup_.emplace(spec_.joints[j].name, static_cast<int>(j));
+        if (auto j = joint_lookup_.find(name); j != joint_lookup_.end()) item.joint = j->second;
         if (item.joint < 0) item.frame = frame_index(it, name, "loop '" + loop.name + "'");
         items.push_back(item);
       }
@@ -692,7 +749,7 @@ class Loader {
         throw TaskError(v->where, "loop '" + loop.name +
                                       "' contains no joint: a path through the frame tree "
                                       "alone is always closed and constrains nothing");
-      loop.chain = normalize(loop.chain);
+      loop.chain = finite(normalize(loop.chain), loop.where);
       spec_.loops.push_back(loop);
     }
   }
@@ -801,10 +858,11 @@ class Loader {
     if (layout && layout->get("measurements")) {
       reorder(spec_.measurements, "measurements");
     } else {
+      std::unordered_map<std::string, size_t> place;
+      for (size_t i = 0; i < spec_.outputs.size(); ++i) place.emplace(spec_.outputs[i].name, i);
       auto rank = [&](const OutputEquation& m) {
-        for (size_t i = 0; i < spec_.outputs.size(); ++i)
-          if (spec_.outputs[i].name == m.name) return i;
-        return spec_.outputs.size();
+        auto it = place.find(m.name);
+        return it == place.end() ? spec_.outputs.size() : it->second;
       };
       std::stable_sort(spec_.measurements.begin(), spec_.measurements.end(),
                        [&](const OutputEquation& a, const OutputEquation& b) { return rank(a) < rank(b); });
@@ -826,7 +884,58 @@ class Loader {
       if (!std::isfinite(value))
         throw TaskError(v->where, "the nominal value of '" + k->scalar + "' is not finite");
       spec_.coords[static_cast<int>(it->second.kind)][it->second.index].nominal = value;
+      nominal_where_[k->scalar] = v->where;
     }
+  }
+
+  /// `range: {name: [min, max]}`: the plausible span of a coordinate (joint limits); the
+  /// default is +-kDefaultCoordinateSpan. The nominal value must lie inside.
+  void declare_range(const Body& b) {
+    NodePtr rs = b.node->get("range");
+    if (!rs) return;
+    rs->expect_map("'range'");
+    for (const auto& [k, v] : rs->entries) {
+      auto it = coord_index_.find(k->scalar);
+      if (it == coord_index_.end())
+        throw TaskError(k->where, "'range' names '" + k->scalar + "', which is not a coordinate");
+      if (!range_set_.insert(k->scalar).second && !b.instance.empty())
+        throw TaskError(k->where, "the range of '" + k->scalar + "' is given twice; first at " +
+                                      range_where_[k->scalar].str());
+      v->expect_sequence("the range of '" + k->scalar + "' ([min, max])");
+      if (v->items.size() != 2)
+        throw TaskError(v->where, "the range of '" + k->scalar + "' needs 2 entries [min, max], got " +
+                                      std::to_string(v->items.size()));
+      const double lo = constant(v->items[0], "the minimum of '" + k->scalar + "'");
+      const double hi = constant(v->items[1], "the maximum of '" + k->scalar + "'");
+      if (!(lo < hi))
+        throw TaskError(v->where, "the range of '" + k->scalar + "' is [" + number_text(lo) + ", " +
+                                      number_text(hi) + "]: min must be below max");
+      Coordinate& c = spec_.coords[static_cast<int>(it->second.kind)][it->second.index];
+      c.min = lo;
+      c.max = hi;
+      range_where_[k->scalar] = v->where;
+    }
+  }
+
+  void check_nominal_in_range() {
+    for (const auto& cs : spec_.coords)
+      for (const auto& c : cs) {
+        if (c.nominal >= c.min && c.nominal <= c.max) continue;
+        auto n = nominal_where_.find(c.name);
+        auto r = range_where_.find(c.name);
+        throw TaskError(n != nominal_where_.end() ? n->second
+                        : r != range_where_.end() ? r->second
+                                                  : SourceLocation{spec_.source_file, 1, 1, {}},
+                        "the nominal value " + number_text(c.nominal) + " of '" + c.name +
+                            "' is outside its range [" + number_text(c.min) + ", " + number_text(c.max) +
+                            "]");
+      }
+  }
+
+  static std::string number_text(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
   }
 
   void declare_platform(const Body& b) {
@@ -951,7 +1060,10 @@ class Loader {
     NodePtr from, to, pose;
   };
   std::vector<PendingJoint> pending_joints_;
-  std::set<std::string> nominal_set_;
+  std::set<std::string> nominal_set_, range_set_;
+  size_t instance_nodes_ = 0;
+  std::map<std::string, SourceLocation> range_where_, nominal_where_, loop_names_, group_names_;
+  std::unordered_map<std::string, int> frame_lookup_, joint_lookup_;
 };
 
 }  // namespace

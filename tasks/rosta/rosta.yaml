@@ -74,3 +74,9 @@ nominal:
   arm.q4: 3.14159265359
   arm.q5: 1.56991149824
   arm.q6: 0.276321123147
+
+# The seed's aligned configuration has q4 = pi, outside the toolbox's conservative wrist
+# limit [-110, 170] deg (puma560.yaml); the study drove the arm there, so this task widens
+# q4 to the +-266 deg the toolbox gives the other wrist roll joint, q6 (docs/task-format.md).
+range:
+  arm.q4: [-266 * pi / 180, 266 * pi / 180]

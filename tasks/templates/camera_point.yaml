@@ -11,7 +11,7 @@ arguments:
   fov: 0.6      # half width of the image in normalised coordinates (tan of the half angle)
   near: 0.02    # closest visible distance, m
 parameters:
-  ${as}.focal: {value: "${focal}", tunable: true, min: 0}
+  ${as}.focal: {value: "${focal}", tunable: true, min: 0.01, max: 10000}   # normalised (1) up to pixels
 coordinates:
   feature:
     ${as}: [yaw, pitch, roll, x, y, z]

@@ -10,11 +10,15 @@ arguments:
   track: 0.5            # B of eq. (15), distance between the wheels, m
   mount: [0, 0, 0.5]    # position of the `top` handle (where an arm is bolted) in r
 parameters:
-  ${as}.wheel_radius: {value: "${wheel_radius}", tunable: true, unit: m, min: 0.001}
-  ${as}.track: {value: "${track}", tunable: true, unit: m, min: 0.001}
+  ${as}.wheel_radius: {value: "${wheel_radius}", tunable: true, unit: m, min: 0.01, max: 1}
+  ${as}.track: {value: "${track}", tunable: true, unit: m, min: 0.05, max: 5}
 coordinates:
   robot:
     ${as}: [x_r, y_r, psi_r]
+range:   # a 200 m x 200 m hall around the world origin, ten turns either way
+  ${as}.x_r: [-100, 100]
+  ${as}.y_r: [-100, 100]
+  ${as}.psi_r: [-20 * pi, 20 * pi]
 objects:
   ${as}:
     parent: world

@@ -13,6 +13,13 @@ coordinates:
     ${as}: [q1, q2, q3, q4, q5, q6]
   uncertainty:
     ${as}.flange_error: [yaw, pitch, roll, x, y, z]
+range:   # joint limits (rad) of the same toolbox model (mdl_puma560 qlim, from Wang & Chen, IEEE Trans. RA 7(4), 1991)
+  ${as}.q1: [-160 * pi / 180, 160 * pi / 180]
+  ${as}.q2: [-45 * pi / 180, 225 * pi / 180]
+  ${as}.q3: [-225 * pi / 180, 45 * pi / 180]
+  ${as}.q4: [-110 * pi / 180, 170 * pi / 180]
+  ${as}.q5: [-100 * pi / 180, 100 * pi / 180]
+  ${as}.q6: [-266 * pi / 180, 266 * pi / 180]
 objects:
   ${as}:
     parent: ${parent}

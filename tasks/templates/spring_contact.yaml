@@ -12,9 +12,9 @@ arguments:
   ktheta: 20    # pitch (y) stiffness, N m/rad
   reach: 0.05   # spring travel, m: the foot touches while -reach <= z <= 0
 parameters:
-  ${as}.kz: {value: "${kz}", tunable: true, unit: N/m, min: 0}
-  ${as}.kphi: {value: "${kphi}", tunable: true, unit: N m/rad, min: 0}
-  ${as}.ktheta: {value: "${ktheta}", tunable: true, unit: N m/rad, min: 0}
+  ${as}.kz: {value: "${kz}", tunable: true, unit: N/m, min: 0, max: 1e7}
+  ${as}.kphi: {value: "${kphi}", tunable: true, unit: N m/rad, min: 0, max: 1e5}
+  ${as}.ktheta: {value: "${ktheta}", tunable: true, unit: N m/rad, min: 0, max: 1e5}
 coordinates:
   feature:
     # The seed's Xf layout: rpy2Rt(yaw, pitch, roll, x, y, z)
