@@ -1,0 +1,31 @@
+# Error: finite for small z, but its derivative 1e308 * 1e308 is not (the generator would write inf).
+task: derivative_not_finite
+
+parameters:
+  k: {value: 100, tunable: true, unit: N/m, min: 0}
+  plate_height: {value: 0.1, unit: m}
+
+coordinates:
+  robot:
+    tool: [x, y, z, roll, pitch, yaw]
+  feature:
+    contact: [x, y, z, roll, pitch, yaw]
+  uncertainty:
+    plate_error: [x, y, z, roll, pitch, yaw]
+
+objects:
+  plate:
+    parent: world
+    pose: [{trans: [0, 0, plate_height]}, {inv: {rpy: plate_error}}]
+  tool:
+    parent: world
+    pose: {rpy: tool}
+
+joints:
+  touch: {from: plate, to: tool, pose: {rpy: contact}}
+
+loops:
+  contact: [world, plate, touch, tool, world]
+
+outputs:
+  - {name: force, expr: "contact.z*1e308*1e308"}

@@ -1,0 +1,3 @@
+# Error: an include entry that names a directory.
+task: include_directory
+include: [.]

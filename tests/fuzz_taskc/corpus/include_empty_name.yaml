@@ -1,0 +1,3 @@
+# Error: an include entry that names an empty name.
+task: include_empty_name
+include: [""]
