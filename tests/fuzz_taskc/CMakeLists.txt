@@ -5,4 +5,4 @@ set(TASC_TASKC_FUZZ_SECONDS 20 CACHE STRING "libFuzzer run time of the taskc.fuz
 add_test(NAME taskc.fuzz
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/build
           ${TASC_TASKC_FUZZ_SECONDS})
-set_tests_properties(taskc.fuzz PROPERTIES TIMEOUT 900 PASS_REGULAR_EXPRESSION "fuzz: no crash" RUN_SERIAL TRUE)
+set_tests_properties(taskc.fuzz PROPERTIES TIMEOUT 900 PASS_REGULAR_EXPRESSION "fuzz: no crash")
