@@ -389,7 +389,28 @@ TEST(TaskLimits, AliasBombsInTemplatesAndTemplateInstancesAreBounded) {
   std::string task = "task: t\ninclude: [big.yaml]\nuse:\n";
   for (int i = 0; i < 400; ++i) task += "  - {template: big, as: i" + std::to_string(i) + "}\n";
   const std::string error = load_error(scratch, task);
-  EXPECT_NE(error.find("the template instances make more than 1000000 nodes"), std::string::npos) << error;
+  EXPECT_NE(error.find("the template instances make more than 200000 nodes"), std::string::npos) << error;
+  // Text splicing: 2000 copies of a 1000-character argument in one scalar.
+  scratch.write("splice.yaml", "template: splice\narguments: {a: ~}\nparameters:\n  ${as}.p: \"" +
+                                   repeat("${a}", 2000) + "\"\n");
+  const std::string spliced =
+      load_error(scratch, "task: t\ninclude: [splice.yaml]\nuse:\n  - {template: splice, as: s, with: {a: " +
+                              repeat("1", 1000) + "}}\n");
+  EXPECT_NE(spliced.find("the text spliced from template arguments exceeds the limit of 1048576 bytes"),
+            std::string::npos)
+      << spliced;
+}
+
+TEST(TaskLimits, YamlNestingDeeperThan64IsAnError) {
+  const Scratch scratch;
+  int line = 0;
+  const std::string error =
+      load_error(scratch, "task: t\nnotes: " + repeat("[", 70) + repeat("]", 70) + "\n", &line);
+  EXPECT_EQ(line, 2) << error;
+  EXPECT_NE(error.find("nested deeper than 64 levels"), std::string::npos) << error;
+  EXPECT_EQ(load_error(scratch, "task: t\nnotes: " + repeat("[", 60) + repeat("]", 60) + "\n")
+                .find("nested deeper"),
+            std::string::npos);
 }
 
 // ----- ranges ------------------------------------------------------------------------------

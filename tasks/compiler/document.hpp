@@ -20,7 +20,7 @@ namespace limits {
 inline constexpr std::size_t kFileBytes = 2u << 20;        // a task or template file: 2 MiB
 inline constexpr int kYamlDepth = 64;                      // nested sequences / mappings
 inline constexpr std::size_t kYamlNodes = 100000;          // nodes of one file, aliases expanded
-inline constexpr std::size_t kInstanceNodes = 1000000;     // nodes made by all template instances
+inline constexpr std::size_t kInstanceNodes = 200000;      // nodes made by all template instances
 inline constexpr std::size_t kScalarBytes = 1u << 20;      // one scalar after ${...} splicing: 1 MiB
 inline constexpr std::size_t kExpressionBytes = 1u << 20;  // one expression: 1 MiB
 inline constexpr int kExpressionDepth = 256;               // nested (), f(), ^ in one expression
