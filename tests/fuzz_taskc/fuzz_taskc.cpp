@@ -6,12 +6,12 @@
 #include <codegen.hpp>
 #include <task_spec.hpp>
 
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 namespace {
 
