@@ -3,9 +3,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <charconv>
 #include <cmath>
-#include <fstream>
+#include <cstdint>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -29,6 +35,20 @@ class Parser {
  public:
   explicit Parser(const std::string& source) : source_(source) {}
 
+  /// The key of a mapping entry as text; a non-scalar key (a list or mapping) is an error at
+  /// its line and column.
+  std::string key(const YAML::Node& k, const std::string& field) const {
+    if (!k.IsScalar()) {
+      const YAML::Mark m = k.Mark();
+      const char* what = k.IsSequence() ? "a list" : k.IsMap() ? "a mapping" : "empty";
+      throw ConfigError(
+          source_ + ':' + std::to_string(m.line + 1) + ':' + std::to_string(m.column + 1) +
+          ": error: " + (field.empty() ? std::string("a key") : "a key in field '" + field + "'") + " is " +
+          what + ", expected a name");
+    }
+    return k.Scalar();
+  }
+
   [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& what) const {
     std::ostringstream s;
     const YAML::Mark m = n.Mark();
@@ -40,22 +60,26 @@ class Parser {
 
   void require_map(const YAML::Node& n, const std::string& field,
                    std::initializer_list<std::string_view> known) {
+    field_ = field;
     if (!n.IsMap()) fail(n, field, "expected a mapping");
+    std::set<std::string> seen;
     for (const auto& kv : n) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string name = key(kv.first, field);
       bool ok = false;
-      for (auto k : known) ok = ok || k == key;
+      for (auto k : known) ok = ok || k == name;
       if (!ok) {
         std::string list;
         for (auto k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        fail(kv.first, join(field, key), "unknown field (known: " + list + ")");
+        fail(kv.first, join(field, name), "unknown field (known: " + list + ")");
       }
+      if (!seen.insert(name).second) fail(kv.first, join(field, name), "given twice");
     }
   }
 
   static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
 
   long long integer(const YAML::Node& n, const std::string& field, long long lo, long long hi) {
+    field_ = field;
     if (!n.IsScalar()) fail(n, field, "expected an integer");
     const std::string& s = n.Scalar();
     long long v = 0;
@@ -69,6 +93,7 @@ class Parser {
   }
 
   double number(const YAML::Node& n, const std::string& field, double lo, double hi, bool open_lo = true) {
+    field_ = field;
     if (!n.IsScalar()) fail(n, field, "expected a number");
     const std::string& s = n.Scalar();
     double v = 0;
@@ -84,6 +109,7 @@ class Parser {
   }
 
   std::string text(const YAML::Node& n, const std::string& field) {
+    field_ = field;
     if (!n.IsScalar() || n.Scalar().empty()) fail(n, field, "expected a non-empty string");
     return n.Scalar();
   }
@@ -120,7 +146,22 @@ class Parser {
            "exceeds the 32-bit target velocity at this encoder resolution and gear ratio");
   }
 
+  /// parse_fields(), with an exception of yaml-cpp (a structure the checks did not foresee)
+  /// turned into a ConfigError at its position, naming the field being read.
   HalConfig parse(std::string_view text_in) {
+    try {
+      return parse_fields(text_in);
+    } catch (const YAML::Exception& e) {
+      std::ostringstream s;
+      s << source_ << ':' << (e.mark.is_null() ? 1 : e.mark.line + 1) << ':'
+        << (e.mark.is_null() ? 1 : e.mark.column + 1) << ": error: ";
+      if (!field_.empty()) s << "field '" << field_ << "': ";
+      s << e.msg;
+      throw ConfigError(s.str());
+    }
+  }
+
+  HalConfig parse_fields(std::string_view text_in) {
     YAML::Node root;
     try {
       root = YAML::Load(std::string(text_in));
@@ -134,11 +175,10 @@ class Parser {
       throw ConfigError(source_ + ":1:1: error: expected a mapping with 'backend' and 'drives'");
     require_map(root, "", {"backend", "cart", "canopen", "drive_defaults", "drives"});
     for (const auto& kv : root) {
-      const std::string key = kv.first.as<std::string>();
-      c.lines[key] = kv.first.Mark().line + 1;
+      const std::string k = key(kv.first, "");
+      c.lines[k] = kv.first.Mark().line + 1;
       if (kv.second.IsMap())
-        for (const auto& sub : kv.second)
-          c.lines[key + "." + sub.first.as<std::string>()] = sub.first.Mark().line + 1;
+        for (const auto& sub : kv.second) c.lines[k + "." + key(sub.first, k)] = sub.first.Mark().line + 1;
     }
     const auto b = root["backend"];
     if (!b) fail(root, "backend", "missing (sim or socketcan)");
@@ -242,6 +282,7 @@ class Parser {
 
  private:
   std::string source_;
+  std::string field_;  // the field being read, for an exception of yaml-cpp
 };
 
 }  // namespace
@@ -251,11 +292,38 @@ HalConfig parse_hal_config(std::string_view text, const std::string& source) {
 }
 
 HalConfig load_hal_config(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": error: cannot read the hardware configuration file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return parse_hal_config(s.str(), path);
+  return parse_hal_config(read_config_file(path), path);
+}
+
+std::string read_config_file(const std::string& path, std::size_t max_bytes) {
+  const auto fail = [&](const std::string& what) {
+    throw ConfigError(path + ": error: cannot read the hardware configuration file: " + what);
+  };
+  // O_NONBLOCK: opening a FIFO without a writer must not wait; a regular file ignores it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) fail(std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail(std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) fail("it is a directory");
+  if (!S_ISREG(st.st_mode)) fail("not a regular file (a device, FIFO or socket)");
+  const std::string limit = std::to_string(max_bytes) + " bytes";
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    fail(std::to_string(st.st_size) + " bytes, more than the limit of " + limit);
+  std::string text;
+  char buf[65536];
+  for (;;) {  // the size may change while we read: never more than the limit
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail(std::strerror(errno));
+    if (n == 0) break;
+    if (text.size() + static_cast<std::size_t>(n) > max_bytes) fail("more than the limit of " + limit);
+    text.append(buf, static_cast<std::size_t>(n));
+  }
+  return text;
 }
 
 }  // namespace tasc::hal

@@ -3,7 +3,14 @@
 #include <gtest/gtest.h>
 #include <tasc/hal/hal_config.hpp>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <string>
 
 namespace {
@@ -100,13 +107,108 @@ TEST(HalConfig, ErrorsNameFileLineFieldAndValue) {
             std::string::npos);
 }
 
+TEST(HalConfig, NonScalarKeysAreErrorsAtTheirPosition) {
+  // Was yaml-cpp's "bad conversion" without file or field, escaping as a YAML::Exception.
+  EXPECT_EQ(error_of("backend: sim\n[a, b]: 1\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:2:1: error: a key is a list, expected a name");
+  EXPECT_EQ(error_of("backend: sim\ncart:\n  {track: 1}: 2\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:3:3: error: a key in field 'cart' is a mapping, expected a name");
+  EXPECT_EQ(error_of(head + "  - {node_id: 1, [2]: 3}\n"),
+            "robot.yaml:3:18: error: a key in field 'drives[0]' is a list, expected a name");
+  EXPECT_EQ(error_of("backend: sim\ndrive_defaults:\n  ? [gear_ratio]\n  : 2\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:3:5: error: a key in field 'drive_defaults' is a list, expected a name");
+  EXPECT_EQ(error_of("backend: sim\n~: 1\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:2:1: error: a key is empty, expected a name");
+}
+
+TEST(HalConfig, AFieldGivenTwiceIsAnError) {
+  EXPECT_EQ(error_of("backend: sim\nbackend: socketcan\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:2:1: error: field 'backend': given twice (value 'backend')");
+  EXPECT_EQ(error_of(head + "  - {node_id: 1, node_id: 2}\n"),
+            "robot.yaml:3:18: error: field 'drives[0].node_id': given twice (value 'node_id')");
+}
+
 TEST(HalConfig, MissingFileIsAClearError) {
   try {
     load_hal_config("/nonexistent/robot.yaml");
     FAIL() << "no error";
   } catch (const ConfigError& e) {
-    EXPECT_STREQ(e.what(), "/nonexistent/robot.yaml: error: cannot read the hardware configuration file");
+    EXPECT_STREQ(
+        e.what(),
+        "/nonexistent/robot.yaml: error: cannot read the hardware configuration file: No such file or "
+        "directory");
   }
+}
+
+std::string load_error(const std::string& path) {
+  try {
+    (void)load_hal_config(path);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+/// A file of its own in the test's temporary directory.
+std::string temp_path(const std::string& name) {
+  const char* dir = std::getenv("TMPDIR");
+  return std::string(dir && *dir ? dir : "/tmp") + "/tasc_test_hal_config_" + std::to_string(getpid()) + "_" +
+         name;
+}
+
+TEST(HalConfig, OnlyRegularFilesWithinTheSizeLimitAreRead) {
+  // A directory (was: "expected a mapping"), a device that never ends (was: std::bad_alloc
+  // after reading without limit), a FIFO without a writer (was: waiting for one forever).
+  EXPECT_EQ(load_error("/"), "/: error: cannot read the hardware configuration file: it is a directory");
+  EXPECT_EQ(
+      load_error("/dev/zero"),
+      "/dev/zero: error: cannot read the hardware configuration file: not a regular file (a device, FIFO "
+      "or socket)");
+  const std::string fifo = temp_path("fifo");
+  ::unlink(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0) << std::strerror(errno);
+  EXPECT_EQ(load_error(fifo),
+            fifo +
+                ": error: cannot read the hardware configuration file: not a regular file (a "
+                "device, FIFO or socket)");
+  ::unlink(fifo.c_str());
+
+  // The limit: a file one byte over it is refused with its size and the limit; one at it is read.
+  const std::string big = temp_path("big.yaml");
+  const std::string text = "backend: sim\ndrives:\n  - {node_id: 1}\n";
+  {
+    std::ofstream out(big);
+    out << text << '#' << std::string(kMaxConfigFileBytes - text.size() - 1, 'x');
+  }
+  EXPECT_EQ(load_error(big), "no error");  // exactly 1 MiB
+  {
+    std::ofstream out(big, std::ios::app);
+    out << 'x';
+  }
+  EXPECT_EQ(load_error(big),
+            big +
+                ": error: cannot read the hardware configuration file: 1048577 bytes, more than "
+                "the limit of 1048576 bytes");
+  ::unlink(big.c_str());
+}
+
+TEST(HalConfig, TheReaderTakesItsLimit) {
+  const std::string path = temp_path("small.yaml");
+  {
+    std::ofstream out(path);
+    out << std::string(100, '#');
+  }
+  EXPECT_EQ(read_config_file(path, 100), std::string(100, '#'));
+  try {
+    (void)read_config_file(path, 99);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path +
+                  ": error: cannot read the hardware configuration file: 100 bytes, more "
+                  "than the limit of 99 bytes");
+  }
+  ::unlink(path.c_str());
 }
 
 }  // namespace

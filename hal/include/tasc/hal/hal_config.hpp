@@ -76,7 +76,14 @@ struct HalConfig {
 
 /// Parses a configuration; source names it in errors. Throws ConfigError.
 HalConfig parse_hal_config(std::string_view text, const std::string& source);
-/// Reads and parses a file. Throws ConfigError (also when the file cannot be read).
+/// Reads and parses a file (read_config_file). Throws ConfigError (also when the file cannot be read).
 HalConfig load_hal_config(const std::string& path);
+
+/// The largest configuration file read_config_file() takes.
+inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{1} << 20;  // 1 MiB
+/// The text of a configuration file: a regular file of at most max_bytes, read without
+/// waiting (a directory, device such as /dev/zero, FIFO or socket is refused). Throws
+/// ConfigError naming the path and the reason (the limit when it is too large).
+std::string read_config_file(const std::string& path, std::size_t max_bytes = kMaxConfigFileBytes);
 
 }  // namespace tasc::hal
