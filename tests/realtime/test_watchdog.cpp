@@ -151,4 +151,22 @@ TEST(Watchdog, OffWhenTheDeadlineIsZero) {
   EXPECT_EQ(app.computed.load(), 5u);
 }
 
+TEST(Watchdog, ARunEndsWhenItsCyclesAreDoneWhateverTheDeadline) {
+  // The watchdog thread sleeps up to one deadline between its checks; it used to be woken by
+  // nothing, so wait() waited out a long deadline after the last cycle (`tasc run --seconds
+  // 0.05 --watchdog 10` took 10 s). 5 cycles of 1 ms against a 40 s deadline must end long
+  // before the deadline: 20 s of margin (a 5 ms run) for a loaded machine.
+  TestApp app(16);
+  RunnerSettings s = settings();
+  s.io_deadline_ns = 40'000 * kMs;
+  s.cycles = 5;
+  PeriodicRunner<TestApp> runner(app, s);
+  const auto t0 = std::chrono::steady_clock::now();
+  const RunnerReport rep = runner.run();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(rep.cycles, 5u);
+  EXPECT_EQ(rep.faults, 0u) << runner_faults_text(rep.faults);
+  EXPECT_LT(seconds, 20.0) << "the run waited for the watchdog's deadline";
+}
+
 }  // namespace

@@ -43,10 +43,13 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <concepts>
+#include <condition_variable>
 #include <cstdint>
 #include <cstdio>
 #include <exception>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -189,7 +192,7 @@ class PeriodicRunner {
       throw std::runtime_error("PeriodicRunner: cannot create the watchdog thread");
     }
     if (!spawn(cycle_thread_, &PeriodicRunner::cycle_entry, s_.rt.stack_size)) {
-      monitor_stop_.store(true, std::memory_order_release);
+      stop_monitor();
       go_.store(true, std::memory_order_release);
       go_.notify_all();
       if (watchdog) pthread_join(monitor_thread_, nullptr);
@@ -214,7 +217,7 @@ class PeriodicRunner {
   void wait() {
     if (!started_ || joined_) return;
     pthread_join(cycle_thread_, nullptr);
-    monitor_stop_.store(true, std::memory_order_release);
+    stop_monitor();  // wakes it from its sleep: the run ends when the cycles are done
     if (s_.io_deadline_ns > 0) pthread_join(monitor_thread_, nullptr);
     joined_ = true;
     unlock_memory(grant_.memory_lock);
@@ -434,11 +437,29 @@ class PeriodicRunner {
           }
           continue;
         }
-        sleep_until_ns(due < now + D ? due : now + D);
+        monitor_sleep_until(due < now + D ? due : now + D);
         continue;
       }
-      sleep_until_ns(now + D);  // at most D: a phase starting now is still seen before its due time
+      monitor_sleep_until(now + D);  // at most D: a phase starting now is still seen before its due time
     }
+  }
+
+  // The monitor's sleep ends at `until_ns` (CLOCK_MONOTONIC, the clock of steady_clock and
+  // of monotonic_ns) or at stop_monitor(), whichever comes first: with a long deadline the
+  // monitor must not keep a finished run waiting. Only the monitor and the thread in wait()
+  // (or start()) take this mutex, never the cycle thread.
+  void monitor_sleep_until(std::int64_t until_ns) {
+    std::unique_lock lock(monitor_mutex_);
+    const auto until = std::chrono::steady_clock::time_point(std::chrono::nanoseconds(until_ns));
+    monitor_wake_.wait_until(lock, until, [this] { return monitor_stop_.load(std::memory_order_acquire); });
+  }
+
+  void stop_monitor() {
+    {
+      std::lock_guard lock(monitor_mutex_);
+      monitor_stop_.store(true, std::memory_order_release);
+    }
+    monitor_wake_.notify_all();
   }
 
   App& app_;
@@ -458,6 +479,8 @@ class PeriodicRunner {
   std::atomic<std::uint32_t> faults_{0};
   std::atomic<bool> event_claimed_{false}, event_ready_{false};
   FaultEvent event_;
+  std::mutex monitor_mutex_;
+  std::condition_variable monitor_wake_;
 };
 
 }  // namespace tasc::realtime
