@@ -17,6 +17,7 @@ ${includes}
 namespace tasc::runtime {
 
 RunResult run_simulation(const RunSettings& s) {
+  validate(s);
 ${branches}  throw std::invalid_argument(\"unknown task '\" + s.task + \"' (compiled tasks: ${known})\");
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 
 namespace {
@@ -147,6 +148,94 @@ TEST(ClosedLoop, BadSettingsAreClearErrors) {
   s = RunSettings{};
   s.rate = 0;
   EXPECT_THROW(tasc::runtime::run_simulation(s), std::invalid_argument);
+}
+
+/// The message of validate(s, names), or "valid".
+std::string invalid(const RunSettings& s,
+                    tasc::runtime::SettingNames names = tasc::runtime::SettingNames::fields) {
+  try {
+    tasc::runtime::validate(s, names);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "valid";
+}
+
+TEST(ClosedLoop, EveryNumericSettingIsValidated) {
+  const auto with = [](auto change) {
+    RunSettings s;
+    change(s);
+    return invalid(s);
+  };
+  EXPECT_EQ(invalid(RunSettings{}), "valid");
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(with([](RunSettings& s) { s.seconds = 1e9; }),
+            "run: seconds: must be a finite number in (0, 1e+06] s, got 1e+09");
+  EXPECT_EQ(with([&](RunSettings& s) { s.seconds = inf; }),
+            "run: seconds: must be a finite number in (0, 1e+06] s, got inf");
+  EXPECT_EQ(with([&](RunSettings& s) { s.rate = inf; }),
+            "run: rate: must be a finite number in [1, 100000] Hz, got inf");
+  EXPECT_EQ(with([&](RunSettings& s) { s.log_rate = nan; }),
+            "run: log_rate: must be a finite number in (0, 100000] Hz, got nan");
+  EXPECT_EQ(with([&](RunSettings& s) { s.noise = nan; }),
+            "run: noise: must be a finite number in [0, 100] output tolerances, got nan");
+  EXPECT_EQ(with([&](RunSettings& s) { s.disturbance = inf; }),
+            "run: disturbance: must be a finite number in [0, 0.5] m or rad, got inf");
+  EXPECT_EQ(with([](RunSettings& s) { s.watchdog_deadline = 1e9; }),
+            "run: watchdog_deadline: must be a finite number in [0, 10] s, got 1e+09");
+  EXPECT_EQ(with([&](RunSettings& s) { s.progress_interval = -1; }),
+            "run: progress_interval: must be a finite number in [0, 1e+06] s, got -1");
+  EXPECT_EQ(with([&](RunSettings& s) { s.gains["a.force_z"] = nan; }),
+            "run: gains a.force_z: must be a finite number in [0, 10000] 1/s, got nan");
+  EXPECT_EQ(with([&](RunSettings& s) { s.teach["a.z"] = nan; }),
+            "run: teach a.z: must be a finite number in [-1000, 1000] m or rad, got nan");
+  EXPECT_EQ(with([&](RunSettings& s) { s.teach["a.z"] = 2e3; }),
+            "run: teach a.z: must be a finite number in [-1000, 1000] m or rad, got 2000");
+  EXPECT_EQ(with([&](RunSettings& s) { s.uncertainty["workpiece.x"] = 3; }),
+            "run: uncertainty workpiece.x: must be a finite number in [-0.5, 0.5] m or rad, got 3");
+  EXPECT_EQ(with([&](RunSettings& s) {
+              s.blackouts.push_back({{"b.u"}, nan, 1});
+            }),
+            "run: blackouts b.u: FROM must be a finite number in [0, 1e+06] s, got nan");
+  EXPECT_EQ(with([&](RunSettings& s) {
+              s.blackouts.push_back({{"b.u"}, 2, 1});
+            }),
+            "run: blackouts b.u: TO 1 s is before FROM 2 s");
+  EXPECT_EQ(with([&](RunSettings& s) { s.start_offset.assign(9, inf); }),
+            "run: start_offset: must be a finite number in [-1000, 1000] m or rad, got inf");
+  EXPECT_EQ(with([](RunSettings& s) { s.log_rate = 2000; }), "run: log_rate 2000 Hz is above rate 1000 Hz");
+  EXPECT_EQ(with([](RunSettings& s) { s.ring_capacity = 1; }),
+            "run: ring_capacity: must be in [2, 16777216] records, got 1");
+  // The products that size the run and the time series it keeps in memory.
+  EXPECT_EQ(
+      with([](RunSettings& s) { s.seconds = 3000; }),
+      "run: seconds 3000 x log_rate 100 Hz = 300000 rows of the time series, at most 250000 (lower the log "
+      "rate)");
+  EXPECT_EQ(with([](RunSettings& s) {
+              s.seconds = 1e6;
+              s.rate = 1e5;
+              s.log_rate = 0.1;
+            }),
+            "run: seconds 1e+06 x rate 100000 Hz = 1e+11 cycles, at most 1e+09");
+  // `tasc run` names its options.
+  RunSettings s;
+  s.seconds = 1e9;
+  EXPECT_EQ(invalid(s, tasc::runtime::SettingNames::options),
+            "run: --seconds: must be a finite number in (0, 1e+06] s, got 1e+09");
+}
+
+TEST(ClosedLoop, RunSimulationValidatesItsSettings) {
+  // What Python and C callers get: run_simulation checks before it runs (a NaN noise used to
+  // run to the end, NaN in every sensor).
+  RunSettings s;
+  s.seconds = 0.01;
+  s.noise = std::numeric_limits<double>::quiet_NaN();
+  try {
+    tasc::runtime::run_simulation(s);
+    ADD_FAILURE() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "run: noise: must be a finite number in [0, 100] output tolerances, got nan");
+  }
 }
 
 }  // namespace

@@ -60,8 +60,15 @@ def test_parameters(rosta):
 def test_run_settings():
     with pytest.raises(ValueError, match="--estimate names 'bogus', which is no uncertainty group or coordinate"):
         tasc.run("rosta", seconds=1, estimate=["bogus"])
-    with pytest.raises(ValueError, match="rate, seconds and log rate must be > 0"):
+    with pytest.raises(ValueError, match=r"run: seconds: must be a finite number in \(0, 1e\+06\] s, got 0"):
         tasc.run("rosta", seconds=0)
+    # The library's checks (runtime::validate), named by setting and value, as for `tasc run`.
+    with pytest.raises(ValueError, match=r"run: seconds: must be a finite number in \(0, 1e\+06\] s, got 1e\+09"):
+        tasc.run("rosta", seconds=1e9)
+    with pytest.raises(ValueError, match=r"run: gains a.force_z: must be a finite number in \[0, 10000\] 1/s, got -1"):
+        tasc.run("rosta", seconds=1, gains={"a.force_z": -1.0})
+    with pytest.raises(ValueError, match=r"run: seconds 3000 x log_rate 100 Hz = 300000 rows of the time series"):
+        tasc.run("rosta", seconds=3000)
     with pytest.raises(ValueError, match="no output named 'x.y'"):
         tasc.run("rosta", seconds=1, gains={"x.y": 1.0})
 

@@ -1,4 +1,5 @@
 #include <tasc/runtime/simulation.hpp>
+#include <tasc/task_model.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -8,6 +9,97 @@
 #include <stdexcept>
 
 namespace tasc::runtime {
+
+namespace {
+std::string g(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  return b;
+}
+}  // namespace
+
+bool SettingRange::contains(double v) const {
+  return std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi;
+}
+
+std::string SettingRange::text() const {
+  return (lo_open ? "(" : "[") + g(lo) + ", " + g(hi) + "]" + (*unit ? std::string(" ") + unit : "");
+}
+
+std::string SettingRange::check(double v) const {
+  if (contains(v)) return "";
+  return "must be a finite number in " + text() + ", got " + g(v);
+}
+
+void validate(const RunSettings& s, SettingNames names) {
+  const bool cli = names == SettingNames::options;
+  const auto fail = [](const std::string& what) { throw std::invalid_argument("run: " + what); };
+  const auto in = [&](const SettingRange& r, double v, const char* field, const char* option) {
+    if (const std::string e = r.check(v); !e.empty()) fail(std::string(cli ? option : field) + ": " + e);
+  };
+  in(limits::seconds, s.seconds, "seconds", "--seconds");
+  in(limits::rate, s.rate, "rate", "--rate");
+  in(limits::log_rate, s.log_rate, "log_rate", "--log-rate");
+  in(limits::progress, s.progress_interval, "progress_interval", "--progress");
+  in(limits::disturbance, s.disturbance, "disturbance", "--disturbance");
+  in(limits::noise, s.noise, "noise", "--noise");
+  in(limits::watchdog, s.watchdog_deadline, "watchdog_deadline", "--watchdog");
+  if (s.log_rate > s.rate)
+    fail(cli ? "--log-rate " + g(s.log_rate) + " Hz is above --rate " + g(s.rate) + " Hz"
+             : "log_rate " + g(s.log_rate) + " Hz is above rate " + g(s.rate) + " Hz");
+  if (const double cycles = s.seconds * s.rate; cycles > limits::max_cycles)
+    fail((cli ? "--seconds " + g(s.seconds) + " x --rate " : "seconds " + g(s.seconds) + " x rate ") +
+         g(s.rate) + " Hz = " + g(cycles) + " cycles, at most " + g(limits::max_cycles));
+  if (const double rows = s.seconds * s.log_rate; rows > limits::max_rows)
+    fail((cli ? "--seconds " + g(s.seconds) + " x --log-rate " : "seconds " + g(s.seconds) + " x log_rate ") +
+         g(s.log_rate) + " Hz = " + g(rows) + " rows of the time series, at most " + g(limits::max_rows) +
+         " (lower the log rate)");
+  const auto named = [&](const std::map<std::string, double>& m, const SettingRange& r, const char* field,
+                         const char* option) {
+    for (const auto& [name, v] : m) {
+      if (name.empty()) fail(std::string(cli ? option : field) + ": an empty name");
+      if (const std::string e = r.check(v); !e.empty())
+        fail(std::string(cli ? option : field) + " " + name + ": " + e);
+    }
+  };
+  named(s.gains, limits::gain, "gains", "--gain");
+  named(s.uncertainty, limits::uncertainty, "uncertainty", "--uncertainty");
+  // A teach value lies within its feature coordinate's range (unknown names: the loop says so).
+  const TaskInfo* info = nullptr;
+  for (const TaskModel* t : compiled_tasks())
+    if (s.task == t->info().name) info = &t->info();
+  for (const auto& [name, v] : s.teach) {
+    SettingRange r{-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"};
+    if (info)
+      for (const auto& c : info->feature)
+        if (name == c.name) r.lo = c.min, r.hi = c.max;
+    if (name.empty()) fail(std::string(cli ? "--teach" : "teach") + ": an empty name");
+    if (const std::string e = r.check(v); !e.empty())
+      fail(std::string(cli ? "--teach " : "teach ") + name + ": " + e);
+  }
+  for (const Blackout& b : s.blackouts) {
+    const std::string what = cli ? "--blackout" : "blackouts";
+    if (b.measurements.empty()) fail(what + ": names no measurement");
+    for (const auto& m : b.measurements)
+      if (m.empty()) fail(what + ": an empty measurement name");
+    const std::string who = what + " " + b.measurements.front();
+    if (const std::string e = limits::blackout.check(b.from); !e.empty()) fail(who + ": FROM " + e);
+    if (const std::string e = limits::blackout.check(b.to); !e.empty()) fail(who + ": TO " + e);
+    if (b.to < b.from) fail(who + ": TO " + g(b.to) + " s is before FROM " + g(b.from) + " s");
+  }
+  for (double v : s.start_offset)
+    if (const std::string e = limits::start_offset.check(v); !e.empty()) fail("start_offset: " + e);
+  if (s.ring_capacity < limits::min_ring_capacity || s.ring_capacity > limits::max_ring_capacity)
+    fail(std::string(cli ? "--ring-capacity" : "ring_capacity") + ": must be in [" +
+         std::to_string(limits::min_ring_capacity) + ", " + std::to_string(limits::max_ring_capacity) +
+         "] records, got " + std::to_string(s.ring_capacity));
+  if (s.rt.priority < 0 || s.rt.priority > limits::max_priority)
+    fail(std::string(cli ? "--priority" : "rt.priority") + ": must be in [0, 99], got " +
+         std::to_string(s.rt.priority));
+  if (s.rt.cpu < realtime::kLastCpu || s.rt.cpu > limits::max_cpu)
+    fail(std::string(cli ? "--cpu" : "rt.cpu") + ": must be in [-1, 4095] (or the last CPU), got " +
+         std::to_string(s.rt.cpu));
+}
 
 double RunResult::at(size_t row, const std::string& name) const {
   for (size_t c = 0; c < columns.size(); ++c)

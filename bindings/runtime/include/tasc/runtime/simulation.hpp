@@ -58,6 +58,49 @@ struct RunSettings {
   LoopTelemetry* telemetry = nullptr;  // state out, commands in (the DDS bridge); not owned
 };
 
+/// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
+/// One home for the ranges of RunSettings (validate() below) and of the `tasc run` options.
+struct SettingRange {
+  double lo = 0, hi = 0;
+  bool lo_open = false;
+  const char* unit = "";
+  bool contains(double v) const;
+  /// "(0, 1e+06] s"
+  std::string text() const;
+  /// "" if v is within, else "must be a finite number in (0, 1e+06] s, got inf".
+  std::string check(double v) const;
+};
+
+namespace limits {
+inline constexpr SettingRange seconds{0, 1e6, true, "s"};                 // RunSettings::seconds
+inline constexpr SettingRange rate{1, 1e5, false, "Hz"};                  // rate
+inline constexpr SettingRange log_rate{0, 1e5, true, "Hz"};               // log_rate (and <= rate)
+inline constexpr SettingRange progress{0, 1e6, false, "s"};               // progress_interval (0: none)
+inline constexpr SettingRange disturbance{0, 0.5, false, "m or rad"};     // disturbance
+inline constexpr SettingRange uncertainty{-0.5, 0.5, false, "m or rad"};  // uncertainty offsets
+inline constexpr SettingRange noise{0, 100, false, "output tolerances"};  // noise
+inline constexpr SettingRange gain{0, 1e4, false, "1/s"};                 // gains
+inline constexpr SettingRange watchdog{0, 10, false, "s"};                // watchdog_deadline (0: off)
+inline constexpr SettingRange blackout{0, 1e6, false, "s"};               // Blackout::from, to
+inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
+// Teach values: within the feature coordinate's range (TaskInfo; default +-1e3 m or rad).
+inline constexpr double max_cycles = 1e9;    // seconds * rate
+inline constexpr double max_rows = 250'000;  // seconds * log_rate: rows of the time series in memory
+inline constexpr std::size_t min_ring_capacity = 2, max_ring_capacity = std::size_t{1} << 24;
+inline constexpr int max_priority = 99, max_cpu = 4095;
+}  // namespace limits
+
+/// How validate() names a setting in its messages: by its RunSettings field ("seconds",
+/// what Python and C callers set) or by its `tasc run` option ("--seconds").
+enum class SettingNames { fields, options };
+
+/// Checks every numeric setting against `limits`: finite, in range, log_rate <= rate, and the
+/// products that size the run (seconds * rate cycles) and its time series (seconds * log_rate
+/// rows); teach values against the range of their feature coordinate. Throws
+/// std::invalid_argument naming the setting and its value. run_simulation() calls it first
+/// (names in teach, gains, uncertainty, blackouts and estimate are checked by the loop).
+void validate(const RunSettings& settings, SettingNames names = SettingNames::fields);
+
 /// The timing of a real-time run (RunSettings::realtime).
 struct RealtimeRunSummary {
   bool enabled = false;  // false: simulated time as fast as possible, nothing below is set
