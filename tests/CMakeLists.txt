@@ -82,6 +82,9 @@ add_test(NAME cli.selftest_wrong_status COMMAND bash ${run_and_match} nonzero "h
 add_test(NAME cli.selftest_no_match COMMAND bash ${run_and_match} zero "goodbye" -- echo hello)
 set_tests_properties(cli.selftest_wrong_status cli.selftest_no_match PROPERTIES WILL_FAIL TRUE)
 
+# The command line's input checks, unknown words, --version.
+add_subdirectory(cli)
+
 # Kernel, simulated backend and closed-loop tests.
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/CMakeLists.txt)
   add_subdirectory(kernel)

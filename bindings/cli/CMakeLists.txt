@@ -1,5 +1,16 @@
-add_executable(tasc main.cpp task_commands.cpp run_command.cpp dds_commands.cpp)
+add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp)
 target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::runtime tasc::dds CLI11::CLI11)
+
+# version.hpp (`tasc --version`): the project version and the source's git commit, written at
+# every build by version.cmake ("unknown" without git).
+set(tasc_version_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(tasc_cli_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${tasc_version_dir}/version.hpp
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${tasc_version_dir}/version.hpp
+  VERBATIM)
+add_dependencies(tasc tasc_cli_version)
+target_include_directories(tasc PRIVATE ${tasc_version_dir})
 find_program(TASC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT TASC_PYTHON_EXECUTABLE)
   set(TASC_PYTHON_EXECUTABLE /usr/bin/python3)
@@ -13,10 +24,12 @@ tasc_warnings(tasc)
 # (tests/hil: the RoSta loop over CAN). Built from the runtime's and hal's objects so that
 # yaml-cpp comes in as its static archive.
 if(TASC_HAL_STATIC_TOOLS)
-  add_executable(tasc-static main.cpp task_commands.cpp run_command.cpp
+  add_executable(tasc-static main.cpp options.cpp task_commands.cpp run_command.cpp
     $<TARGET_OBJECTS:tasc_runtime> $<TARGET_OBJECTS:tasc_hal_objects>)
+  add_dependencies(tasc-static tasc_cli_version)
   target_include_directories(tasc-static PRIVATE
-    $<TARGET_PROPERTY:tasc_runtime,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include)
+    $<TARGET_PROPERTY:tasc_runtime,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include
+    ${tasc_version_dir})
   target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 ${TASC_YAML_CPP_STATIC})
   target_link_options(tasc-static PRIVATE -static)
   # No DDS in the VM (Debian ships Cyclone DDS as a shared library only): no --dds, monitor, set.

@@ -1,6 +1,8 @@
 // `tasc run --dds`, `tasc monitor` and `tasc set` (docs/dds.md).
 #include "dds_commands.hpp"
 
+#include "options.hpp"
+
 #include <tasc/dds/endpoint.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 
@@ -22,8 +24,16 @@ namespace tasc::cli {
 
 namespace {
 
+// The ranges of the DDS options (the run's are runtime::limits).
+constexpr runtime::SettingRange kReferenceSpan{0, 1e6, true, "output tolerances"};
+constexpr runtime::SettingRange kDiagnosticsPeriod{0.001, 3600, false, "s"};
+constexpr runtime::SettingRange kTimeout{0, 1e6, false, "s"};  // 0: never
+constexpr runtime::SettingRange kSetTimeout{0, 1e6, true, "s"};
+constexpr runtime::SettingRange kRefresh{0, 3600, false, "s"};
+constexpr long long kMaxCount = 10'000'000;  // --latency keeps one time stamp per state
+
 void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
-  cmd.add_option("--domain", n.domain_id, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  cmd.add_option("--domain", n.domain_id, "DDS domain id")->transform(integer(0, 232))->capture_default_str();
   cmd.add_option("--namespace", n.ns, "topic namespace: rt/<namespace>/state, ...")->capture_default_str();
   cmd.add_option("--dds-interface", n.interface,
                  "network interface to use instead of loopback (multicast allowed on it)");
@@ -291,30 +301,20 @@ struct SetOptions {
   bool json = false;
 };
 
-dds::NamedValues parse(const std::vector<std::string>& items, const char* option) {
+// The texts passed named_any_number(); the run checks the values and replies.
+dds::NamedValues parse(const std::vector<std::string>& items) {
   dds::NamedValues v;
-  for (const auto& s : items) {
-    const auto eq = s.find('=');
-    if (eq == std::string::npos) throw CLI::ValidationError(option, "expected NAME=VALUE, got '" + s + "'");
-    try {
-      size_t used = 0;
-      const double x = std::stod(s.substr(eq + 1), &used);
-      if (used != s.size() - eq - 1) throw std::invalid_argument("trailing");
-      v.emplace_back(s.substr(0, eq), x);
-    } catch (const std::exception&) {
-      throw CLI::ValidationError(option, "'" + s.substr(eq + 1) + "' is not a number");
-    }
-  }
+  for (const auto& s : items) v.push_back(split_named(s));
   return v;
 }
 
 int set(const SetOptions& o) {
   dds::CommandRequest req;
-  req.references = parse(o.references, "--reference");
-  req.reference_rates = parse(o.rates, "--reference-rate");
-  req.gains = parse(o.gains, "--gain");
-  req.weights = parse(o.weights, "--weight");
-  req.parameters = parse(o.parameters, "--parameter");
+  req.references = parse(o.references);
+  req.reference_rates = parse(o.rates);
+  req.gains = parse(o.gains);
+  req.weights = parse(o.weights);
+  req.parameters = parse(o.parameters);
   if (!o.mode.empty()) req.mode = static_cast<std::uint8_t>(o.mode == "run" ? 1 : o.mode == "hold" ? 2 : 3);
   if (o.raw_mode >= 0) req.mode = static_cast<std::uint8_t>(o.raw_mode);
 
@@ -399,14 +399,14 @@ void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
                "read rt/<namespace>/command (references, gains, weights, parameters, mode) from the network");
   run.add_option("--dds-reference-span", o.bridge.limits.reference_span,
                  "commanded references stay within the start target +- this many output tolerances")
-      ->check(CLI::PositiveNumber)
+      ->transform(number(kReferenceSpan))
       ->capture_default_str();
   run.add_option("--dds-gain-max", o.bridge.limits.gain_max, "largest commanded K_p, 1/s")
-      ->check(CLI::NonNegativeNumber)
+      ->transform(number(runtime::limits::gain))
       ->capture_default_str();
   run.add_option("--dds-diagnostics-period", o.bridge.diagnostics_period,
                  "seconds between diagnostics samples (also sent on every change)")
-      ->check(CLI::PositiveNumber)
+      ->transform(number(kDiagnosticsPeriod))
       ->capture_default_str();
 }
 
@@ -439,15 +439,17 @@ void add_dds_commands(CLI::App& app) {
   CLI::App* m = app.add_subcommand("monitor", "show the live state of a `tasc run --dds`");
   add_network_options(*m, mo->net);
   m->add_option("--count", mo->count, "stop after this many states (0: run until interrupted)")
-      ->check(CLI::NonNegativeNumber);
+      ->transform(integer(0, kMaxCount, "states"));
   m->add_flag("--json", mo->json,
               "one JSON line per state and per diagnostics sample instead of the live display");
   m->add_flag("--diagnostics", mo->diagnostics_only, "print the first diagnostics sample as JSON and exit");
   m->add_flag("--latency", mo->latency,
               "measure publish -> take latency over --count states, print min/median/p99/max as JSON");
   m->add_option("--timeout", mo->timeout, "give up after this many seconds without data (0: never)")
+      ->transform(number(kTimeout))
       ->capture_default_str();
   m->add_option("--refresh", mo->refresh, "seconds between redraws of the live display")
+      ->transform(number(kRefresh))
       ->capture_default_str();
   m->callback([mo] {
     if (mo->latency && mo->count <= 0) throw CLI::ValidationError("--latency", "needs --count N");
@@ -459,18 +461,25 @@ void add_dds_commands(CLI::App& app) {
   CLI::App* s =
       app.add_subcommand("set", "send a command to a `tasc run --dds --dds-commands` and print the reply");
   add_network_options(*s, so->net);
-  s->add_option("--reference", so->references, "y_d target of an output, NAME=VALUE");
+  // The values go to the run as given: its limits decide, and its reply says why not.
+  s->add_option("--reference", so->references, "y_d target of an output, NAME=VALUE")
+      ->transform(named_any_number());
   s->add_option("--reference-rate", so->rates,
-                "max |ydot_d| of an output's reference, NAME=VALUE (inf: step)");
-  s->add_option("--gain", so->gains, "K_p of an output, NAME=VALUE");
-  s->add_option("--weight", so->weights, "constraint weight of an output, NAME=VALUE (0: off)");
-  s->add_option("--parameter", so->parameters, "tunable task parameter, NAME=VALUE");
+                "max |ydot_d| of an output's reference, NAME=VALUE (inf: step)")
+      ->transform(named_any_number());
+  s->add_option("--gain", so->gains, "K_p of an output, NAME=VALUE")->transform(named_any_number());
+  s->add_option("--weight", so->weights, "constraint weight of an output, NAME=VALUE (0: off)")
+      ->transform(named_any_number());
+  s->add_option("--parameter", so->parameters, "tunable task parameter, NAME=VALUE")
+      ->transform(named_any_number());
   s->add_option("--mode", so->mode, "run, hold (drives zero) or stop (drives zero, the run ends)")
       ->check(CLI::IsMember({"run", "hold", "stop"}));
   s->add_option("--raw-mode", so->raw_mode, "send this mode number as is (tests of the validation)")
-      ->check(CLI::Range(0, 255))
+      ->transform(integer(0, 255))
       ->group("");
-  s->add_option("--timeout", so->timeout, "seconds to wait for the run and its reply")->capture_default_str();
+  s->add_option("--timeout", so->timeout, "seconds to wait for the run and its reply")
+      ->transform(number(kSetTimeout))
+      ->capture_default_str();
   s->add_flag("--json", so->json, "print the reply as JSON");
   s->callback([so] {
     const int rc = set(*so);

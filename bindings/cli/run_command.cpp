@@ -1,10 +1,13 @@
 #include "run_command.hpp"
 
+#include "options.hpp"
+
 #if TASC_CLI_DDS
 #include "dds_commands.hpp"
 #endif
 
 #include <tasc/runtime/simulation.hpp>
+#include <tasc/task.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -52,34 +55,18 @@ struct RunOptions {
 #endif
 };
 
-std::pair<std::string, double> key_value(const std::string& s, const char* option) {
-  auto eq = s.find('=');
-  if (eq == std::string::npos) throw CLI::ValidationError(option, "expected NAME=VALUE, got '" + s + "'");
-  try {
-    return {s.substr(0, eq), std::stod(s.substr(eq + 1))};
-  } catch (const std::exception&) {
-    throw CLI::ValidationError(option, "'" + s.substr(eq + 1) + "' is not a number");
-  }
-}
-
 int run(RunOptions& o) {
-  for (const auto& t : o.teach) o.settings.teach.insert(key_value(t, "--teach"));
-  for (const auto& g : o.gains) o.settings.gains.insert(key_value(g, "--gain"));
-  for (const auto& u : o.uncertainty) o.settings.uncertainty.insert(key_value(u, "--uncertainty"));
-  for (const auto& b : o.blackouts) {  // NAME:FROM:TO
-    auto a = b.find(':'), c = b.rfind(':');
-    if (a == std::string::npos || a == c) throw CLI::ValidationError("--blackout", "expected NAME:FROM:TO");
-    runtime::Blackout bo;
-    bo.measurements.push_back(b.substr(0, a));
-    bo.from = std::stod(b.substr(a + 1, c - a - 1));
-    bo.to = std::stod(b.substr(c + 1));
-    o.settings.blackouts.push_back(bo);
-  }
+  // The texts passed the validators of add_run_command (options.hpp).
+  for (const auto& t : o.teach) o.settings.teach.insert(split_named(t));
+  for (const auto& g : o.gains) o.settings.gains.insert(split_named(g));
+  for (const auto& u : o.uncertainty) o.settings.uncertainty.insert(split_named(u));
+  for (const auto& b : o.blackouts) o.settings.blackouts.push_back(split_interval(b));
   o.settings.realtime = !o.fast;
   o.settings.overrun =
       o.overrun == "immediate" ? realtime::OverrunPolicy::immediate : realtime::OverrunPolicy::skip;
   o.settings.rt.cpu = o.cpu;
   o.settings.rt.lock_memory = !o.no_mlock;
+  runtime::validate(o.settings, runtime::SettingNames::options);  // the checks across options
   if (!o.json) {
     std::printf("tasc run: task %s, %.0f Hz, %.1f s simulated %s, disturbance %.4g, seed %llu\n",
                 o.settings.task.c_str(), o.settings.rate, o.settings.seconds,
@@ -128,42 +115,51 @@ int run(RunOptions& o) {
 
 }  // namespace
 
-/// CLI11 check of a duration option: a number of seconds >= 0.
-static std::string seconds_not_negative(const std::string& v) {
-  try {
-    return std::stod(v) >= 0 ? std::string() : "must be >= 0 seconds, got '" + v + "'";
-  } catch (const std::exception&) {
-    return "expected seconds, got '" + v + "'";
-  }
-}
-
 void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
       "run", "run a task's closed loop on the built-in simulated robot (or --hal hardware)");
+  namespace lim = runtime::limits;
   cmd->add_option("--task", o->settings.task, "compiled task")->capture_default_str();
-  cmd->add_option("--seconds", o->settings.seconds, "simulated time")->capture_default_str();
-  cmd->add_option("--rate", o->settings.rate, "control rate, Hz")->capture_default_str();
+  cmd->add_option("--seconds", o->settings.seconds,
+                  "simulated time, s (--seconds x --rate at most 1e9 cycles)")
+      ->transform(number(lim::seconds))
+      ->capture_default_str();
+  cmd->add_option("--rate", o->settings.rate, "control rate, Hz")
+      ->transform(number(lim::rate))
+      ->capture_default_str();
   o->settings.progress_interval = 1.0;
   cmd->add_option("--progress", o->settings.progress_interval,
                   "seconds of simulated time between progress lines on stderr (0: none)")
-      ->check(seconds_not_negative)
+      ->transform(number(lim::progress))
       ->capture_default_str();
-  cmd->add_option("--log-rate", o->settings.log_rate, "rows per second in the time series")
+  cmd->add_option("--log-rate", o->settings.log_rate,
+                  "rows per second in the time series, at most --rate (--seconds x --log-rate at most 250000 "
+                  "rows)")
+      ->transform(number(lim::log_rate))
       ->capture_default_str();
-  cmd->add_option("--disturbance", o->settings.disturbance, "true chi_u = nominal + U(-d, d)")
+  cmd->add_option("--disturbance", o->settings.disturbance, "true chi_u = nominal + U(-d, d), m or rad")
+      ->transform(number(lim::disturbance))
       ->capture_default_str();
-  cmd->add_option("--seed", o->settings.seed, "random seed")->capture_default_str();
+  cmd->add_option("--seed", o->settings.seed, "random seed")
+      ->transform(unsigned_integer())
+      ->capture_default_str();
   cmd->add_option("--estimate", o->settings.estimate, "estimated chi_u groups/coordinates, or 'none'")
       ->capture_default_str();
   cmd->add_option("--noise", o->settings.noise, "measurement noise std, in units of each output's tolerance")
+      ->transform(number(lim::noise))
       ->capture_default_str();
   cmd->add_option("--teach", o->teach,
-                  "feature coordinate of the taught pose, NAME=VALUE (default a.z=-0.005)");
+                  "feature coordinate of the taught pose, NAME=VALUE within the coordinate's range (default "
+                  "a.z=-0.005)")
+      ->transform(named_number({-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"}));
   cmd->add_option("--uncertainty", o->uncertainty,
-                  "true chi_u offset from nominal, NAME=VALUE (replaces the random one)");
-  cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)");
-  cmd->add_option("--blackout", o->blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)");
+                  "true chi_u offset from nominal, NAME=VALUE (replaces the random one)")
+      ->transform(named_number(lim::uncertainty));
+  cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)")
+      ->transform(named_number(lim::gain));
+  cmd->add_option("--blackout", o->blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)")
+      ->transform(named_interval(lim::blackout));
   cmd->add_option("--out", o->out, "output folder (run.csv, fig4_outputs.png, fig5_cart.png)")
       ->capture_default_str();
   cmd->add_flag("--fast", o->fast,
@@ -174,18 +170,19 @@ void add_run_command(CLI::App& app) {
       ->check(CLI::IsMember({"skip", "immediate"}))
       ->capture_default_str();
   cmd->add_option("--priority", o->settings.rt.priority, "SCHED_FIFO priority of the cycle thread (0: none)")
-      ->check(CLI::Range(0, 99))
+      ->transform(integer(0, lim::max_priority))
       ->capture_default_str();
   cmd->add_option("--cpu", o->cpu, "CPU of the cycle thread (-1: any, default: the last CPU allowed)")
-      ->check(CLI::Range(-1, 4095));
+      ->transform(integer(-1, lim::max_cpu));
   cmd->add_flag("--no-mlock", o->no_mlock, "do not lock the process's memory (mlockall)");
   cmd->add_option("--watchdog", o->settings.watchdog_deadline,
                   "deadline of one HAL read or write, seconds, after which the drives get zero (0: off)")
-      ->check(seconds_not_negative)
+      ->transform(number(lim::watchdog))
       ->capture_default_str();
   cmd->add_option("--ring-capacity", o->settings.ring_capacity,
                   "records from the cycle to the logging thread (rounded up to a power of two)")
-      ->check(CLI::Range(2, 1 << 24))
+      ->transform(integer(static_cast<long long>(lim::min_ring_capacity),
+                          static_cast<long long>(lim::max_ring_capacity), "records"))
       ->capture_default_str();
   cmd->add_option("--hal", o->settings.hal_config,
                   "hardware configuration file (YAML, docs/hal.md): drive the robot through its backend "

@@ -1,5 +1,7 @@
 #include "task_commands.hpp"
 
+#include "options.hpp"
+
 #include <tasc/jacobian_check.hpp>
 #include <tasc/task_model.hpp>
 
@@ -73,6 +75,8 @@ void info(const std::string& name) {
 }
 
 constexpr double kCheckTolerance = 1e-6;
+constexpr long long kMaxCheckPoints = 1'000'000;
+constexpr runtime::SettingRange kToleranceRange{0, 1, true, ""};
 
 int check(const std::string& name, int points, std::uint64_t seed, bool json) {
   const TaskModel& task = find_task(name);
@@ -143,10 +147,15 @@ int observability(const std::string& name, const std::vector<std::string>& names
   if (!task.features_direct(P, q, u, f))
     throw std::runtime_error("task '" + name +
                              "': chi_f cannot be computed directly at the nominal configuration");
-  const ObservabilityReport r = task.observability(P, q, f, u, subset, only_valid);
+  ObservabilityReport r = task.observability(P, q, f, u, subset, only_valid);
+  // The rank at the requested tolerance (the model's report uses its default threshold).
+  const double top = r.singular_values.size() ? r.singular_values[0] : 0.0;
+  r.rank = 0;
+  for (Eigen::Index i = 0; i < r.singular_values.size(); ++i)
+    if (r.singular_values[i] > tolerance * top && r.singular_values[i] > 0) ++r.rank;
   std::printf("task %s: observability of %zu uncertainty coordinates at the nominal configuration\n", t.name,
               subset.size());
-  std::printf("from %d %smeasurements (H_u = -H_f L_f^-1 L_u); tolerance %.0e x largest singular value\n\n",
+  std::printf("from %d %smeasurements (H_u = -H_f L_f^-1 L_u); tolerance %.3g x largest singular value\n\n",
               r.measurements_used, only_valid ? "valid " : "", tolerance);
   std::printf("singular values:");
   for (Eigen::Index i = 0; i < r.singular_values.size(); ++i) std::printf(" %.3g", r.singular_values[i]);
@@ -171,7 +180,6 @@ int observability(const std::string& name, const std::vector<std::string>& names
 
 void add_task_commands(CLI::App& app) {
   CLI::App* task = app.add_subcommand("task", "inspect and check compiled tasks");
-  task->require_subcommand(1);
 
   task->add_subcommand("list", "list the compiled tasks")->callback([] {
     for (const TaskModel* t : compiled_tasks())
@@ -189,8 +197,9 @@ void add_task_commands(CLI::App& app) {
   CLI::App* chk = task->add_subcommand("check", "exact Jacobians against central finite differences");
   chk->add_option("task", *name, "task name")->required();
   chk->add_option("--points", *points, "random configurations near the nominal one")
-      ->check(CLI::PositiveNumber);
-  chk->add_option("--seed", *seed, "random seed");
+      ->transform(integer(1, kMaxCheckPoints))
+      ->capture_default_str();
+  chk->add_option("--seed", *seed, "random seed")->transform(unsigned_integer())->capture_default_str();
   chk->add_flag("--json", *json, "print one JSON object");
   chk->callback([name, points, seed, json] {
     int rc = check(*name, *points, *seed, *json);
@@ -204,7 +213,12 @@ void add_task_commands(CLI::App& app) {
       "singular values of the measurement Jacobian over a chi_u subset; unobservable directions");
   obs->add_option("task", *name, "task name")->required();
   obs->add_option("--subset", *subset, "uncertainty groups or coordinates (default: the first group; 'all')");
-  obs->add_option("--tolerance", *tolerance, "relative singular-value threshold")->capture_default_str();
+  obs->add_option(
+         "--tolerance", *tolerance,
+         "relative singular-value threshold: a direction is observable if its singular value exceeds "
+         "this times the largest")
+      ->transform(number(kToleranceRange))
+      ->capture_default_str();
   auto only_valid = std::make_shared<bool>(false);
   obs->add_flag("--valid-only", *only_valid, "only measurements whose model holds at the nominal point");
   obs->callback([name, subset, tolerance, only_valid] {

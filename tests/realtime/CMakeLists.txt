@@ -107,7 +107,7 @@ set_tests_properties(cli.run_progress_realtime PROPERTIES RESOURCE_LOCK realtime
 add_test(NAME cli.run_progress_off COMMAND bash -c
   "out=$(\"$0\" run --fast --seconds 4 --progress 0 --no-plots --out \"$1\" 2>&1) || exit 1; if printf '%s' \"$out\" | grep -q '^progress:'; then echo \"progress printed with --progress 0\"; exit 1; fi; echo none"
   $<TARGET_FILE:tasc> ${CMAKE_CURRENT_BINARY_DIR}/run_progress_off)
-tasc_cli_test(run_bad_progress nonzero MATCH "--progress: must be >= 0 seconds, got '-1'"
+tasc_cli_test(run_bad_progress nonzero MATCH "--progress: must be a finite number in \\[0, 1e\\+06\\] s, got '-1'"
   COMMAND $<TARGET_FILE:tasc> run --progress -1 --no-plots)
 tasc_cli_test(run_bad_overrun nonzero MATCH "--overrun"
   COMMAND $<TARGET_FILE:tasc> run --overrun sometimes --no-plots)

@@ -1,0 +1,159 @@
+#include "options.hpp"
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace tasc::cli {
+
+namespace {
+
+std::string canonical(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string in_quotes(const std::string& s) {
+  return "'" + s + "'";
+}
+
+/// "" or the error of one number of `range` given as `text` (for NAME=VALUE: in `whole`).
+std::string number_error(const std::string& text, const runtime::SettingRange& range,
+                         const std::string& whole) {
+  const std::optional<double> v = parse_double(text);
+  const std::string in = whole == text ? "" : " in " + in_quotes(whole);
+  if (!v) return "expected a number, got " + in_quotes(text) + in;
+  if (!range.contains(*v))
+    return "must be a finite number in " + range.text() + ", got " + in_quotes(text) + in;
+  return "";
+}
+
+}  // namespace
+
+std::optional<double> parse_double(const std::string& text) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text.front()))) return std::nullopt;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size()) return std::nullopt;
+  return v;  // an overflow is +-inf, caught by the range check
+}
+
+std::optional<long long> parse_integer(const std::string& text) {
+  const char* first = text.data();
+  const char* last = text.data() + text.size();
+  if (first != last && *first == '+') ++first;
+  long long v = 0;
+  const auto r = std::from_chars(first, last, v, 10);
+  if (first == last || r.ec != std::errc() || r.ptr != last) return std::nullopt;
+  return v;
+}
+
+CLI::Validator number(const runtime::SettingRange& range) {
+  return CLI::Validator(
+      [range](std::string& s) {
+        const std::string e = number_error(s, range, s);
+        if (e.empty()) s = canonical(*parse_double(s));
+        return e;
+      },
+      "in " + range.text());
+}
+
+CLI::Validator integer(long long lo, long long hi, const char* unit) {
+  const std::string range = "[" + std::to_string(lo) + ", " + std::to_string(hi) + "]" +
+                            (*unit ? std::string(" ") + unit : std::string());
+  return CLI::Validator(
+      [lo, hi, range](std::string& s) {
+        const std::optional<long long> v = parse_integer(s);
+        if (!v) return "expected an integer, got " + in_quotes(s);
+        if (*v < lo || *v > hi) return "must be an integer in " + range + ", got " + in_quotes(s);
+        s = std::to_string(*v);
+        return std::string();
+      },
+      "in " + range);
+}
+
+CLI::Validator unsigned_integer() {
+  return CLI::Validator(
+      [](std::string& s) {
+        std::uint64_t v = 0;
+        const auto r = std::from_chars(s.data(), s.data() + s.size(), v, 10);
+        if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size())
+          return "expected an unsigned integer in [0, 18446744073709551615], got " + in_quotes(s);
+        s = std::to_string(v);
+        return std::string();
+      },
+      "in [0, 2^64 - 1]");
+}
+
+namespace {
+/// NAME=VALUE; VALUE within `range`, or any number at all without one.
+CLI::Validator named(std::optional<runtime::SettingRange> range) {
+  return CLI::Validator(
+      [range](std::string& s) {
+        const auto eq = s.find('=');
+        if (eq == std::string::npos || eq == 0) return "expected NAME=VALUE, got " + in_quotes(s);
+        const std::string value = s.substr(eq + 1);
+        const std::optional<double> v = parse_double(value);
+        if (!v) return "expected a number, got " + in_quotes(value) + " in " + in_quotes(s);
+        if (range)
+          if (std::string e = number_error(value, *range, s); !e.empty()) return e;
+        s = s.substr(0, eq + 1) + canonical(*v);
+        return std::string();
+      },
+      range ? "NAME=VALUE, VALUE in " + range->text() : "NAME=VALUE");
+}
+}  // namespace
+
+CLI::Validator named_number(const runtime::SettingRange& range) {
+  return named(range);
+}
+
+CLI::Validator named_any_number() {
+  return named(std::nullopt);
+}
+
+CLI::Validator named_interval(const runtime::SettingRange& range) {
+  return CLI::Validator(
+      [range](std::string& s) {
+        const auto a = s.find(':');
+        const auto c = a == std::string::npos ? a : s.find(':', a + 1);
+        if (a == std::string::npos || a == 0 || c == std::string::npos ||
+            s.find(':', c + 1) != std::string::npos)
+          return "expected NAME:FROM:TO, got " + in_quotes(s);
+        const std::string from = s.substr(a + 1, c - a - 1), to = s.substr(c + 1);
+        for (const std::string* t : {&from, &to})
+          if (std::string e = number_error(*t, range, s); !e.empty())
+            return (t == &from ? "FROM " : "TO ") + e;
+        const double f = *parse_double(from), u = *parse_double(to);
+        if (u < f) return "TO must not be before FROM, got " + in_quotes(s);
+        s = s.substr(0, a + 1) + canonical(f) + ":" + canonical(u);
+        return std::string();
+      },
+      "NAME:FROM:TO, FROM <= TO in " + range.text());
+}
+
+std::pair<std::string, double> split_named(const std::string& text) {
+  const auto eq = text.find('=');
+  const std::optional<double> v = eq == std::string::npos ? std::nullopt : parse_double(text.substr(eq + 1));
+  if (!v) throw std::invalid_argument("expected NAME=VALUE, got '" + text + "'");
+  return {text.substr(0, eq), *v};
+}
+
+runtime::Blackout split_interval(const std::string& text) {
+  const auto a = text.find(':'), c = text.rfind(':');
+  const std::optional<double> from = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
+                              to = a == c ? std::nullopt : parse_double(text.substr(c + 1));
+  if (a == std::string::npos || !from || !to)
+    throw std::invalid_argument("expected NAME:FROM:TO, got '" + text + "'");
+  runtime::Blackout b;
+  b.measurements.push_back(text.substr(0, a));
+  b.from = *from;
+  b.to = *to;
+  return b;
+}
+
+}  // namespace tasc::cli
