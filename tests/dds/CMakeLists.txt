@@ -9,7 +9,7 @@ gtest_discover_tests(test_dds_bridge TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
 
 set(domain 160)
 foreach(case state_matches_csv late_diagnostics commands_reference commands_constraint_off_on commands_rejected
-             commands_mode_rate_parameter no_delay_from_dds)
+             commands_mode_rate_parameter no_delay_from_dds readme_example)
   add_test(NAME dds.cli.${case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dds_cli_test.py $<TARGET_FILE:tasc> ${domain}
                    ${CMAKE_CURRENT_BINARY_DIR}/${case} ${case})
@@ -27,3 +27,11 @@ target_include_directories(test_dds_no_allocation PRIVATE ${PROJECT_SOURCE_DIR}/
 tasc_warnings(test_dds_no_allocation)
 gtest_discover_tests(test_dds_no_allocation TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 120 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=151)
+
+# Commands into the RoSta loop: a burst gets one reply each, parameters within a finite
+# range and checked against the task's model.
+add_executable(test_dds_commands test_dds_commands.cpp)
+target_link_libraries(test_dds_commands PRIVATE GTest::gtest_main tasc::dds tasc::task::rosta)
+tasc_warnings(test_dds_commands)
+gtest_discover_tests(test_dds_commands TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 180 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=152)

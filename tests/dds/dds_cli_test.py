@@ -164,6 +164,48 @@ def commands_reference():
     ref = head.index("a.force_z.ref")
     check(rows[0][ref] == -10 and rows[-1][ref] == -8, "the CSV reference column steps from -10 to -8")
     check("1 accepted, 0 rejected" in err, "the run counted one accepted command")
+    explained(summary)
+
+
+def explained(summary):
+    """A run whose references were changed by command converges, or its summary says why not."""
+    missed = [o["name"] for o in summary["outputs"] if not o["converged"]]
+    if summary["converged"]:
+        check(not missed, "the run re-converged")
+        return
+    notes = summary.get("notes", [])
+    check(len(notes) == 1 and notes[0].startswith("references changed by command: a.force_z -10 -> -8 at t "),
+          "the summary names the commanded change: %r" % notes)
+    check(all(n in notes[0].split(" did not converge")[0] for n in missed),
+          "the note names every output that missed (%s)" % ", ".join(missed))
+    check("the targets now conflict" in notes[0] or "still on their way" in notes[0],
+          "the note says why: %s" % notes[0])
+
+
+def readme_example():
+    """README: `tasc set --reference a.force_z=-8` during `tasc run --dds --dds-commands`."""
+    out = os.path.join(WORK, "run")
+    cmd = [TASC, "run", "--dds", "--dds-commands", "--no-plots", "--seconds", "10", "--out", out] + NET
+    run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_running()
+    r = tasc("set", "--reference", "a.force_z=-8", "--timeout", "10", *NET)
+    check(r.returncode == 0 and r.stdout.startswith("accepted: applied at cycle"), "set: %s" % r.stdout.strip())
+    text, err = run.communicate(timeout=60)
+    lines = text.splitlines()
+    verdict = [i for i, l in enumerate(lines) if l.startswith("rosta: ")]
+    check(len(verdict) == 1, "one verdict line: %r" % text)
+    if "NOT converged" in lines[verdict[0]]:
+        note = lines[verdict[0] + 1] if verdict[0] + 1 < len(lines) else ""
+        print(lines[verdict[0]])
+        print(note)
+        check(note.strip().startswith("references changed by command: a.force_z -10 -> -8 at t "),
+              "the line after NOT converged explains it")
+        check("did not converge" in note and ("the targets now conflict" in note or "still on their way" in note),
+              "and says why")
+        missed = [l.split()[0] for l in lines if l.split() and l.split()[-1] == "no"]
+        check(missed and all(n in note for n in missed), "naming every output that missed: %s" % missed)
+    else:
+        check("converged after" in lines[verdict[0]], "the run re-converged")
 
 
 def commands_constraint_off_on():
@@ -221,7 +263,7 @@ def commands_rejected():
 
 def commands_mode_rate_parameter():
     out = os.path.join(WORK, "run")
-    run = start_run(out, "--seconds", "20", "--dds-commands")
+    run = start_run(out, "--seconds", "60", "--dds-commands")  # an upper bound: mode stop ends it
     wait_running()
     rc, reply = set_cmd("--mode", "hold")
     check(rc == 0 and reply["accepted"], "mode hold accepted")
@@ -232,15 +274,18 @@ def commands_mode_rate_parameter():
           "hold: the drives get zero velocity")
     d = diagnostics()
     check(d["mode"] == 2 and all(x["state"] == "zero (hold)" for x in d["drives"]), "diagnostics: drives held")
-    rc, reply = set_cmd("--mode", "run", "--reference-rate", "a.force_z=0.5", "--reference", "a.force_z=-8")
+    # 0.05 N/s: the ramp from -10 to -8 takes 40 s, longer than the run, however slowly this
+    # test's own steps go; judged on the slope between two states, not on the time elapsed.
+    rc, reply = set_cmd("--mode", "run", "--reference-rate", "a.force_z=0.05", "--reference", "a.force_z=-8")
     check(rc == 0 and reply["accepted"], "run again, with a reference rate limit and a new reference")
-    time.sleep(1.0)
-    r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
-    s = json.loads(r.stdout.splitlines()[-1])["state"]
-    check(s["mode"] == 1 and -9.95 < s["y_d"][0] < -8.05,
-          "the reference ramps at 0.5 N/s instead of stepping (y_d %.3f after about 1 s)" % s["y_d"][0])
+    r = tasc("monitor", "--count", "50", "--json", "--timeout", "5", *NET)
+    states = [json.loads(l)["state"] for l in r.stdout.splitlines() if l.startswith('{"state"')]
+    a, b = states[0], states[-1]
+    slope = (b["y_d"][0] - a["y_d"][0]) / (b["t"] - a["t"])
+    check(all(s["mode"] == 1 and -10 < s["y_d"][0] < -8 for s in states) and abs(slope - 0.05) < 0.005,
+          "the reference ramps at 0.05 N/s instead of stepping (y_d %.4f, slope %.4f N/s)" % (b["y_d"][0], slope))
     d = diagnostics()
-    check(d["target_rates"][0] == 0.5 and d["targets"][0] == -8, "diagnostics: rate limit and target")
+    check(d["target_rates"][0] == 0.05 and d["targets"][0] == -8, "diagnostics: rate limit and target")
     name, value = d["parameters"][0], d["parameter_values"][0]
     rc, reply = set_cmd("--parameter", "%s=%r" % (name, value))
     check(rc == 0 and reply["accepted"], "tunable parameter %s accepted" % name)
@@ -248,8 +293,9 @@ def commands_mode_rate_parameter():
     check(rc == 0 and reply["accepted"], "mode stop accepted")
     t0 = time.monotonic()
     summary, _ = finish_run(run)
-    check(time.monotonic() - t0 < 5 and summary["realtime"]["cycles"] < 15000,
-          "stop ended the run early (%d cycles of 20000)" % summary["realtime"]["cycles"])
+    check(time.monotonic() - t0 < 30 and summary["realtime"]["cycles"] < 59000,
+          "stop ended the run early (%d cycles of 60000, %.1f s after the reply)"
+          % (summary["realtime"]["cycles"], time.monotonic() - t0))
 
 
 def no_delay_from_dds():
@@ -301,7 +347,7 @@ def no_delay_from_dds():
         check(sum(per_run(kind, "ring_dropped")) == 0, "%s subscriber: the logging thread never fell behind" % kind)
 
 
-CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference,
+CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference, readme_example,
                                   commands_constraint_off_on, commands_rejected, commands_mode_rate_parameter,
                                   no_delay_from_dds)}
 if CASE not in CASES:

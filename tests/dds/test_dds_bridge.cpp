@@ -7,12 +7,19 @@
 
 #include <unistd.h>
 
+#include <arpa/inet.h>
+#include <netinet/in.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "tasc_msgs.h"
 
@@ -47,7 +54,8 @@ runtime::LoopLayout layout() {
   l.parameter_index = {3};
   l.parameter_values = {1000};
   l.parameter_min = {0};
-  l.parameter_max = {1e300};
+  l.parameter_max = {1e300};  // the task file gives no max
+  l.parameter_default = {1000};
   return l;
 }
 
@@ -220,6 +228,91 @@ TEST(CommandValidation, EachReasonIsNamedAndNothingIsKept) {
   c = {};
   for (int i = 0; i < 65; ++i) c.gains.push_back({"g" + std::to_string(i), 1});
   EXPECT_EQ(reason(c).rfind("malformed: 65 changes", 0), 0u);
+}
+
+TEST(CommandValidation, EveryParameterHasAFiniteRange) {
+  // No max in the task file (the compiler's 1e300): the default 1000 + 10 x 1000.
+  const auto reason = [](double value) {
+    dds::CommandRequest c;
+    c.parameters = {{"a.kz", value}};
+    const auto v = dds::validate(c, layout(), {});
+    return v.accepted ? std::string("accepted") : v.reason;
+  };
+  EXPECT_EQ(reason(1e300),
+            "out of limits: parameter 'a.kz' = 1e+300 is outside 0 .. 11000 (max: the default 1000 -/+ 10 x "
+            "|default|, the task file gives none)");
+  EXPECT_EQ(reason(11000), "accepted");
+  EXPECT_EQ(reason(0), "accepted");
+  EXPECT_NE(reason(11000.001), "accepted");
+  EXPECT_NE(reason(-1e-9), "accepted");
+  // The range itself: finite task bounds are kept, open ones fall back around the default.
+  auto r = dds::parameter_range(0.001, 1e300, 0.1);
+  EXPECT_TRUE(r.min_from_task && !r.max_from_task);
+  EXPECT_DOUBLE_EQ(r.min, 0.001);
+  EXPECT_DOUBLE_EQ(r.max, 1.1);
+  r = dds::parameter_range(-1e300, 1e300, 0);
+  EXPECT_DOUBLE_EQ(r.min, -10);
+  EXPECT_DOUBLE_EQ(r.max, 10);
+  r = dds::parameter_range(-INFINITY, 2, -3);
+  EXPECT_DOUBLE_EQ(r.min, -33);
+  EXPECT_DOUBLE_EQ(r.max, 2);
+  r = dds::parameter_range(1, 5, 2);  // finite (as the compiler will give every parameter)
+  EXPECT_TRUE(r.min_from_task && r.max_from_task);
+  EXPECT_DOUBLE_EQ(r.min, 1);
+  EXPECT_DOUBLE_EQ(r.max, 5);
+}
+
+/// The local IPv4 addresses of this process's UDP sockets (/proc/net/udp, by socket inode).
+std::vector<std::string> udp_addresses() {
+  std::set<std::string> inodes;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+    std::error_code ec;
+    const std::string t = std::filesystem::read_symlink(e.path(), ec).string();
+    if (!ec && t.rfind("socket:[", 0) == 0) inodes.insert(t.substr(8, t.size() - 9));
+  }
+  std::vector<std::string> out;
+  std::ifstream f("/proc/net/udp");
+  std::string line;
+  std::getline(f, line);  // header
+  while (std::getline(f, line)) {
+    std::istringstream in(line);
+    std::string sl, local, remote, st, queues, tr, retr, uid, timeout, inode;
+    in >> sl >> local >> remote >> st >> queues >> tr >> retr >> uid >> timeout >> inode;
+    if (!inodes.count(inode)) continue;
+    const unsigned a =
+        static_cast<unsigned>(std::stoul(local.substr(0, 8), nullptr, 16));  // host order of the
+    char b[32];                                                              // kernel's hex
+    std::snprintf(b, sizeof b, "%u.%u.%u.%u:%lu", a & 255, (a >> 8) & 255, (a >> 16) & 255, a >> 24,
+                  std::stoul(local.substr(9), nullptr, 16));
+    out.emplace_back(b);
+  }
+  return out;
+}
+
+TEST(DdsNetwork, TheBuiltInConfigurationBindsEverySocketToLoopback) {
+  const auto before = udp_addresses();
+  ASSERT_TRUE(before.empty()) << "this test process has UDP sockets already";
+  dds::NetworkSettings n = network();
+  n.domain_id += 2;  // a domain of its own in this process
+  {
+    dds::Participant p(n);
+    const auto socks = udp_addresses();
+    ASSERT_GE(socks.size(), 2u) << "Cyclone opened no sockets?";
+    for (const auto& s : socks) EXPECT_EQ(s.rfind("127.0.0.1:", 0), 0u) << "bound to " << s;
+  }
+  EXPECT_EQ(dds::bind_address(n), htonl(INADDR_LOOPBACK));
+  // --dds-interface: that interface's address (lo's here: no traffic leaves the machine).
+  n.interface = "lo";
+  n.domain_id += 1;
+  EXPECT_EQ(dds::bind_address(n), htonl(INADDR_LOOPBACK)) << "an interface's own address";
+  {
+    dds::Participant p(n);  // Cyclone 0.10.2 refused the configuration before (ParticipantIndex)
+    const auto socks = udp_addresses();
+    ASSERT_GE(socks.size(), 2u);
+    for (const auto& s : socks) EXPECT_EQ(s.rfind("127.0.0.1:", 0), 0u) << "bound to " << s;
+  }
+  n.config = "<CycloneDDS/>";
+  EXPECT_EQ(dds::bind_address(n), 0u) << "a configuration of the user's is used as is";
 }
 
 TEST(DdsNetwork, DefaultConfigurationIsLoopbackWithoutMulticast) {

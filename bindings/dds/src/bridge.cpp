@@ -17,6 +17,9 @@ namespace tasc::dds {
 namespace {
 
 using runtime::kMaxTelemetrySize;
+/// Commands validated and on their way into the loop at most (the command ring and the ring
+/// of acknowledgements have this capacity); one more is rejected as "queue full".
+constexpr std::size_t kCommandQueue = 16;
 
 /// A sequence over caller-owned storage (the sample never frees it).
 template <class Seq, class T>
@@ -54,8 +57,8 @@ struct DdsBridge::Impl {
         diag_writer(participant, tasc_msgs_msg_dds__Diagnostics__desc, topic_name(s.network, "diagnostics"),
                     TopicQos::diagnostics) {
     if (s.commands) {
-      command_ring = std::make_unique<realtime::SpscRing<runtime::LoopCommand>>(16);
-      applied_ring = std::make_unique<realtime::SpscRing<runtime::LoopCommandApplied>>(16);
+      command_ring = std::make_unique<realtime::SpscRing<runtime::LoopCommand>>(kCommandQueue);
+      applied_ring = std::make_unique<realtime::SpscRing<runtime::LoopCommandApplied>>(kCommandQueue);
       command_reader = std::make_unique<Reader<tasc_msgs_msg_dds__Command_>>(
           participant, tasc_msgs_msg_dds__Command__desc, topic_name(s.network, "command"), TopicQos::command);
       reply_writer = std::make_unique<Writer<tasc_msgs_msg_dds__CommandReply_>>(
@@ -230,9 +233,25 @@ struct DdsBridge::Impl {
         reply(t.client, t.id, false, v.reason, 0);
         continue;
       }
+      // At most kCommandQueue in flight: then neither ring can overflow, and every command
+      // pushed gets its acknowledgement.
+      if (pending.size() >= kCommandQueue) {
+        reply(t.client, t.id, false,
+              std::string(kQueueFull) + ": " + std::to_string(pending.size()) +
+                  " commands wait for the loop already; send it again",
+              0);
+        continue;
+      }
+      if (const std::string why =
+              check_model(v.command, layout, projected_parameters(), any_state ? &last : nullptr);
+          !why.empty()) {
+        reply(t.client, t.id, false, why, 0);
+        continue;
+      }
       v.command.token = next_token++;
-      if (!command_ring->try_push(v.command)) {
-        reply(t.client, t.id, false, "busy: the loop has not taken the previous commands yet", 0);
+      if (!command_ring->try_push(v.command)) {  // cannot happen with pending < kCommandQueue
+        reply(t.client, t.id, false,
+              std::string(kQueueFull) + ": the loop has not taken the previous commands", 0);
         continue;
       }
       pending[v.command.token] = Pending{t.client, t.id, v.command};
@@ -249,6 +268,13 @@ struct DdsBridge::Impl {
       applied_ring->release();
     }
     return busy;
+  }
+
+  /// The tunable parameters as the loop will have them once the pending commands are applied.
+  std::vector<double> projected_parameters() const {
+    std::vector<double> v = layout.parameter_values;
+    for (const auto& [token, p] : pending) apply_parameters(p.command, layout, v);
+    return v;
   }
 
   /// The settings as they are now in the loop ("latest settings" of the diagnostics).
@@ -375,6 +401,11 @@ void DdsBridge::end(const realtime::RunnerReport& report) {
     for (auto& [token, p] : i.pending)
       i.reply(p.client, p.id, false, "the run ended before the command was applied", 0);
     i.pending.clear();
+    // Commands that came after the publisher thread's last pass: each still gets its reply
+    // (bounded: a client that keeps sending cannot hold the end of the run).
+    if (i.command_reader)
+      for (int pass = 0; pass < 16 && i.handle_commands(); ++pass) {
+      }
     i.publish_diagnostics();
     // Let matched readers have the last diagnostics and replies before the writers go.
     (void)dds_wait_for_acks(i.diag_writer.get(), DDS_MSECS(500));

@@ -1,5 +1,6 @@
 #include <tasc/dds/command_validation.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -30,6 +31,47 @@ int index_of(const std::vector<std::string>& names, const std::string& name) {
 }
 
 }  // namespace
+
+ParameterRange parameter_range(double task_min, double task_max, double default_value) {
+  ParameterRange r;
+  const double span =
+      default_value != 0 ? kParameterFallbackSpan * std::abs(default_value) : kParameterFallbackSpan;
+  r.min_from_task = std::isfinite(task_min) && std::abs(task_min) < kUnboundedParameter;
+  r.max_from_task = std::isfinite(task_max) && std::abs(task_max) < kUnboundedParameter;
+  r.min = r.min_from_task ? task_min : default_value - span;
+  r.max = r.max_from_task ? task_max : default_value + span;
+  // A fallback side never crosses the task file's other bound.
+  if (!r.min_from_task && r.max_from_task) r.min = std::min(r.min, r.max);
+  if (!r.max_from_task && r.min_from_task) r.max = std::max(r.max, r.min);
+  return r;
+}
+
+void apply_parameters(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
+                      std::vector<double>& values) {
+  for (int k = 0; k < c.count; ++k) {
+    const runtime::LoopChange& ch = c.changes[static_cast<size_t>(k)];
+    if (ch.kind != runtime::LoopChange::parameter) continue;
+    for (size_t p = 0; p < layout.parameter_index.size() && p < values.size(); ++p)
+      if (layout.parameter_index[p] == ch.index) values[p] = ch.value;
+  }
+}
+
+std::string check_model(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
+                        std::vector<double> values, const runtime::LoopState* latest) {
+  std::string what;
+  for (int k = 0; k < c.count; ++k) {
+    const runtime::LoopChange& ch = c.changes[static_cast<size_t>(k)];
+    if (ch.kind != runtime::LoopChange::parameter) continue;
+    for (size_t p = 0; p < layout.parameter_index.size(); ++p)
+      if (layout.parameter_index[p] == ch.index)
+        what += std::string(what.empty() ? "" : ", ") + "'" + layout.parameters[p] + "' = " + num(ch.value);
+  }
+  if (what.empty() || !layout.model_check) return "";
+  apply_parameters(c, layout, values);
+  const std::string why = layout.model_check->check(values, latest);
+  if (why.empty()) return "";
+  return std::string(kWouldFault) + ": parameter " + what + ": " + why;
+}
 
 Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, const CommandLimits& limits) {
   Validation v;
@@ -83,11 +125,22 @@ Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, 
               reject(kOutOfLimits, where + " = " + num(value) + " is outside 0 .. " + num(limits.weight_max) +
                                        " (0 switches the constraint off)");
             break;
-          case runtime::LoopChange::parameter:
-            if (value < layout.parameter_min[k] || value > layout.parameter_max[k])
-              reject(kOutOfLimits, where + " = " + num(value) + " is outside " +
-                                       num(layout.parameter_min[k]) + " .. " + num(layout.parameter_max[k]));
+          case runtime::LoopChange::parameter: {
+            const double def = k < layout.parameter_default.size() ? layout.parameter_default[k] : 0.0;
+            const ParameterRange r = parameter_range(layout.parameter_min[k], layout.parameter_max[k], def);
+            if (value < r.min || value > r.max) {
+              std::string from;
+              if (!r.min_from_task || !r.max_from_task)
+                from = " (" + std::string(r.min_from_task ? "" : "min") +
+                       (!r.min_from_task && !r.max_from_task ? " and " : "") +
+                       (r.max_from_task ? "" : "max") + ": the default " + num(def) + " -/+ " +
+                       num(kParameterFallbackSpan) + (def != 0 ? " x |default|" : "") +
+                       ", the task file gives none)";
+              reject(kOutOfLimits,
+                     where + " = " + num(value) + " is outside " + num(r.min) + " .. " + num(r.max) + from);
+            }
             break;
+          }
         }
         runtime::LoopChange& ch = out.changes[static_cast<size_t>(out.count++)];
         ch.kind = kind;

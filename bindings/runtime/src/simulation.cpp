@@ -206,6 +206,8 @@ std::string summary_json(const RunResult& r) {
   for (size_t i = 0; i < r.estimated.size(); ++i)
     o << (i ? ", " : "") << "{\"name\": " << str(r.estimated[i])
       << ", \"estimate\": " << num(r.estimate_final[i]) << ", \"true\": " << num(r.estimate_true[i]) << "}";
+  o << "], \"notes\": [";
+  for (size_t i = 0; i < r.notes.size(); ++i) o << (i ? ", " : "") << str(r.notes[i]);
   o << "], \"mode\": " << (r.realtime.enabled ? "\"realtime\"" : "\"fast\"")
     << ", \"realtime\": " << realtime_json(r);
   const auto& h = r.hardware;
@@ -242,6 +244,7 @@ std::string summary_text(const RunResult& r) {
                 r.converged ? "converged" : "NOT converged", r.seconds, r.cycles, r.faults,
                 r.max_loop_residual);
   o << line;
+  for (const auto& n : r.notes) o << "  " << n << "\n";
   if (!r.hardware.config.empty()) {
     o << "hardware: " << r.hardware.backend << " (" << r.hardware.config << ")";
     if (r.hardware.start_move_seconds > 0) {

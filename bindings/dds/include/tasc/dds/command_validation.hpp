@@ -37,6 +37,22 @@ inline constexpr const char* kMalformed = "malformed";
 inline constexpr const char* kNonFinite = "non-finite";
 inline constexpr const char* kOutOfLimits = "out of limits";
 inline constexpr const char* kUnknownName = "unknown name";
+inline constexpr const char* kWouldFault = "would fault";
+inline constexpr const char* kQueueFull = "queue full";
+
+/// A bound of the task file at or beyond this magnitude means "none" (the compiler's +-1e300).
+inline constexpr double kUnboundedParameter = 1e299;
+/// Where the task file gives a tunable parameter no finite bound, commands keep it within
+/// its default -/+ this many times |default| (+-this much when the default is 0).
+inline constexpr double kParameterFallbackSpan = 10;
+
+struct ParameterRange {
+  double min = 0, max = 0;
+  bool min_from_task = false, max_from_task = false;  // else the fallback around the default
+};
+/// The finite range a commanded value of a tunable parameter must lie in: the task file's
+/// `min`..`max` where finite, else the fallback span around its default (see above).
+ParameterRange parameter_range(double task_min, double task_max, double default_value);
 
 struct Validation {
   bool accepted = false;
@@ -45,5 +61,16 @@ struct Validation {
 };
 
 Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, const CommandLimits& limits);
+
+/// The model check of a validated command that changes tunable parameters
+/// (layout.model_check; nothing to check otherwise): `values` are the tunable parameters as the
+/// loop will have them just before `c` (in layout.parameters order), `latest` the newest state.
+/// "" if the next cycle would run, else the reason ("would fault: parameter 'x' = v: ...").
+std::string check_model(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
+                        std::vector<double> values, const runtime::LoopState* latest);
+
+/// `values` (layout.parameters order) with the parameter changes of `c` applied.
+void apply_parameters(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
+                      std::vector<double>& values);
 
 }  // namespace tasc::dds

@@ -45,7 +45,7 @@ class Reader {
          const Listener* listener = nullptr)
       : name_(name) {
     Qos q;
-    set_qos(q, kind);
+    set_qos(q, kind, Role::reader);
     topic_ = Entity(dds_create_topic(p.get(), &type, name.c_str(), q.get(), nullptr),
                     "dds_create_topic(" + name + ")");
     reader_ = Entity(dds_create_reader(p.get(), topic_.get(), q.get(), listener ? listener->get() : nullptr),

@@ -2,6 +2,7 @@
 // names and the QoS of each topic (docs/dds.md).
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -23,6 +24,11 @@ struct NetworkSettings {
 /// The configuration string for `s` (see NetworkSettings::config).
 std::string network_config(const NetworkSettings& s);
 
+/// The IPv4 address (network order) the domain's sockets are bound to for `s`: 127.0.0.1 with
+/// the built-in configuration, the interface's address with `interface` (unicast sockets;
+/// multicast ones stay on the wildcard), 0 (Cyclone's choice, the wildcard) with `config`.
+std::uint32_t bind_address(const NetworkSettings& s);
+
 /// ROS 2 topic name of `topic` ("state" -> "rt/tasc/state").
 std::string topic_name(const NetworkSettings& s, const std::string& topic);
 
@@ -30,10 +36,15 @@ enum class TopicQos {
   state,        // best effort, volatile, keep last 1: the newest cycle is what counts
   state_all,    // the same, keep last 256: a reader that wants every cycle (monitor, tests)
   diagnostics,  // reliable, transient local, keep last 1: a late subscriber gets the picture
-  command,      // reliable, volatile, keep last 16: no command is lost while matched
+  command,      // reliable, volatile; writers keep the last kCommandHistory, readers keep all up to
+                // kCommandHistory unread (then refuse, the writer retransmits): nothing lost while matched
 };
-/// Fills `q` with the QoS of a topic kind (readers and writers use the same).
-void set_qos(Qos& q, TopicQos kind);
+/// Commands (and replies) a writer keeps for retransmission, and a reader holds unread at most.
+inline constexpr int kCommandHistory = 1024;
+enum class Role { writer, reader };
+/// Fills `q` with the QoS of a topic kind (readers and writers the same, but for the history
+/// of `command`).
+void set_qos(Qos& q, TopicQos kind, Role role = Role::writer);
 
 class Participant {
  public:

@@ -42,8 +42,102 @@
 
 #include "hardware_setup.hpp"
 #include "simulation.hpp"
+#include "telemetry.hpp"
 
 namespace tasc::runtime {
+
+/// The compiled task's model asked about a change of tunable parameters before it reaches
+/// the loop (CommandModelCheck; the telemetry's thread, not real-time): from the latest
+/// chi_q, chi_f estimate and chi_u estimate, with the candidate parameters, chi_f must
+/// resolve (the kernel's FeatureResolver and settings, warm-started as the next cycle would
+/// be), every L_f block must be regular, and the model outputs, the controller's
+/// linearization and the actuator command of a solve must be finite: the checks whose
+/// failure makes TaskKernel::step fault (and the fault latches for the rest of the run).
+template <class Task>
+class ParameterModelCheck final : public CommandModelCheck {
+ public:
+  using Kernel = TaskKernel<Task>;
+  using VectorP = typename Task::VectorP;
+  using VectorQ = typename Task::VectorQ;
+  using VectorF = typename Task::VectorF;
+  using VectorU = typename Task::VectorU;
+  using VectorY = typename Task::VectorY;
+  using VectorA = typename Kernel::VectorA;
+
+  /// `subset`: the estimated chi_u coordinates, in LoopState::u_hat order; `index`: each
+  /// tunable parameter's index into P, in LoopLayout::parameters order.
+  ParameterModelCheck(const typename Kernel::Settings& ks, std::vector<int> subset, std::vector<int> index,
+                      const VectorQ& q_start, const VectorF& f_start, const VectorU& u_start)
+      : ks_(ks),
+        subset_(std::move(subset)),
+        index_(std::move(index)),
+        q_start_(q_start),
+        f_start_(f_start),
+        u_start_(u_start) {}
+
+  std::string check(const std::vector<double>& values, const LoopState* latest) override {
+    if (values.size() != index_.size())
+      return "the model check got " + std::to_string(values.size()) + " parameter values for " +
+             std::to_string(index_.size());
+    VectorP P = Task::default_parameters();
+    for (size_t k = 0; k < index_.size(); ++k) P[index_[k]] = values[k];
+    VectorQ q = q_start_;
+    VectorF f = f_start_;
+    VectorU u = u_start_;
+    VectorY y_d = VectorY::Zero(), y = VectorY::Zero();
+    if (latest && latest->nq == Task::nq && latest->nf == Task::nf && latest->ny == Task::ny &&
+        latest->ne == static_cast<int>(subset_.size())) {
+      for (int i = 0; i < Task::nq; ++i) q[i] = latest->q[static_cast<size_t>(i)];
+      for (int i = 0; i < Task::nf; ++i) f[i] = latest->f_hat[static_cast<size_t>(i)];
+      for (size_t k = 0; k < subset_.size(); ++k) u[subset_[k]] = latest->u_hat[k];
+      for (int i = 0; i < Task::ny; ++i)
+        y[i] = latest->y[static_cast<size_t>(i)], y_d[i] = latest->y_d[static_cast<size_t>(i)];
+    }
+    if (!std::isfinite(q.sum()) || !std::isfinite(f.sum()) || !std::isfinite(u.sum()))
+      return "the latest state is not finite (the loop has faulted)";
+    FeatureResolver<Task> resolver(ks_.resolution);
+    const ResolutionResult r = resolver.resolve(P, q, u, f);
+    if (!r.converged)
+      return "the loops no longer resolve (feature resolution: residual " + number(r.residual) + " after " +
+             std::to_string(r.iterations) + " iterations, tolerance " + number(ks_.resolution.tolerance) +
+             ")";
+    Task::loop_jacobians(P, q, f, u, l_, J_);
+    if (!controller_.factor_loops(J_)) return "a loop Jacobian L_f becomes singular";
+    Task::output_jacobians(P, q, f, y_model_, F_);
+    if (!std::isfinite(y_model_.sum())) return "the model outputs are not finite";
+    controller_.linearize(F_);
+    controller_.update_actuation(P, q);
+    if (!std::isfinite(controller_.A().sum()) || !std::isfinite(controller_.B().sum()))
+      return "the controller's linearization is not finite";
+    for (int i = 0; i < Task::ny; ++i) {
+      const int m = Task::output_measurement[static_cast<size_t>(i)];
+      const double yi = latest && m >= 0 ? y[i] : y_model_[i];
+      rhs_[i] = ks_.gain[i] * (y_d[i] - yi);
+    }
+    if (!latest) rhs_.setZero();
+    VectorA cmd = VectorA::Zero();
+    controller_.solve(rhs_, ks_.output_weight, ks_.actuator_weight, cmd);
+    if (!std::isfinite(cmd.sum())) return "the actuator command is not finite";
+    return "";
+  }
+
+ private:
+  static std::string number(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+  }
+  typename Kernel::Settings ks_;
+  std::vector<int> subset_, index_;
+  VectorQ q_start_;
+  VectorF f_start_;
+  VectorU u_start_;
+  TaskController<Task> controller_{ks_.controller};
+  typename Task::VectorL l_;
+  typename Task::LoopJacobians J_;
+  typename Task::OutputJacobians F_;
+  VectorY y_model_, rhs_;
+};
 
 template <class Task>
 class ClosedLoop {
@@ -508,6 +602,64 @@ class ClosedLoop {
         result.estimate_final.push_back(kernel->uncertainty_estimate()[k]);
         result.estimate_true.push_back(u_true[k]);
       }
+      explain_commanded_references();
+    }
+
+    /// Why a run whose references were changed by command did not converge: the outputs that
+    /// missed, and whether the targets conflict — the weighted least-squares step from the
+    /// final state toward every reference (the kernel's A S and weights, undamped unless
+    /// singular) still leaves them outside tolerance — or they were still on their way.
+    void explain_commanded_references() {
+      if (result.converged || result.faults) return;
+      const auto& info = Task::info();
+      char b[160];
+      std::string changed, missed;
+      int n_missed = 0;
+      for (int i = 0; i < ny; ++i) {
+        const auto k = static_cast<size_t>(i);
+        if (reference_commanded_at[k] >= 0) {
+          std::snprintf(b, sizeof b, "%s%s %.6g -> %.6g at t %.2f s", changed.empty() ? "" : ", ",
+                        info.outputs[k].name, reference_before[i], targets[i], reference_commanded_at[k]);
+          changed += b;
+        }
+        if (!result.outputs[k].converged)
+          missed += std::string(n_missed++ ? ", " : "") + info.outputs[k].name;
+      }
+      if (changed.empty() || n_missed == 0) return;
+      TaskController<Task> c = kernel->controller();
+      VectorY e = VectorY::Zero(), w = VectorY::Zero();
+      for (int i = 0; i < ny; ++i) {
+        const auto& o = result.outputs[static_cast<size_t>(i)];
+        const int m = Task::output_measurement[static_cast<size_t>(i)];
+        const bool seen = m < 0 || in.valid[static_cast<size_t>(m)];
+        if (!seen || !(kernel->settings().output_weight[i] > 0)) continue;
+        e[i] = o.reference - o.final;
+        w[i] = kernel->settings().output_weight[i];
+      }
+      VectorA dq = VectorA::Zero();
+      c.solve(e, w, kernel->settings().actuator_weight, dq);
+      const VectorY left = e - c.A() * c.S() * dq;
+      std::string residual;
+      bool conflict = false;
+      for (int i = 0; i < ny; ++i) {
+        const auto& o = result.outputs[static_cast<size_t>(i)];
+        if (o.converged) continue;
+        conflict = conflict || (w[i] > 0 && std::abs(left[i]) > o.tolerance);
+        std::snprintf(b, sizeof b, "%s%s %.3g (tolerance %.3g)", residual.empty() ? "" : ", ", o.name.c_str(),
+                      std::abs(left[i]), o.tolerance);
+        residual += b;
+      }
+      std::string note = "references changed by command: " + changed + "; " + missed + " did not converge: ";
+      if (conflict)
+        note +=
+            "the targets now conflict (" + missed + (n_missed > 1 ? " are" : " is") +
+            " coupled to the commanded references, and their targets were taught for the previous ones): the "
+            "least-squares step from the final state toward all references still leaves " +
+            residual + "; command their references too, or lower their weights";
+      else
+        note += "they were still on their way (the least-squares step from the final state leaves " +
+                residual + "): a longer run would converge";
+      result.notes.push_back(note);
     }
 
     std::uint32_t last_faults = 0;
@@ -516,12 +668,25 @@ class ClosedLoop {
     LoopMode mode = LoopMode::run;
     VectorY target_rates = VectorY::Constant(std::numeric_limits<double>::infinity());
 
-    /// A validated command, whole, at the cycle boundary (real-time: no allocation).
-    void apply(const LoopCommand& c) {
+    // References changed by command: when last (s of simulated time, -1: never) and the
+    // target before the first change (for the summary's explanation, finish()).
+    std::array<double, ny> reference_commanded_at = filled(-1.0);
+    VectorY reference_before = VectorY::Zero();
+    static std::array<double, ny> filled(double v) {
+      std::array<double, ny> a{};
+      a.fill(v);
+      return a;
+    }
+
+    /// A validated command, whole, at the cycle boundary of time t (real-time: no allocation).
+    void apply(const LoopCommand& c, double t) {
       for (int k = 0; k < c.count && k < kMaxCommandChanges; ++k) {
         const LoopChange& ch = c.changes[static_cast<size_t>(k)];
         switch (ch.kind) {
           case LoopChange::reference:
+            if (reference_commanded_at[static_cast<size_t>(ch.index)] < 0)
+              reference_before[ch.index] = targets[ch.index];
+            reference_commanded_at[static_cast<size_t>(ch.index)] = t;
             targets[ch.index] = ch.value;
             kernel->references().set_target(ch.index, ch.value);
             break;
@@ -565,7 +730,11 @@ class ClosedLoop {
           l.parameter_values.push_back(kernel->parameters()[p.index]);
           l.parameter_min.push_back(p.min);
           l.parameter_max.push_back(p.max);
+          l.parameter_default.push_back(p.value);
         }
+      l.model_check = std::make_shared<ParameterModelCheck<Task>>(
+          kernel->settings(), subset, l.parameter_index, q, kernel->feature_estimate(),
+          kernel->uncertainty_estimate());
       return l;
     }
   };
@@ -590,7 +759,7 @@ class ClosedLoop {
     void compute(const realtime::CycleTiming& t) {
       if (commands_)  // the cycle boundary: commands validated outside, applied whole
         while (const LoopCommand* c = commands_->front()) {
-          w_.apply(*c);
+          w_.apply(*c, time(t));
           if (applied_) applied_->try_push(LoopCommandApplied{c->token, t.cycle});
           commands_->release();
         }

@@ -96,6 +96,9 @@ struct RunResult {
   std::vector<double> estimate_final, estimate_true;
   std::vector<std::string> columns;  // time series, row-major
   std::vector<double> data;
+  /// Why the run ended as it did, where the table does not say it (e.g. references changed by
+  /// command that conflict with the taught ones); one sentence each.
+  std::vector<std::string> notes;
   RealtimeRunSummary realtime;  // timing statistics of a real-time run
   HardwareSummary hardware;
   size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }

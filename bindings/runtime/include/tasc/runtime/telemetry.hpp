@@ -15,6 +15,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,21 @@ inline const char* to_string(LoopMode m) {
   return "unknown";
 }
 
+struct LoopState;
+
+/// The task's model, asked before a command that changes tunable parameters goes to the loop
+/// (the telemetry's own thread, never the real-time one; one caller at a time): could the next
+/// cycle run with these values? The loop provides it (ClosedLoop's ParameterCheck, over the
+/// compiled task), so the telemetry stays task-independent.
+class CommandModelCheck {
+ public:
+  virtual ~CommandModelCheck() = default;
+  /// `values`: every tunable parameter, in LoopLayout::parameters order, as they would be.
+  /// `latest`: the newest published state (nullptr: none yet; the state at the start is used).
+  /// "" if the next cycle would run, else why not (e.g. "the loops no longer resolve ...").
+  virtual std::string check(const std::vector<double>& values, const LoopState* latest) = 0;
+};
+
 /// Names and sizes of the loop, and the settings it starts with (set-up, not real-time).
 struct LoopLayout {
   std::string task;
@@ -44,9 +60,11 @@ struct LoopLayout {
   std::vector<double> tolerances;
   // the settings at the start (what commands change)
   std::vector<double> targets, target_rates, gains, weights;
-  std::vector<std::string> parameters;  // tunable ones
-  std::vector<int> parameter_index;     // into the kernel's P
-  std::vector<double> parameter_values, parameter_min, parameter_max;
+  std::vector<std::string> parameters;                                 // tunable ones
+  std::vector<int> parameter_index;                                    // into the kernel's P
+  std::vector<double> parameter_values, parameter_min, parameter_max;  // min/max: the task file's
+  std::vector<double> parameter_default;           // the task file's value (the fallback range is around it)
+  std::shared_ptr<CommandModelCheck> model_check;  // nullptr: no model check
 };
 
 /// One cycle as seen from outside.
