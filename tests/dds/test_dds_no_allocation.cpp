@@ -1,7 +1,8 @@
 // With DDS on, the real-time cycle still does not touch the heap: the RoSta closed loop runs
 // in the periodic runner with a DdsBridge (state published, commands read) while another
-// participant in this process sends real commands over loopback every 20 ms; the cycle
-// pops and applies them at its boundary. The heap-allocation counter of tests/support is
+// participant in this process sends real commands over loopback every 20 ms, each after the
+// reply to the previous one, and ends the run with mode stop once enough cycles were counted;
+// the cycle pops and applies them at its boundary. The heap-allocation counter of tests/support is
 // active on the cycle thread around every cycle after a warm-up.
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -60,34 +61,66 @@ TEST(DdsNoAllocation, CyclesWithTelemetryAndCommandsDoNotTouchTheHeap) {
   tasc::runtime::RunSettings s;
   s.realtime = true;
   s.rate = 2000;
-  s.seconds = 6.5;
+  s.seconds = 60;  // an upper bound: the sender ends the run with mode stop when it is done
   s.rt.warn = false;
   s.telemetry = &bridge;
 
-  std::atomic<bool> done{false};
-  std::atomic<int> sent{0};
+  // The sender: one command every 20 ms, each after the reply to the one before, until the
+  // counter has seen enough cycles and at least kCommands were applied; then mode stop. What
+  // the test asserts is what it sent, not what the scheduler let through in a given time.
+  constexpr int kCommands = 100;
+  constexpr std::uint64_t kCycles = 10'000;
+  std::atomic<int> sent{0}, accepted{0}, rejected{0};
+  std::atomic<bool> stopped{false};
+  std::string first_rejection;
   std::thread sender([&] {
     tasc::dds::Participant p(bs.network);
+    tasc::dds::Reader<tasc_msgs_msg_dds__CommandReply_> replies(
+        p, tasc_msgs_msg_dds__CommandReply__desc, tasc::dds::topic_name(bs.network, "command_reply"),
+        tasc::dds::TopicQos::command);
     tasc::dds::Writer<tasc_msgs_msg_dds__Command_> w(p, tasc_msgs_msg_dds__Command__desc,
                                                      tasc::dds::topic_name(bs.network, "command"),
                                                      tasc::dds::TopicQos::command);
-    while (!done && w.matched() < 1) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    for (std::uint64_t id = 1; !done; ++id) {
+    for (int i = 0; i < 3000 && (w.matched() < 1 || replies.matched() < 1); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (std::uint64_t id = 1;; ++id) {
+      const bool last = accepted >= kCommands && g_counted_cycles >= kCycles + kWarmup;
       tasc_msgs_msg_dds__NamedValue_ ref{const_cast<char*>("a.force_z"), id % 2 ? -9.5 : -10.0};
       tasc_msgs_msg_dds__NamedValue_ weight{const_cast<char*>("b.u"), id % 2 ? 0.5 : 1.0};
       tasc_msgs_msg_dds__Command_ c{};
       c.client = const_cast<char*>("alloc-test");
       c.id = id;
-      c.references = {1, 1, &ref, false};
-      c.weights = {1, 1, &weight, false};
+      if (last) {
+        c.mode = 3;  // stop
+      } else {
+        c.references = {1, 1, &ref, false};
+        c.weights = {1, 1, &weight, false};
+      }
       w.write(c);
       ++sent;
+      bool replied = false;
+      for (int i = 0; i < 1500 && !replied; ++i) {  // 30 s for one reply: generous
+        replies.take([&](const tasc_msgs_msg_dds__CommandReply_& r) {
+          if (r.id != id) return;
+          replied = true;
+          if (r.accepted) {
+            ++accepted;
+          } else {
+            if (rejected++ == 0) first_rejection = r.reason ? r.reason : "";
+          }
+        });
+        if (!replied) replies.wait(DDS_MSECS(20));
+      }
+      if (!replied || rejected > 0) return;  // the assertions below say what went wrong
+      if (last) {
+        stopped = true;
+        return;
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
   tasc::runtime::ClosedLoop<Rosta> loop(s);
   const auto r = loop.run_realtime<CountingHooks>();
-  done = true;
   sender.join();
 
   const auto st = bridge.stats();
@@ -95,10 +128,18 @@ TEST(DdsNoAllocation, CyclesWithTelemetryAndCommandsDoNotTouchTheHeap) {
               static_cast<unsigned long long>(g_counted_cycles.load()), sent.load(),
               static_cast<unsigned long long>(st.commands_accepted),
               static_cast<unsigned long long>(st.states_published));
-  ASSERT_GE(g_counted_cycles.load(), 10'000u) << "too few cycles ran to make the claim (machine too loaded?)";
-  EXPECT_GE(st.commands_accepted, 50u) << "commands did not reach the cycle";
-  EXPECT_LE(st.commands_rejected, 2u) << "only those that came after the last cycle may be rejected";
-  EXPECT_GT(st.states_published, 10'000u);
+  ASSERT_TRUE(stopped) << "the sender did not finish: " << sent << " sent, " << accepted << " accepted, "
+                       << rejected << " rejected (first: '" << first_rejection << "')";
+  EXPECT_GE(g_counted_cycles.load(), kCycles);
+  EXPECT_EQ(rejected.load(), 0) << first_rejection;
+  EXPECT_EQ(accepted.load(), sent.load())
+      << "every command the test sent was applied, the last one (stop) too";
+  EXPECT_EQ(st.commands_accepted, static_cast<std::uint64_t>(sent.load()));
+  EXPECT_EQ(st.commands_rejected, 0u);
+  EXPECT_LT(r.realtime.report.cycles, static_cast<std::uint64_t>(60 * 2000))
+      << "the stop command ended the run";
+  EXPECT_EQ(st.states_published + st.states_dropped, r.realtime.report.ring_pushed)
+      << "every record of the logging thread was published or counted as dropped";
   EXPECT_EQ(bridge.error(), "");
   EXPECT_EQ(g_allocations.load(), 0) << "the real-time cycle allocated";
   EXPECT_EQ(g_deallocations.load(), 0) << "the real-time cycle freed memory";
