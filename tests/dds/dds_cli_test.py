@@ -72,6 +72,19 @@ def wait_running(seconds=10):
         fail("no state from the run: " + r.stderr)
 
 
+def wait_state(pred, seconds=30):
+    """The newest state once pred(state) holds (polls; a generous bound, not a fixed sleep)."""
+    until = time.monotonic() + seconds
+    while True:
+        r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
+        lines = [l for l in r.stdout.splitlines() if l.startswith('{"state"')]
+        if lines and pred(json.loads(lines[-1])["state"]):
+            return json.loads(lines[-1])["state"]
+        if time.monotonic() > until:
+            fail("the state did not reach the condition within %d s: %s" % (seconds, lines[-1:] or r.stderr))
+        time.sleep(0.2)
+
+
 def set_cmd(*args):
     r = tasc("set", "--json", "--timeout", "10", *NET, *args)
     if r.returncode not in (0, 3):
@@ -150,12 +163,17 @@ def late_diagnostics():
 
 def commands_reference():
     out = os.path.join(WORK, "run")
-    run = start_run(out, "--seconds", "8", "--dds-commands")
+    # 60 s at most: the test stops the run once a.force_z is within tolerance of -8, however
+    # long its own steps took.
+    run = start_run(out, "--seconds", "60", "--dds-commands")
     wait_running()
     rc, reply = set_cmd("--reference", "a.force_z=-8")
     check(rc == 0 and reply["accepted"] and reply["applied_cycle"] > 0, "reference change accepted: %r" % reply)
     d = diagnostics()
     check(d["targets"][0] == -8, "diagnostics show the new target")
+    wait_state(lambda s: abs(s["y"][0] + 8) <= 0.1 * d["tolerances"][0])
+    rc, reply = set_cmd("--mode", "stop")
+    check(rc == 0 and reply["accepted"], "mode stop accepted")
     summary, err = finish_run(run)
     o = summary["outputs"][0]
     check(o["name"] == "a.force_z" and o["reference"] == -8, "the run's reference is the commanded one")
@@ -163,7 +181,7 @@ def commands_reference():
     head, rows = read_csv(os.path.join(out, "run.csv"))
     ref = head.index("a.force_z.ref")
     check(rows[0][ref] == -10 and rows[-1][ref] == -8, "the CSV reference column steps from -10 to -8")
-    check("1 accepted, 0 rejected" in err, "the run counted one accepted command")
+    check("2 accepted, 0 rejected" in err, "the run counted two accepted commands")
     explained(summary)
 
 
@@ -185,7 +203,7 @@ def explained(summary):
 def readme_example():
     """README: `tasc set --reference a.force_z=-8` during `tasc run --dds --dds-commands`."""
     out = os.path.join(WORK, "run")
-    cmd = [TASC, "run", "--dds", "--dds-commands", "--no-plots", "--seconds", "10", "--out", out] + NET
+    cmd = [TASC, "run", "--dds", "--dds-commands", "--no-plots", "--out", out] + NET  # the README's 20 s
     run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_running()
     r = tasc("set", "--reference", "a.force_z=-8", "--timeout", "10", *NET)
@@ -210,11 +228,11 @@ def readme_example():
 
 def commands_constraint_off_on():
     out = os.path.join(WORK, "run")
-    run = start_run(out, "--seconds", "9", "--dds-commands")
+    run = start_run(out, "--seconds", "60", "--dds-commands")  # at most: ended by mode stop
     wait_running()
     rc, reply = set_cmd("--weight", "a.force_z=0", "--reference", "a.force_z=-7")
     check(rc == 0 and reply["accepted"], "constraint off with a new reference: accepted")
-    time.sleep(2.0)
+    time.sleep(2.0)  # what must NOT happen in it: a.force_z following the reference
     r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
     s = json.loads(r.stdout.splitlines()[-1])["state"]
     check(s["y_d"][0] == -7 and abs(s["y"][0] + 7) > 1.0,
@@ -223,6 +241,9 @@ def commands_constraint_off_on():
     check(d["weights"][0] == 0, "diagnostics show the constraint off")
     rc, reply = set_cmd("--weight", "a.force_z=1")
     check(rc == 0 and reply["accepted"], "constraint on again: accepted")
+    wait_state(lambda s: abs(s["y"][0] + 7) <= 0.1 * d["tolerances"][0])
+    rc, reply = set_cmd("--mode", "stop")
+    check(rc == 0 and reply["accepted"], "mode stop accepted")
     summary, _ = finish_run(run)
     o = summary["outputs"][0]
     check(abs(o["final"] + 7) <= o["tolerance"], "switched on, a.force_z reaches -7: %r" % o["final"])

@@ -118,13 +118,19 @@ TEST(DdsBridge, EveryStateArrivesInOrderAndJointStateHasTheRosLayout) {
       ++joint_samples;
     });
   }
-  for (int i = 0; i < 100 && next < 200; ++i) {
+  // The publisher may lag behind on a loaded machine: wait (up to 30 s, not a fixed time)
+  // until it has published all 200, then for the last ones to arrive. The readers keep 256,
+  // more than were sent, so what arrives late is still counted.
+  for (int i = 0; i < 3000 && bridge.stats().states_published < 200; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 300 && (next < 200 || joint_samples < 200); ++i) {
     states.wait(DDS_MSECS(10));
     states.take([&](const tasc_msgs_msg_dds__State_& s) {
       EXPECT_GE(s.cycle, next);
       ++received;
       next = s.cycle + 1;
     });
+    joints.take([&](const sensor_msgs_msg_dds__JointState_&) { ++joint_samples; });
   }
   EXPECT_GE(next, 190u) << "the last states did not arrive";
   EXPECT_GE(received, 180) << "best effort on loopback lost more than 10 %";
@@ -154,8 +160,9 @@ TEST(DdsBridge, PublisherDoesNotLeakOver1e5Samples) {
   for (std::uint64_t k = 0; k < kTotal; ++k) {
     bridge.state(state(k));
     if (k % 256 == 255) {  // the bridge's ring holds 1024: let the publisher keep up
-      for (int i = 0; i < 2000 && bridge.stats().states_published + bridge.stats().states_dropped + 256 < k;
-           ++i)
+      // Up to 10 s (not 0.2): a publisher starved by the machine's load must not overflow it.
+      for (int i = 0;
+           i < 100'000 && bridge.stats().states_published + bridge.stats().states_dropped + 256 < k; ++i)
         std::this_thread::sleep_for(std::chrono::microseconds(100));
       drain();
     }
