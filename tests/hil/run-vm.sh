@@ -229,10 +229,15 @@ for m in $(cat /hil/modules.order); do insmod "$m" || fail "insmod $m"; done
 ip link set lo up
 ip link add dev vcan0 type vcan || fail "ip link add dev vcan0 type vcan"
 ip link set up vcan0 || fail "ip link set up vcan0"
+# From here on the kernel prints only emergencies (a panic) on the console: a warning of a
+# vCPU starved by a loaded host (e.g. an RCU stall report) must not land inside the
+# command's output or the result marker, which the host matches line by line.
+dmesg -n 1
 echo "TASC-HIL-READY: $(uname -r), $(grep -c ^processor /proc/cpuinfo) cpu, uptime $(cut -d' ' -f1 /proc/uptime) s"
 cd /
 /hil/cmd </dev/null
 rc=$?
+echo
 echo "TASC-HIL-RESULT: $rc"
 sync
 poweroff -f
