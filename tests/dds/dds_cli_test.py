@@ -73,12 +73,13 @@ def wait_running(seconds=10):
 
 
 def wait_state(pred, seconds=30):
-    """The newest state once pred(state) holds (polls; a generous bound, not a fixed sleep)."""
+    """Once pred(state) holds for 300 consecutive states (settled, not passing through), the
+    newest; polls with a generous bound, not a fixed sleep."""
     until = time.monotonic() + seconds
     while True:
-        r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
+        r = tasc("monitor", "--count", "300", "--json", "--timeout", "5", *NET)
         lines = [l for l in r.stdout.splitlines() if l.startswith('{"state"')]
-        if lines and pred(json.loads(lines[-1])["state"]):
+        if len(lines) == 300 and all(pred(json.loads(l)["state"]) for l in lines):
             return json.loads(lines[-1])["state"]
         if time.monotonic() > until:
             fail("the state did not reach the condition within %d s: %s" % (seconds, lines[-1:] or r.stderr))
@@ -194,8 +195,7 @@ def explained(summary):
     notes = summary.get("notes", [])
     check(len(notes) == 1 and notes[0].startswith("references changed by command: a.force_z -10 -> -8 at t "),
           "the summary names the commanded change: %r" % notes)
-    check(all(n in notes[0].split(" did not converge")[0] for n in missed),
-          "the note names every output that missed (%s)" % ", ".join(missed))
+    check(all(n in notes[0] for n in missed), "the note names every output that missed (%s)" % ", ".join(missed))
     check("the targets now conflict" in notes[0] or "still on their way" in notes[0],
           "the note says why: %s" % notes[0])
 

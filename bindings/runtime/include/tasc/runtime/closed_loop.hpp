@@ -605,27 +605,23 @@ class ClosedLoop {
       explain_commanded_references();
     }
 
-    /// Why a run whose references were changed by command did not converge: the outputs that
-    /// missed, and whether the targets conflict — the weighted least-squares step from the
+    /// Why a run whose references were changed by command did not converge: for each output
+    /// that missed, whether the targets conflict — the weighted least-squares step from the
     /// final state toward every reference (the kernel's A S and weights, undamped unless
-    /// singular) still leaves them outside tolerance — or they were still on their way.
+    /// singular) still leaves it outside tolerance — or it was still on its way.
     void explain_commanded_references() {
       if (result.converged || result.faults) return;
       const auto& info = Task::info();
       char b[160];
-      std::string changed, missed;
-      int n_missed = 0;
+      std::string changed;
       for (int i = 0; i < ny; ++i) {
         const auto k = static_cast<size_t>(i);
-        if (reference_commanded_at[k] >= 0) {
-          std::snprintf(b, sizeof b, "%s%s %.6g -> %.6g at t %.2f s", changed.empty() ? "" : ", ",
-                        info.outputs[k].name, reference_before[i], targets[i], reference_commanded_at[k]);
-          changed += b;
-        }
-        if (!result.outputs[k].converged)
-          missed += std::string(n_missed++ ? ", " : "") + info.outputs[k].name;
+        if (reference_commanded_at[k] < 0) continue;
+        std::snprintf(b, sizeof b, "%s%s %.6g -> %.6g at t %.2f s", changed.empty() ? "" : ", ",
+                      info.outputs[k].name, reference_before[i], targets[i], reference_commanded_at[k]);
+        changed += b;
       }
-      if (changed.empty() || n_missed == 0) return;
+      if (changed.empty()) return;
       TaskController<Task> c = kernel->controller();
       VectorY e = VectorY::Zero(), w = VectorY::Zero();
       for (int i = 0; i < ny; ++i) {
@@ -639,26 +635,30 @@ class ClosedLoop {
       VectorA dq = VectorA::Zero();
       c.solve(e, w, kernel->settings().actuator_weight, dq);
       const VectorY left = e - c.A() * c.S() * dq;
-      std::string residual;
-      bool conflict = false;
+      std::string conflicting, on_way, conflict_left, on_way_left;
       for (int i = 0; i < ny; ++i) {
         const auto& o = result.outputs[static_cast<size_t>(i)];
         if (o.converged) continue;
-        conflict = conflict || (w[i] > 0 && std::abs(left[i]) > o.tolerance);
-        std::snprintf(b, sizeof b, "%s%s %.3g (tolerance %.3g)", residual.empty() ? "" : ", ", o.name.c_str(),
+        const bool conflict = w[i] > 0 && std::abs(left[i]) > o.tolerance;
+        std::string& names = conflict ? conflicting : on_way;
+        std::string& rest = conflict ? conflict_left : on_way_left;
+        std::snprintf(b, sizeof b, "%s%s %.3g (tolerance %.3g)", rest.empty() ? "" : ", ", o.name.c_str(),
                       std::abs(left[i]), o.tolerance);
-        residual += b;
+        rest += b;
+        names += (names.empty() ? "" : ", ") + o.name;
       }
-      std::string note = "references changed by command: " + changed + "; " + missed + " did not converge: ";
-      if (conflict)
+      std::string note = "references changed by command: " + changed;
+      if (!conflicting.empty())
         note +=
-            "the targets now conflict (" + missed + (n_missed > 1 ? " are" : " is") +
-            " coupled to the commanded references, and their targets were taught for the previous ones): the "
-            "least-squares step from the final state toward all references still leaves " +
-            residual + "; command their references too, or lower their weights";
-      else
-        note += "they were still on their way (the least-squares step from the final state leaves " +
-                residual + "): a longer run would converge";
+            "; " + conflicting +
+            " did not converge: the targets now conflict (coupled to the commanded references, their "
+            "targets were taught for the previous ones): the least-squares step from the final state toward "
+            "all references still leaves " +
+            conflict_left + "; command their references too, or lower their weights";
+      if (!on_way.empty())
+        note += "; " + on_way +
+                " did not converge yet: still on their way (the least-squares step from the " +
+                "final state leaves " + on_way_left + "): a longer run would converge";
       result.notes.push_back(note);
     }
 
