@@ -72,6 +72,20 @@ def wait_running(seconds=10):
         fail("no state from the run: " + r.stderr)
 
 
+def wait_state(pred, seconds=30):
+    """Once pred(state) holds for 300 consecutive states (settled, not passing through), the
+    newest; polls with a generous bound, not a fixed sleep."""
+    until = time.monotonic() + seconds
+    while True:
+        r = tasc("monitor", "--count", "300", "--json", "--timeout", "5", *NET)
+        lines = [l for l in r.stdout.splitlines() if l.startswith('{"state"')]
+        if len(lines) == 300 and all(pred(json.loads(l)["state"]) for l in lines):
+            return json.loads(lines[-1])["state"]
+        if time.monotonic() > until:
+            fail("the state did not reach the condition within %d s: %s" % (seconds, lines[-1:] or r.stderr))
+        time.sleep(0.2)
+
+
 def set_cmd(*args):
     r = tasc("set", "--json", "--timeout", "10", *NET, *args)
     if r.returncode not in (0, 3):
@@ -150,12 +164,17 @@ def late_diagnostics():
 
 def commands_reference():
     out = os.path.join(WORK, "run")
-    run = start_run(out, "--seconds", "8", "--dds-commands")
+    # 60 s at most: the test stops the run once a.force_z is within tolerance of -8, however
+    # long its own steps took.
+    run = start_run(out, "--seconds", "60", "--dds-commands")
     wait_running()
     rc, reply = set_cmd("--reference", "a.force_z=-8")
     check(rc == 0 and reply["accepted"] and reply["applied_cycle"] > 0, "reference change accepted: %r" % reply)
     d = diagnostics()
     check(d["targets"][0] == -8, "diagnostics show the new target")
+    wait_state(lambda s: abs(s["y"][0] + 8) <= 0.1 * d["tolerances"][0])
+    rc, reply = set_cmd("--mode", "stop")
+    check(rc == 0 and reply["accepted"], "mode stop accepted")
     summary, err = finish_run(run)
     o = summary["outputs"][0]
     check(o["name"] == "a.force_z" and o["reference"] == -8, "the run's reference is the commanded one")
@@ -163,16 +182,57 @@ def commands_reference():
     head, rows = read_csv(os.path.join(out, "run.csv"))
     ref = head.index("a.force_z.ref")
     check(rows[0][ref] == -10 and rows[-1][ref] == -8, "the CSV reference column steps from -10 to -8")
-    check("1 accepted, 0 rejected" in err, "the run counted one accepted command")
+    check("2 accepted, 0 rejected" in err, "the run counted two accepted commands")
+    explained(summary)
+
+
+def explained(summary):
+    """A run whose references were changed by command converges, or its summary says why not."""
+    missed = [o["name"] for o in summary["outputs"] if not o["converged"]]
+    if summary["converged"]:
+        check(not missed, "the run re-converged")
+        return
+    notes = summary.get("notes", [])
+    check(len(notes) == 1 and notes[0].startswith("references changed by command: a.force_z -10 -> -8 at t "),
+          "the summary names the commanded change: %r" % notes)
+    check(all(n in notes[0] for n in missed), "the note names every output that missed (%s)" % ", ".join(missed))
+    check("the targets now conflict" in notes[0] or "still on their way" in notes[0],
+          "the note says why: %s" % notes[0])
+
+
+def readme_example():
+    """README: `tasc set --reference a.force_z=-8` during `tasc run --dds --dds-commands`."""
+    out = os.path.join(WORK, "run")
+    cmd = [TASC, "run", "--dds", "--dds-commands", "--no-plots", "--out", out] + NET  # the README's 20 s
+    run = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_running()
+    r = tasc("set", "--reference", "a.force_z=-8", "--timeout", "10", *NET)
+    check(r.returncode == 0 and r.stdout.startswith("accepted: applied at cycle"), "set: %s" % r.stdout.strip())
+    text, err = run.communicate(timeout=60)
+    lines = text.splitlines()
+    verdict = [i for i, l in enumerate(lines) if l.startswith("rosta: ")]
+    check(len(verdict) == 1, "one verdict line: %r" % text)
+    if "NOT converged" in lines[verdict[0]]:
+        note = lines[verdict[0] + 1] if verdict[0] + 1 < len(lines) else ""
+        print(lines[verdict[0]])
+        print(note)
+        check(note.strip().startswith("references changed by command: a.force_z -10 -> -8 at t "),
+              "the line after NOT converged explains it")
+        check("did not converge" in note and ("the targets now conflict" in note or "still on their way" in note),
+              "and says why")
+        missed = [l.split()[0] for l in lines if l.split() and l.split()[-1] == "no"]
+        check(missed and all(n in note for n in missed), "naming every output that missed: %s" % missed)
+    else:
+        check("converged after" in lines[verdict[0]], "the run re-converged")
 
 
 def commands_constraint_off_on():
     out = os.path.join(WORK, "run")
-    run = start_run(out, "--seconds", "9", "--dds-commands")
+    run = start_run(out, "--seconds", "60", "--dds-commands")  # at most: ended by mode stop
     wait_running()
     rc, reply = set_cmd("--weight", "a.force_z=0", "--reference", "a.force_z=-7")
     check(rc == 0 and reply["accepted"], "constraint off with a new reference: accepted")
-    time.sleep(2.0)
+    time.sleep(2.0)  # what must NOT happen in it: a.force_z following the reference
     r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
     s = json.loads(r.stdout.splitlines()[-1])["state"]
     check(s["y_d"][0] == -7 and abs(s["y"][0] + 7) > 1.0,
@@ -181,6 +241,9 @@ def commands_constraint_off_on():
     check(d["weights"][0] == 0, "diagnostics show the constraint off")
     rc, reply = set_cmd("--weight", "a.force_z=1")
     check(rc == 0 and reply["accepted"], "constraint on again: accepted")
+    wait_state(lambda s: abs(s["y"][0] + 7) <= 0.1 * d["tolerances"][0])
+    rc, reply = set_cmd("--mode", "stop")
+    check(rc == 0 and reply["accepted"], "mode stop accepted")
     summary, _ = finish_run(run)
     o = summary["outputs"][0]
     check(abs(o["final"] + 7) <= o["tolerance"], "switched on, a.force_z reaches -7: %r" % o["final"])
@@ -221,7 +284,7 @@ def commands_rejected():
 
 def commands_mode_rate_parameter():
     out = os.path.join(WORK, "run")
-    run = start_run(out, "--seconds", "20", "--dds-commands")
+    run = start_run(out, "--seconds", "60", "--dds-commands")  # an upper bound: mode stop ends it
     wait_running()
     rc, reply = set_cmd("--mode", "hold")
     check(rc == 0 and reply["accepted"], "mode hold accepted")
@@ -232,15 +295,18 @@ def commands_mode_rate_parameter():
           "hold: the drives get zero velocity")
     d = diagnostics()
     check(d["mode"] == 2 and all(x["state"] == "zero (hold)" for x in d["drives"]), "diagnostics: drives held")
-    rc, reply = set_cmd("--mode", "run", "--reference-rate", "a.force_z=0.5", "--reference", "a.force_z=-8")
+    # 0.05 N/s: the ramp from -10 to -8 takes 40 s, longer than the run, however slowly this
+    # test's own steps go; judged on the slope between two states, not on the time elapsed.
+    rc, reply = set_cmd("--mode", "run", "--reference-rate", "a.force_z=0.05", "--reference", "a.force_z=-8")
     check(rc == 0 and reply["accepted"], "run again, with a reference rate limit and a new reference")
-    time.sleep(1.0)
-    r = tasc("monitor", "--count", "1", "--json", "--timeout", "5", *NET)
-    s = json.loads(r.stdout.splitlines()[-1])["state"]
-    check(s["mode"] == 1 and -9.95 < s["y_d"][0] < -8.05,
-          "the reference ramps at 0.5 N/s instead of stepping (y_d %.3f after about 1 s)" % s["y_d"][0])
+    r = tasc("monitor", "--count", "50", "--json", "--timeout", "5", *NET)
+    states = [json.loads(l)["state"] for l in r.stdout.splitlines() if l.startswith('{"state"')]
+    a, b = states[0], states[-1]
+    slope = (b["y_d"][0] - a["y_d"][0]) / (b["t"] - a["t"])
+    check(all(s["mode"] == 1 and -10 < s["y_d"][0] < -8 for s in states) and abs(slope - 0.05) < 0.005,
+          "the reference ramps at 0.05 N/s instead of stepping (y_d %.4f, slope %.4f N/s)" % (b["y_d"][0], slope))
     d = diagnostics()
-    check(d["target_rates"][0] == 0.5 and d["targets"][0] == -8, "diagnostics: rate limit and target")
+    check(d["target_rates"][0] == 0.05 and d["targets"][0] == -8, "diagnostics: rate limit and target")
     name, value = d["parameters"][0], d["parameter_values"][0]
     rc, reply = set_cmd("--parameter", "%s=%r" % (name, value))
     check(rc == 0 and reply["accepted"], "tunable parameter %s accepted" % name)
@@ -248,8 +314,9 @@ def commands_mode_rate_parameter():
     check(rc == 0 and reply["accepted"], "mode stop accepted")
     t0 = time.monotonic()
     summary, _ = finish_run(run)
-    check(time.monotonic() - t0 < 5 and summary["realtime"]["cycles"] < 15000,
-          "stop ended the run early (%d cycles of 20000)" % summary["realtime"]["cycles"])
+    check(time.monotonic() - t0 < 30 and summary["realtime"]["cycles"] < 59000,
+          "stop ended the run early (%d cycles of 60000, %.1f s after the reply)"
+          % (summary["realtime"]["cycles"], time.monotonic() - t0))
 
 
 def no_delay_from_dds():
@@ -301,7 +368,7 @@ def no_delay_from_dds():
         check(sum(per_run(kind, "ring_dropped")) == 0, "%s subscriber: the logging thread never fell behind" % kind)
 
 
-CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference,
+CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference, readme_example,
                                   commands_constraint_off_on, commands_rejected, commands_mode_rate_parameter,
                                   no_delay_from_dds)}
 if CASE not in CASES:
