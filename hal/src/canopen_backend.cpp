@@ -13,6 +13,33 @@ CanopenBackend::CanopenBackend(const HalConfig& config, canopen::CanBus& bus, Cl
   if (config.wheel_count() == 2) set_cart(config.cart);
 }
 
+CanopenBackend::~CanopenBackend() {
+  // The safety net of every exit path that did not stop the drives (an exception between
+  // activate() and deactivate()): the bus and the clock outlive the backend.
+  if (master_.phase() != canopen::MasterPhase::idle && !master_.stopped()) stop_drives();
+}
+
+bool CanopenBackend::stop_drives() {
+  if (master_.stopped()) return true;
+  const std::array<double, kMaxDrives> zero{};
+  const std::span<const double> v(zero.data(), static_cast<std::size_t>(master_.drive_count()));
+  const std::int64_t period = period_ns();
+  master_.shutdown(clock_.now_ns());
+  // On the cycle's schedule: the first step one period after the last write.
+  std::int64_t next = last_write_ns_ >= 0 ? last_write_ns_ + period : clock_.now_ns();
+  while (master_.stopping()) {
+    clock_.sleep_until_ns(next);
+    const std::int64_t now = clock_.now_ns();
+    master_.read(now);
+    if (!master_.stopping()) break;
+    master_.write(now, v);
+    last_write_ns_ = now;
+    next += period;
+    if (next <= clock_.now_ns()) next = clock_.now_ns() + period;  // late: no burst of SYNCs
+  }
+  return master_.stopped();
+}
+
 DriveFeedback CanopenBackend::drive(int i) const {
   using canopen::Cia402State;
   const canopen::DriveFeedback& m = master_.drive(i);
@@ -49,11 +76,15 @@ bool CanopenBackend::report_master_fault() {
 
 bool CanopenBackend::on_configure() {
   master_.configure(clock_.now_ns());
+  last_write_ns_ = -1;
   while (master_.phase() == canopen::MasterPhase::configuring) {
     clock_.sleep_ns(100'000);
     master_.read(clock_.now_ns());
   }
-  return master_.phase() == canopen::MasterPhase::configured || report_master_fault();
+  if (master_.phase() == canopen::MasterPhase::configured) return true;
+  report_master_fault();
+  stop_drives();  // not started: the NMT command of canopen.on_exit_nmt
+  return false;
 }
 
 bool CanopenBackend::on_activate() {
@@ -62,21 +93,25 @@ bool CanopenBackend::on_activate() {
   const std::span<const double> v(zero.data(), static_cast<std::size_t>(master_.drive_count()));
   master_.start(clock_.now_ns(), recovering_);
   recovering_ = false;
+  std::int64_t next = clock_.now_ns();
   while (master_.phase() == canopen::MasterPhase::enabling) {
-    master_.write(clock_.now_ns(), v);
-    clock_.sleep_ns(period);
+    master_.write(last_write_ns_ = clock_.now_ns(), v);
+    clock_.sleep_until_ns(next += period);
     master_.read(clock_.now_ns());
   }
-  return master_.phase() == canopen::MasterPhase::operational || report_master_fault();
+  if (master_.phase() == canopen::MasterPhase::operational) return true;
+  master_.write(last_write_ns_ = clock_.now_ns(), v);  // the fault's cycle: quick stop to every drive
+  report_master_fault();
+  stop_drives();
+  return false;
 }
 
 bool CanopenBackend::on_deactivate() {
-  master_.stop(clock_.now_ns());
-  return true;
+  return stop_drives();
 }
 
 bool CanopenBackend::on_recover() {
-  master_.stop(clock_.now_ns());  // then configure() and activate() reset the drives' faults
+  stop_drives();  // then configure() and activate() reset the drives' faults
   recovering_ = true;
   return true;
 }
@@ -88,20 +123,24 @@ bool CanopenBackend::on_read(std::int64_t now_ns) {
 
 bool CanopenBackend::on_write(std::int64_t now_ns, std::span<const double> velocity) {
   master_.write(now_ns, velocity);  // zero and quick stop while a fault is latched
+  last_write_ns_ = now_ns;
   return !master_.fault_latched() || report_master_fault();
 }
 
 std::unique_ptr<RobotHardware> make_hardware(const HalConfig& config) {
   if (config.backend == BackendKind::sim) return std::make_unique<SimBackend>(config);
-  struct Owning : CanopenBackend {
-    Owning(const HalConfig& c, std::unique_ptr<SocketCanBus> b, std::unique_ptr<MonotonicClock> k)
-        : CanopenBackend(c, *b, *k), bus(std::move(b)), clock(std::move(k)) {}
-    std::unique_ptr<SocketCanBus> bus;
-    std::unique_ptr<MonotonicClock> clock;
+  // The bus and the clock in a base constructed before and destroyed after the backend,
+  // whose destructor may still run the stop sequence on them.
+  struct Resources {
+    SocketCanBus bus;
+    MonotonicClock clock;
   };
-  auto bus = std::make_unique<SocketCanBus>(config.canopen.interface);
-  auto clock = std::make_unique<MonotonicClock>();
-  return std::make_unique<Owning>(config, std::move(bus), std::move(clock));
+  struct Owning : private Resources, CanopenBackend {
+    explicit Owning(const HalConfig& c)
+        : Resources{SocketCanBus(c.canopen.interface), {}},
+          CanopenBackend(c, Resources::bus, Resources::clock) {}
+  };
+  return std::make_unique<Owning>(config);
 }
 
 }  // namespace tasc::hal

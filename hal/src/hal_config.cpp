@@ -11,6 +11,15 @@
 
 namespace tasc::hal {
 
+const char* to_string(ExitNmt e) {
+  switch (e) {
+    case ExitNmt::pre_operational: return "pre_operational";
+    case ExitNmt::stopped: return "stopped";
+    case ExitNmt::reset_communication: return "reset_communication";
+  }
+  return "?";
+}
+
 std::string HalConfig::error_prefix(const std::string& field) const {
   int line = 1;
   for (std::string f = field;; f = f.substr(0, f.rfind('.'))) {
@@ -160,7 +169,7 @@ class Parser {
       require_map(s, "canopen",
                   {"interface", "master_node_id", "sync_period_ms", "sync_cob_id", "heartbeat_producer_ms",
                    "heartbeat_consumer_ms", "master_heartbeat_ms", "drive_consumer_ms", "max_missed_tpdo",
-                   "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms"});
+                   "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms", "stop_timeout_ms", "on_exit_nmt"});
       if (const auto v = s["interface"]) {
         o.interface = text(v, "canopen.interface");
         if (o.interface.size() >= 16) fail(v, "canopen.interface", "longer than 15 characters (IFNAMSIZ)");
@@ -181,19 +190,54 @@ class Parser {
       ms("drive_consumer_ms", o.drive_consumer_ms, 0);
       ms("sdo_timeout_ms", o.sdo_timeout_ms, 1);
       ms("enable_timeout_ms", o.enable_timeout_ms, 1);
+      ms("stop_timeout_ms", o.stop_timeout_ms, 1);
+      if (const auto v = s["on_exit_nmt"]) {
+        const std::string e = text(v, "canopen.on_exit_nmt");
+        if (e == "pre_operational")
+          o.on_exit_nmt = ExitNmt::pre_operational;
+        else if (e == "stopped")
+          o.on_exit_nmt = ExitNmt::stopped;
+        else if (e == "reset_communication")
+          o.on_exit_nmt = ExitNmt::reset_communication;
+        else
+          fail(v, "canopen.on_exit_nmt", "expected 'pre_operational', 'stopped' or 'reset_communication'");
+      }
       if (const auto v = s["max_missed_tpdo"])
         o.max_missed_tpdo = static_cast<int>(integer(v, "canopen.max_missed_tpdo", 1, 1000));
       if (const auto v = s["sdo_retries"])
         o.sdo_retries = static_cast<int>(integer(v, "canopen.sdo_retries", 0, 100));
-      if (o.heartbeat_consumer_ms <= o.heartbeat_producer_ms)
-        fail(s["heartbeat_consumer_ms"] ? s["heartbeat_consumer_ms"] : s, "canopen.heartbeat_consumer_ms",
-             "must exceed heartbeat_producer_ms (" + std::to_string(o.heartbeat_producer_ms) + ")");
-      if (o.drive_consumer_ms != 0 && o.drive_consumer_ms <= o.master_heartbeat_ms)
-        fail(s["drive_consumer_ms"] ? s["drive_consumer_ms"] : s, "canopen.drive_consumer_ms",
-             "must exceed master_heartbeat_ms (" + std::to_string(o.master_heartbeat_ms) + ") or be 0");
+      // The master checks the drives' heartbeats once per SYNC period, and sends its own with
+      // a SYNC: every heartbeat time is seen with up to one period of jitter.
+      const double sync_ms = o.sync_period_s * 1000;
+      const auto field = [&](const char* key) { return s[key] ? s[key] : s; };
+      const auto num = [](double v) {
+        std::ostringstream b;
+        b << v;
+        return b.str();
+      };
+      if (o.heartbeat_consumer_ms <= o.heartbeat_producer_ms + sync_ms)
+        fail(field("heartbeat_consumer_ms"), "canopen.heartbeat_consumer_ms",
+             "must exceed heartbeat_producer_ms (" + std::to_string(o.heartbeat_producer_ms) +
+                 ") plus one SYNC period (" + num(sync_ms) + " ms) of jitter");
+      if (o.master_heartbeat_ms > 0) {
+        const double cycles = o.master_heartbeat_ms / sync_ms;
+        if (cycles < 1 - 1e-6)
+          fail(field("master_heartbeat_ms"), "canopen.master_heartbeat_ms",
+               std::to_string(o.master_heartbeat_ms) + " ms is shorter than sync_period_ms (" + num(sync_ms) +
+                   " ms): the heartbeat goes out with a SYNC; use a multiple of it");
+        if (std::abs(cycles - std::round(cycles)) > 1e-6)
+          fail(field("master_heartbeat_ms"), "canopen.master_heartbeat_ms",
+               std::to_string(o.master_heartbeat_ms) + " ms is not a multiple of sync_period_ms (" +
+                   num(sync_ms) + " ms): the heartbeat goes out with a SYNC, so it would come every " +
+                   num(std::ceil(cycles) * sync_ms) + " or " + num(std::floor(cycles) * sync_ms) +
+                   " ms; use a multiple, e.g. " + num(std::round(cycles) * sync_ms));
+      }
       if (o.drive_consumer_ms != 0 && o.master_heartbeat_ms == 0)
-        fail(s["drive_consumer_ms"] ? s["drive_consumer_ms"] : s, "canopen.drive_consumer_ms",
-             "needs master_heartbeat_ms > 0");
+        fail(field("drive_consumer_ms"), "canopen.drive_consumer_ms", "needs master_heartbeat_ms > 0");
+      if (o.drive_consumer_ms != 0 && o.drive_consumer_ms <= o.master_heartbeat_ms + sync_ms)
+        fail(field("drive_consumer_ms"), "canopen.drive_consumer_ms",
+             "must exceed master_heartbeat_ms (" + std::to_string(o.master_heartbeat_ms) +
+                 ") plus one SYNC period (" + num(sync_ms) + " ms) of jitter, or be 0");
     }
 
     DriveConfig defaults;

@@ -111,6 +111,16 @@ bool RobotHardware::recover() {
   return true;
 }
 
+bool RobotHardware::safe_stop() {
+  switch (state_) {
+    case LifecycleState::active: return deactivate();
+    case LifecycleState::unconfigured: return true;
+    case LifecycleState::inactive:
+    case LifecycleState::error: return on_safe_stop();
+  }
+  return false;
+}
+
 bool RobotHardware::read(std::int64_t now_ns) {
   if (honour_stop_request(now_ns) || state_ != LifecycleState::active) return false;
   const bool ok = on_read(now_ns);
@@ -139,7 +149,7 @@ bool RobotHardware::write(std::int64_t now_ns, std::span<const double> velocity)
 }
 
 bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> target, const MoveSettings& m,
-                    std::string& error) {
+                    std::string& error, std::int64_t* last_write_ns) {
   const int n = hw.drive_count();
   if (static_cast<int>(target.size()) != n) {
     error = "move: " + std::to_string(target.size()) + " targets for " + std::to_string(n) + " drives";
@@ -150,20 +160,23 @@ bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> tar
   const std::int64_t start = clock.now_ns(), end = start + static_cast<std::int64_t>(m.timeout_s * 1e9);
   std::int64_t next = start;
   int stale = 0;
+  // Every way out writes in the cycle it decides in: zero, and quick stop to every drive
+  // once the hardware is in error (a fault detected in read() reaches the drives now).
+  const auto fail = [&](std::int64_t now, std::string what) {
+    v.fill(0.0);
+    hw.write(now, cmd);
+    if (last_write_ns) *last_write_ns = now;
+    error = std::move(what);
+    return false;
+  };
   for (;;) {
     const std::int64_t now = clock.now_ns();
-    if (!hw.read(now)) {
-      error = "move: " + hw.fault().text();
-      return false;
-    }
+    if (!hw.read(now)) return fail(now, "move: " + hw.fault().text());
     double worst = 0;
     bool fresh = true;  // a bus may not have answered this cycle's SYNC yet: hold the command
     for (int i = 0; i < n; ++i) fresh = fresh && hw.drive(i).valid;
     stale = fresh ? 0 : stale + 1;
-    if (stale > 50) {
-      error = "move: no valid drive positions for 50 periods";
-      return false;
-    }
+    if (stale > 50) return fail(now, "move: no valid drive positions for 50 periods");
     for (int i = 0; fresh && i < n; ++i) {
       const DriveFeedback f = hw.drive(i);
       const double e = target[static_cast<std::size_t>(i)] - f.position;
@@ -173,16 +186,16 @@ bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> tar
     }
     const bool there = fresh && worst <= m.tolerance;
     if (there) v.fill(0.0);
-    if (!hw.write(now, cmd)) {
-      error = "move: " + hw.fault().text();
+    if (now > end && !there)
+      return fail(now, "move: not within " + std::to_string(m.tolerance) + " rad of the target after " +
+                           std::to_string(m.timeout_s) + " s (worst " + std::to_string(worst) + " rad)");
+    const bool ok = hw.write(now, cmd);
+    if (last_write_ns) *last_write_ns = now;
+    if (!ok) {
+      error = "move: " + hw.fault().text();  // this write was the quick stop already
       return false;
     }
     if (there) return true;
-    if (now > end) {
-      error = "move: not within " + std::to_string(m.tolerance) + " rad of the target after " +
-              std::to_string(m.timeout_s) + " s (worst " + std::to_string(worst) + " rad)";
-      return false;
-    }
     next += m.period_ns;
     clock.sleep_until_ns(next);
   }

@@ -398,4 +398,186 @@ TEST_F(MasterTest, TheCycleDoesNotAllocate) {
   EXPECT_TRUE(master.fault_latched());  // the drives were not run: the master noticed (no TPDO)
 }
 
+// ----- issue 11: the master heartbeat's period, the stop sequence ----------------------------
+
+// Cycles whose times jitter by 0, 0.6 and 0.3 ms (a loop on an absolute schedule wakes up a
+// little late, by varying amounts). The master's heartbeat must still come every
+// master_heartbeat_ms: before, `now - last >= period` slipped a whole cycle whenever a
+// cycle woke up earlier than the one that last sent it.
+TEST_F(MasterTest, MasterHeartbeatKeepsItsPeriodUnderCycleJitter) {
+  bring_up();
+  const std::int64_t base = now + period, jitter[3] = {0, 600'000, 300'000};
+  const int cycles = 2000;  // 4 s
+  std::vector<std::int64_t> sent;
+  const std::uint32_t hb_id = kHeartbeatBase + static_cast<std::uint32_t>(config.canopen.master_node_id);
+  for (int k = 0; k < cycles; ++k) {
+    settle(base + k * period + jitter[k % 3] - now);
+    master.read(now);
+    tap.sent.clear();
+    master.write(now, velocity);
+    for (const auto& f : tap.sent)
+      if (f.id == hb_id) sent.push_back(now);
+  }
+  ASSERT_FALSE(master.fault_latched()) << master.fault().describe();
+  const std::int64_t hb = static_cast<std::int64_t>(config.canopen.master_heartbeat_ms) * 1'000'000;
+  // One per period: 4 s / 20 ms.
+  EXPECT_NEAR(static_cast<double>(sent.size()), static_cast<double>(cycles * period / hb), 1.0);
+  std::int64_t worst = 0;
+  for (std::size_t i = 1; i < sent.size(); ++i) worst = std::max(worst, std::abs(sent[i] - sent[i - 1] - hb));
+  EXPECT_LE(worst, 600'000) << "an interval off by more than the jitter";  // never a whole cycle (2 ms)
+}
+
+// What the master sends from shutdown() on, per write: RPDO controlwords, SYNCs, SDOs, NMT.
+struct StopRecord {
+  std::vector<std::uint16_t> controlwords;  // of every RPDO, in order
+  int syncs = 0, heartbeats = 0, consumer_off = 0, writes = 0, quiet_writes = 0;
+  std::vector<NmtMessage> nmt;
+};
+
+class StopTest : public MasterTest {
+ protected:
+  StopRecord run_stop(int limit = 1000) {
+    StopRecord r;
+    master.shutdown(now);
+    for (int k = 0; k < limit && master.stopping(); ++k) {
+      tap.sent.clear();
+      cycle();
+      ++r.writes;
+      collect(r);
+    }
+    for (int k = 0; k < 10; ++k) {  // after the NMT command: silence
+      tap.sent.clear();
+      cycle();
+      r.quiet_writes += tap.sent.empty() ? 1 : 0;
+    }
+    return r;
+  }
+  void collect(StopRecord& r) {
+    for (const auto& f : tap.sent) {
+      if (const auto n = decode_nmt(f)) r.nmt.push_back(*n);
+      if (is_sync(f, config.canopen.sync_cob_id)) ++r.syncs;
+      if (f.id == kHeartbeatBase + static_cast<std::uint32_t>(config.canopen.master_node_id)) ++r.heartbeats;
+      if (const auto m = decode_sdo(f, false); m && m->index == 0x1016 && m->subindex == 1 && m->value == 0)
+        ++r.consumer_off;
+      for (const auto& d : config.drives)
+        if (f.id == d.rpdo1_cob_id) r.controlwords.push_back(decode_rpdo1(f)->controlword);
+    }
+  }
+  // The drives run on alone for 3 s: no drive may raise EMCY 0x8130 (heartbeat lost).
+  int emcy_8130_after(std::int64_t ns) {
+    int n = 0;
+    const std::int64_t end = now + ns;
+    CanFrame f;
+    while (now < end) {
+      settle(1'000'000);
+      while (net.endpoint(0).receive(f))
+        if (const auto e = decode_emcy(f); e && e->error_code == 0x8130) ++n;
+    }
+    return n;
+  }
+  void expect_sequence(const StopRecord& r, NmtCommand exit) {
+    const std::size_t n = config.drives.size();
+    ASSERT_GE(r.controlwords.size(), 2 * n);
+    // Quick stop to every drive, then disable voltage to every drive, nothing else.
+    std::size_t k = 0;
+    while (k < r.controlwords.size() && r.controlwords[k] == kCwQuickStop) ++k;
+    EXPECT_GE(k, n);
+    EXPECT_EQ(k % n, 0u);
+    for (; k < r.controlwords.size(); ++k) EXPECT_EQ(r.controlwords[k], kCwDisableVoltage) << k;
+    EXPECT_EQ(r.syncs, r.writes - 1);  // SYNC with every write but the one that ended it
+    EXPECT_GE(r.heartbeats, r.writes / 10 - 1);
+    EXPECT_EQ(r.consumer_off, static_cast<int>(n));
+    ASSERT_EQ(r.nmt.size(), 1u);
+    EXPECT_EQ(r.nmt[0].command, exit);
+    EXPECT_EQ(r.nmt[0].node, 0);
+    EXPECT_EQ(r.quiet_writes, 10);
+    EXPECT_TRUE(master.stopped());
+    for (int i = 0; i < drives.size(); ++i) {
+      EXPECT_EQ(drives.drive(i).velocity_rad_s(), 0.0) << i;
+      EXPECT_EQ(drives.drive(i).od_value(0x1016, 1), 0u) << i;
+      const Cia402State s = drives.drive(i).state();
+      EXPECT_TRUE(s == Cia402State::switch_on_disabled || s == Cia402State::fault)
+          << i << " " << to_string(s);
+    }
+  }
+};
+
+TEST_F(StopTest, AfterALoopFaultQuickStopThenDisableThenConsumersOffThenNmt) {
+  bring_up();
+  move();
+  for (int k = 0; k < 10; ++k) cycle();
+  drives.by_node(4)->raise_fault(0x2310, now, net.endpoint(1));
+  ASSERT_EQ(cycles_to_fault(5), 1);
+  expect_quick_stop_to_all();
+  const StopRecord r = run_stop();
+  expect_sequence(r, NmtCommand::enter_pre_operational);
+  EXPECT_LT(r.writes, 20);                               // the simulated drives answer at once: a few cycles
+  EXPECT_EQ(master.fault().kind, FaultKind::emergency);  // the cause stays reported
+  for (int i = 0; i < drives.size(); ++i) EXPECT_EQ(drives.drive(i).nmt(), NmtState::pre_operational);
+  EXPECT_EQ(emcy_8130_after(3'000'000'000), 0);
+}
+
+TEST_F(StopTest, NormalStopEndsInTheConfiguredNmtState) {
+  for (const auto& [exit, cmd] : {std::pair{ExitNmt::stopped, NmtCommand::stop},
+                                 std::pair{ExitNmt::reset_communication, NmtCommand::reset_communication}}) {
+    config.canopen.on_exit_nmt = exit;
+    InMemoryCanNetwork n2(2);
+    Tap t2(n2.endpoint(0));
+    CanopenMaster m2(config, t2);
+    SimulatedDriveSet d2(config, n2.endpoint(1));
+    d2.power_on(now);
+    const auto run = [&](std::int64_t ns) {
+      for (const std::int64_t end = now + ns; now < end;) d2.process(now += 100'000);
+    };
+    m2.configure(now);
+    for (int k = 0; k < 1000 && m2.phase() == MasterPhase::configuring; ++k) run(100'000), m2.read(now);
+    m2.start(now);
+    for (int k = 0; k < 200 && m2.phase() != MasterPhase::operational; ++k)
+      run(period), m2.read(now), m2.write(now, velocity);
+    ASSERT_EQ(m2.phase(), MasterPhase::operational);
+    m2.shutdown(now);
+    for (int k = 0; k < 1000 && m2.stopping(); ++k) run(period), m2.read(now), m2.write(now, velocity);
+    ASSERT_TRUE(m2.stopped());
+    ASSERT_FALSE(t2.sent.empty());
+    const auto last = decode_nmt(t2.sent.back());
+    ASSERT_TRUE(last) << to_string(exit);
+    EXPECT_EQ(last->command, cmd);
+    // No drive raises heartbeat loss once the master is quiet.
+    run(3'000'000'000);
+    for (int i = 0; i < d2.size(); ++i) {
+      EXPECT_EQ(d2.drive(i).nmt(), exit == ExitNmt::stopped ? NmtState::stopped : NmtState::pre_operational);
+      EXPECT_EQ(d2.drive(i).od_value(0x1016, 1), 0u);
+      EXPECT_NE(d2.drive(i).last_emcy(), 0x8130) << to_string(exit);
+      EXPECT_EQ(d2.drive(i).state(), Cia402State::switch_on_disabled);
+    }
+  }
+}
+
+TEST_F(StopTest, ADriveThatNoLongerAnswersDoesNotHoldTheSequenceUp) {
+  bring_up();
+  drives.by_node(6)->stop_heartbeat(true);
+  drives.by_node(6)->drop_tpdos(-1);
+  const std::int64_t t = now;
+  const StopRecord r = run_stop();
+  EXPECT_TRUE(master.stopped());
+  ASSERT_EQ(r.nmt.size(), 1u);
+  // At most stop_timeout_ms per step (quick stop, disable), and the SDOs are answered.
+  EXPECT_LE(
+      now - t,
+      2 * (static_cast<std::int64_t>(config.canopen.stop_timeout_ms) * 1'000'000 + 2 * period) + 11 * period);
+}
+
+TEST_F(StopTest, BeforeStartOnlyTheNmtCommand) {
+  master.configure(now);
+  for (int k = 0; k < 1000 && master.phase() == MasterPhase::configuring; ++k)
+    settle(100'000), master.read(now);
+  tap.sent.clear();
+  master.shutdown(now);
+  EXPECT_TRUE(master.stopped());
+  ASSERT_EQ(tap.sent.size(), 1u);
+  EXPECT_EQ(decode_nmt(tap.sent[0])->command, NmtCommand::enter_pre_operational);
+  master.write(now, velocity);
+  EXPECT_EQ(tap.sent.size(), 1u);
+}
+
 }  // namespace

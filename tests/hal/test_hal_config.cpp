@@ -100,6 +100,55 @@ TEST(HalConfig, ErrorsNameFileLineFieldAndValue) {
             std::string::npos);
 }
 
+// The master sends its heartbeat with a SYNC: a period that is not a multiple of the SYNC
+// period would come every 40 or 60 ms for 50 ms (issue 11), so it is an error; the consumer
+// times written to the drives (0x1016) and the master's own watch must leave one SYNC
+// period of jitter above the produced period.
+TEST(HalConfig, HeartbeatTimingMustFitTheSyncPeriod) {
+  const auto canopen = [](const std::string& fields) {
+    return error_of("backend: socketcan\ncanopen:\n  sync_period_ms: 20\n" + fields +
+                    "drives:\n  - {node_id: 1}\n");
+  };
+  EXPECT_EQ(
+      canopen("  master_heartbeat_ms: 50\n  drive_consumer_ms: 1000\n"),
+      "robot.yaml:4:24: error: field 'canopen.master_heartbeat_ms': 50 ms is not a multiple of "
+      "sync_period_ms (20 ms): the heartbeat goes out with a SYNC, so it would come every 60 or 40 ms; use "
+      "a multiple, e.g. 60 (value '50')");
+  EXPECT_EQ(
+      canopen("  master_heartbeat_ms: 10\n  drive_consumer_ms: 1000\n"),
+      "robot.yaml:4:24: error: field 'canopen.master_heartbeat_ms': 10 ms is shorter than sync_period_ms "
+      "(20 ms): the heartbeat goes out with a SYNC; use a multiple of it (value '10')");
+  EXPECT_EQ(canopen("  master_heartbeat_ms: 40\n  drive_consumer_ms: 60\n"),
+            "robot.yaml:5:22: error: field 'canopen.drive_consumer_ms': must exceed master_heartbeat_ms (40) "
+            "plus one SYNC period (20 ms) of jitter, or be 0 (value '60')");
+  EXPECT_EQ(
+      canopen("  heartbeat_producer_ms: 50\n  heartbeat_consumer_ms: 70\n  master_heartbeat_ms: 40\n"),
+      "robot.yaml:5:26: error: field 'canopen.heartbeat_consumer_ms': must exceed heartbeat_producer_ms "
+      "(50) plus one SYNC period (20 ms) of jitter (value '70')");
+  const HalConfig ok = parse_hal_config(
+      "backend: socketcan\ncanopen:\n  sync_period_ms: 20\n  master_heartbeat_ms: 60\n  drive_consumer_ms: "
+      "81\n"
+      "  heartbeat_producer_ms: 50\n  heartbeat_consumer_ms: 71\ndrives:\n  - {node_id: 1}\n",
+      "robot.yaml");
+  EXPECT_EQ(ok.canopen.master_heartbeat_ms, 60);
+  EXPECT_EQ(ok.canopen.on_exit_nmt, ExitNmt::pre_operational);  // the default
+}
+
+TEST(HalConfig, OnExitNmtAndStopTimeout) {
+  const auto with = [](const std::string& fields) {
+    return parse_hal_config("backend: socketcan\ncanopen:\n" + fields + "drives:\n  - {node_id: 1}\n",
+                            "robot.yaml");
+  };
+  EXPECT_EQ(with("  on_exit_nmt: stopped\n").canopen.on_exit_nmt, ExitNmt::stopped);
+  EXPECT_EQ(with("  on_exit_nmt: reset_communication\n").canopen.on_exit_nmt, ExitNmt::reset_communication);
+  EXPECT_EQ(with("  stop_timeout_ms: 250\n").canopen.stop_timeout_ms, 250);
+  EXPECT_EQ(error_of("backend: socketcan\ncanopen:\n  on_exit_nmt: operational\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:3:16: error: field 'canopen.on_exit_nmt': expected 'pre_operational', 'stopped' or "
+            "'reset_communication' (value 'operational')");
+  EXPECT_EQ(error_of("backend: socketcan\ncanopen:\n  stop_timeout_ms: 0\ndrives:\n  - {node_id: 1}\n"),
+            "robot.yaml:3:20: error: field 'canopen.stop_timeout_ms': out of range 1..65535 (value '0')");
+}
+
 TEST(HalConfig, MissingFileIsAClearError) {
   try {
     load_hal_config("/nonexistent/robot.yaml");

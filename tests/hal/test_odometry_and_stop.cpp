@@ -2,12 +2,14 @@
 // the stop request from another thread (the watchdog's zero command) on both backends,
 // the positioning move, and hal configuration lines for errors found after parsing.
 #include <gtest/gtest.h>
+#include <tasc/hal/canopen/frame_recorder.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
 #include <tasc/hal/canopen_backend.hpp>
 #include <tasc/hal/sim_backend.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <thread>
 #include <vector>
 
@@ -202,6 +204,171 @@ TEST(MoveDrivesTo, ReachesTheTargetOverTheBus) {
   EXPECT_NE(error.find("not within"), std::string::npos) << error;
   EXPECT_FALSE(move_drives_to(r.hw, r.clock, std::vector<double>(3, 0.0), m, error));
   EXPECT_NE(error.find("3 targets for 8 drives"), std::string::npos) << error;
+}
+
+// ----- issue 11: a fault in any phase reaches every drive, and the exit leaves them safe -----
+
+// A clock that injects a drive-side fault at a given time while the backend waits.
+class FaultAt : public Clock {
+ public:
+  explicit FaultAt(canopen::SimulatedDriveSet& d) : d_(d) {}
+  std::int64_t now_ns() override { return now; }
+  void sleep_ns(std::int64_t ns) override {
+    const std::int64_t end = now + ns;
+    while (now < end) {
+      d_.process(now = std::min(end, now + 100'000));
+      if (rec) rec->set_time(now);
+      if (at > 0 && now >= at) {
+        at = 0;
+        injected = now;
+        EXPECT_EQ(d_.command(command, now), "");
+      }
+    }
+  }
+  std::int64_t now = 1'000'000'000, at = 0, injected = 0;
+  std::string command;
+  canopen::RecordingBus* rec = nullptr;  // stamped with the time as it advances
+
+ private:
+  canopen::SimulatedDriveSet& d_;
+};
+
+// The backend (a unique_ptr: the tests destroy it) on recorded in-memory frames.
+struct StopRig {
+  explicit StopRig(const HalConfig& cfg)
+      : c(cfg),
+        net(2),
+        drives(c, net.endpoint(1)),
+        clock(drives),
+        recorder(1 << 20),
+        rbus(net.endpoint(0), recorder) {
+    clock.rec = &rbus;
+    rbus.set_time(clock.now);
+    drives.power_on(clock.now);
+    hw = std::make_unique<CanopenBackend>(c, rbus, clock);
+  }
+  HalConfig c;
+  canopen::InMemoryCanNetwork net;
+  canopen::SimulatedDriveSet drives;
+  FaultAt clock;
+  canopen::FrameRecorder recorder;
+  canopen::RecordingBus rbus;
+  std::unique_ptr<CanopenBackend> hw;
+  std::int64_t period() const { return static_cast<std::int64_t>(c.canopen.sync_period_s * 1e9); }
+  void start() { ASSERT_TRUE(hw->configure() && hw->activate()) << hw->fault().text(); }
+  // The first time at or after t at which every drive got quick stop with zero (-1: never).
+  std::int64_t quick_stop_to_all_after(std::int64_t t) const {
+    std::vector<bool> got(c.drives.size(), false);
+    std::size_t n = 0;
+    for (const auto& x : recorder.frames()) {
+      if (!x.from_master || x.t_ns < t) continue;
+      for (std::size_t i = 0; i < c.drives.size(); ++i)
+        if (x.frame.id == c.drives[i].rpdo1_cob_id) {
+          const auto p = canopen::decode_rpdo1(x.frame);
+          if (p && p->controlword == canopen::kCwQuickStop && p->target_velocity == 0 && !got[i]) {
+            got[i] = true;
+            if (++n == got.size()) return x.t_ns;
+          }
+        }
+    }
+    return -1;
+  }
+  // Frames the master sent from t on: SYNC times.
+  std::vector<std::int64_t> syncs() const {
+    std::vector<std::int64_t> t;
+    for (const auto& x : recorder.frames())
+      if (x.from_master && canopen::is_sync(x.frame, c.canopen.sync_cob_id)) t.push_back(x.t_ns);
+    return t;
+  }
+};
+
+// issue 11: an EMCY from node 3 during the start move; before, move_drives_to returned on
+// the failed read without a write, and the other drives ran on at their last velocity.
+TEST(StartMoveFault, EmcyQuickStopsEveryDriveWithinOneCycle) {
+  for (const std::string command : {"fault 3 0x2310", "heartbeat-stop 3"}) {
+    StopRig r(example("socketcan.yaml"));
+    r.start();
+    const std::vector<double> target(8, 0.5);  // 0.5 s at 1 rad/s: the fault comes mid-move
+    MoveSettings m;
+    m.period_ns = r.period();
+    m.max_velocity.fill(1.0);
+    r.clock.at = r.clock.now + 200'000'000;
+    r.clock.command = command;
+    std::string error;
+    EXPECT_FALSE(move_drives_to(*r.hw, r.clock, target, m, error));
+    EXPECT_EQ(r.hw->state(), LifecycleState::error) << command;
+    const std::int64_t fault_seen = r.clock.injected;
+    ASSERT_GT(fault_seen, 0);
+    const std::int64_t stop = r.quick_stop_to_all_after(fault_seen);
+    ASSERT_GT(stop, 0) << command << ": no quick stop after the fault (" << error << ")";
+    // The EMCY: the next cycle; the heartbeat: its consumer time, then the next cycle.
+    const std::int64_t allowed =
+        (command[0] == 'f' ? 0 : static_cast<std::int64_t>(r.c.canopen.heartbeat_consumer_ms) * 1'000'000) +
+        r.period();
+    EXPECT_LE(stop - fault_seen, allowed) << command;
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(r.hw->master().last_controlword(i), canopen::kCwQuickStop) << i;
+    r.clock.sleep_ns(r.period());  // the SYNC of that write took effect
+    for (int i = 0; i < 8; ++i)
+      EXPECT_EQ(r.drives.drive(i).velocity_rad_s(), 0.0) << command << " drive " << i;
+  }
+}
+
+// issue 11: after a fault the backend leaves every drive quick-stopped, disabled, not
+// consuming the master heartbeat and pre-operational, wherever the program ends -- here by
+// destroying the backend in error (an exception unwinding the run). Before, the master went
+// quiet after its quick stops and every drive raised EMCY 0x8130 (heartbeat lost) later.
+TEST(FaultExit, TheBackendLeavesEveryDriveDisabledAndQuietAfterAFault) {
+  StopRig r(example("socketcan.yaml"));
+  r.start();
+  std::vector<double> v(8, 0.3);
+  for (int k = 0; k < 20; ++k) {
+    r.clock.sleep_ns(r.period());
+    ASSERT_TRUE(r.hw->read(r.clock.now));
+    ASSERT_TRUE(r.hw->write(r.clock.now, v));
+  }
+  r.drives.command("fault 5 0x3210", r.clock.now);
+  r.clock.sleep_ns(r.period());
+  EXPECT_FALSE(r.hw->read(r.clock.now));
+  EXPECT_FALSE(r.hw->write(r.clock.now, v));  // the fault's cycle: quick stop
+  const std::int64_t last_loop_write = r.clock.now;
+  r.hw.reset();  // no deactivate(), no safe_stop(): the destructor is the last line of defence
+  // SYNC went on at the period across the handover into the stop sequence.
+  const auto t = r.syncs();
+  for (std::size_t i = 1; i < t.size(); ++i)
+    if (t[i - 1] >= last_loop_write) {
+      EXPECT_EQ(t[i] - t[i - 1], r.period()) << i;
+    }
+  int emcy_8130 = 0;
+  canopen::CanFrame f;
+  for (int k = 0; k < 3000; ++k) {  // 3 s of the drives alone
+    r.clock.sleep_ns(1'000'000);
+    while (r.net.endpoint(0).receive(f))
+      if (const auto e = canopen::decode_emcy(f); e && e->error_code == 0x8130) ++emcy_8130;
+  }
+  EXPECT_EQ(emcy_8130, 0);
+  for (int i = 0; i < 8; ++i) {
+    const auto s = r.drives.drive(i).state();
+    EXPECT_TRUE(s == canopen::Cia402State::switch_on_disabled || s == canopen::Cia402State::fault) << i;
+    EXPECT_EQ(r.drives.drive(i).nmt(), canopen::NmtState::pre_operational) << i;
+    EXPECT_EQ(r.drives.drive(i).velocity_rad_s(), 0.0) << i;
+  }
+}
+
+// safe_stop() from error keeps the error (recover() is still the way out) and runs the
+// sequence once; from active it is deactivate().
+TEST(FaultExit, SafeStopFromErrorAndFromActive) {
+  StopRig r(example("socketcan.yaml"));
+  r.start();
+  r.hw->request_stop();
+  EXPECT_FALSE(r.hw->read(r.clock.now));
+  EXPECT_TRUE(r.hw->safe_stop());
+  EXPECT_EQ(r.hw->state(), LifecycleState::error);
+  EXPECT_TRUE(r.hw->master().stopped());
+  ASSERT_TRUE(r.hw->recover() && r.hw->configure() && r.hw->activate()) << r.hw->fault().text();
+  EXPECT_TRUE(r.hw->safe_stop());
+  EXPECT_EQ(r.hw->state(), LifecycleState::inactive);
+  r.clock.sleep_ns(r.period());  // the drives take in the NMT command
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(r.drives.drive(i).nmt(), canopen::NmtState::pre_operational) << i;
 }
 
 TEST(HalConfig, ErrorPrefixNamesTheLineOfAField) {

@@ -9,7 +9,7 @@ canopen:
   sync_cob_id: 0x80
   heartbeat_producer_ms: 50  # written to each drive's 0x1017
   heartbeat_consumer_ms: 250  # the master's timeout per drive
-  master_heartbeat_ms: 50    # the master's own heartbeat ...
+  master_heartbeat_ms: 40    # the master's own heartbeat, a multiple of the SYNC period ...
   drive_consumer_ms: 1000    # ... which each drive watches (0x1016:1); covers the pause
                              # between tasc run's start move and its first real-time cycle
                              # (memory lock, prefault, threads: slow in the emulated machine)

@@ -100,6 +100,7 @@ void CanopenMaster::configure(std::int64_t now_ns) {
   send(encode_nmt(NmtCommand::enter_pre_operational, 0));
   phase_ = MasterPhase::configuring;
   started_ = false;
+  stop_step_ = StopStep::none;
   for (auto& d : drives_) {
     d.plan_step = 0;
     d.sdo_attempts = 0;
@@ -108,7 +109,10 @@ void CanopenMaster::configure(std::int64_t now_ns) {
 }
 
 void CanopenMaster::send_sdo(Drive& d, std::int64_t now_ns) {
-  const SdoWrite& w = d.plan[static_cast<std::size_t>(d.plan_step)];
+  send_sdo(d, d.plan[static_cast<std::size_t>(d.plan_step)], now_ns);
+}
+
+void CanopenMaster::send_sdo(Drive& d, const SdoWrite& w, std::int64_t now_ns) {
   send(encode_sdo({SdoKind::download_request, static_cast<std::uint8_t>(d.config.node_id), w.index,
                    w.subindex, w.value, w.size},
                   false));
@@ -121,6 +125,8 @@ void CanopenMaster::start(std::int64_t now_ns, bool reset_faults) {
   send(encode_nmt(NmtCommand::start, 0));
   started_ = true;
   started_ns_ = now_ns;
+  next_master_heartbeat_ns_ = now_ns;  // the first write() sends it; then every period on
+  stop_step_ = StopStep::none;
   phase_ = MasterPhase::enabling;
   for (auto& d : drives_) {
     d.last_heartbeat_ns = now_ns;  // the first heartbeat is due within the consumer time
@@ -145,12 +151,81 @@ void CanopenMaster::reset(std::int64_t now_ns) {
   }
 }
 
-void CanopenMaster::stop(std::int64_t /*now_ns*/) {
-  for (auto& d : drives_) send(encode_rpdo1(d.config.rpdo1_cob_id, {kCwDisableVoltage, 0}));
-  send(encode_sync(bus_config_.sync_cob_id));
-  send(encode_nmt(NmtCommand::stop, 0));
-  phase_ = MasterPhase::idle;
+void CanopenMaster::shutdown(std::int64_t now_ns) {
+  if (stop_step_ != StopStep::none) return;  // under way or done
+  if (!started_) {
+    finish_stop();
+    return;
+  }
+  enter_stop_step(StopStep::quick_stop, now_ns);
+}
+
+void CanopenMaster::enter_stop_step(StopStep s, std::int64_t now_ns) {
+  stop_step_ = s;
+  stop_step_ns_ = now_ns;
+  stop_written_ns_ = -1;
+  if (s != StopStep::consumer_off) return;
+  constexpr SdoWrite off{0x1016, 1, 4, 0};  // CiA 301: consumer heartbeat time 0 = not monitored
+  for (auto& d : drives_) {
+    d.consumer_off = false;
+    d.sdo_attempts = 0;
+    send_sdo(d, off, now_ns);
+  }
+}
+
+void CanopenMaster::finish_stop() {
+  NmtCommand c = NmtCommand::enter_pre_operational;
+  if (bus_config_.on_exit_nmt == ExitNmt::stopped) c = NmtCommand::stop;
+  if (bus_config_.on_exit_nmt == ExitNmt::reset_communication) c = NmtCommand::reset_communication;
+  send(encode_nmt(c, 0));
+  stop_step_ = StopStep::done;
   started_ = false;
+  for (auto& d : drives_) d.sdo_waiting = false;
+  if (phase_ != MasterPhase::fault) phase_ = MasterPhase::idle;
+}
+
+namespace {
+bool quick_stopped(Cia402State s) {
+  return s == Cia402State::quick_stop_active || s == Cia402State::switch_on_disabled ||
+         s == Cia402State::not_ready_to_switch_on || s == Cia402State::fault;
+}
+bool disabled(Cia402State s) {
+  return s == Cia402State::switch_on_disabled || s == Cia402State::not_ready_to_switch_on ||
+         s == Cia402State::fault;
+}
+}  // namespace
+
+void CanopenMaster::progress_stop(std::int64_t now_ns) {
+  const bool timed_out = now_ns - stop_step_ns_ > ms(bus_config_.stop_timeout_ms);
+  bool all = stop_written_ns_ >= 0;  // a state reported after this step's first command
+  switch (stop_step_) {
+    case StopStep::quick_stop:
+    case StopStep::disable:
+      for (const auto& d : drives_)
+        all = all && d.feedback.stamp_ns > stop_written_ns_ &&
+              (stop_step_ == StopStep::quick_stop ? quick_stopped(d.feedback.state)
+                                                  : disabled(d.feedback.state));
+      if (!all && !timed_out) return;
+      if (stop_step_ == StopStep::quick_stop)
+        enter_stop_step(StopStep::disable, now_ns);
+      else if (bus_config_.drive_consumer_ms != 0)
+        enter_stop_step(StopStep::consumer_off, now_ns);
+      else
+        finish_stop();
+      return;
+    case StopStep::consumer_off:
+      all = true;
+      for (auto& d : drives_) {
+        all = all && d.consumer_off;
+        if (!d.consumer_off && d.sdo_waiting && now_ns - d.sdo_sent_ns > ms(bus_config_.sdo_timeout_ms) &&
+            d.sdo_attempts <= bus_config_.sdo_retries)
+          send_sdo(d, {0x1016, 1, 4, 0}, now_ns);
+      }
+      if (all || timed_out) finish_stop();
+      return;
+    case StopStep::none:
+    case StopStep::done: return;
+  }
 }
 
 void CanopenMaster::latch(FaultKind k, int node, std::uint32_t code, std::uint8_t reg, std::int64_t now_ns) {
@@ -229,6 +304,15 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) {
     return;
   }
   if (const auto m = decode_sdo(f, true)) {
+    if (const int t = by_node_[m->node]; t > 0 && stop_step_ == StopStep::consumer_off) {
+      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
+      if (d.sdo_waiting && m->index == 0x1016 && m->subindex == 1 &&
+          (m->kind == SdoKind::download_response || m->kind == SdoKind::abort)) {
+        d.sdo_waiting = false;
+        d.consumer_off = true;  // an abort: that drive does not let it be switched off; nothing more to do
+      }
+      return;
+    }
     if (const int t = by_node_[m->node]; t > 0 && phase_ == MasterPhase::configuring) {
       Drive& d = drives_[static_cast<std::size_t>(t - 1)];
       const SdoWrite& w = d.plan[static_cast<std::size_t>(d.plan_step)];
@@ -293,6 +377,7 @@ void CanopenMaster::read(std::int64_t now_ns) {
   while (bus_.receive(f)) dispatch(f, now_ns);
   if (phase_ == MasterPhase::configuring) progress_sdo(now_ns);
   if (started_) supervise(now_ns);
+  if (stopping()) progress_stop(now_ns);
 }
 
 std::int32_t CanopenMaster::to_counts_per_s(int i, double v) const {
@@ -311,12 +396,14 @@ void CanopenMaster::write(std::int64_t now_ns, std::span<const double> velocity)
     if (!std::isfinite(velocity[i]))
       latch(FaultKind::invalid_command, drives_[i].config.node_id, 0, 0, now_ns);
   reset_edge_ = !reset_edge_;
-  const bool moving = phase_ == MasterPhase::operational;
+  const bool moving = phase_ == MasterPhase::operational && stop_step_ == StopStep::none;
   for (std::size_t i = 0; i < drives_.size(); ++i) {
     Drive& d = drives_[i];
     std::uint16_t cw = kCwQuickStop;
     std::int32_t target = 0;
-    if (phase_ != MasterPhase::fault) {
+    if (stop_step_ == StopStep::disable || stop_step_ == StopStep::consumer_off) {
+      cw = kCwDisableVoltage;
+    } else if (phase_ != MasterPhase::fault && stop_step_ == StopStep::none) {
       cw = controlword_towards_enabled(d.feedback.state, true, reset_edge_);
       if (moving && d.feedback.state == Cia402State::operation_enabled && i < velocity.size())
         target = to_counts_per_s(static_cast<int>(i), velocity[i]);
@@ -325,11 +412,16 @@ void CanopenMaster::write(std::int64_t now_ns, std::span<const double> velocity)
     send(encode_rpdo1(d.config.rpdo1_cob_id, {cw, target}));
     ++d.syncs_without_tpdo;
   }
+  if (stopping() && stop_written_ns_ < 0) stop_written_ns_ = now_ns;
   send(encode_sync(bus_config_.sync_cob_id));
-  if (bus_config_.master_heartbeat_ms > 0 &&
-      now_ns - last_master_heartbeat_ns_ >= ms(bus_config_.master_heartbeat_ms)) {
+  // The heartbeat on its own absolute schedule, sent by the write nearest to each due time
+  // (a multiple of the SYNC period: hal_config); a late cycle does not delay the next one.
+  const std::int64_t hb = ms(bus_config_.master_heartbeat_ms);
+  const auto half_cycle = static_cast<std::int64_t>(bus_config_.sync_period_s * 0.5e9);
+  if (hb > 0 && now_ns + half_cycle >= next_master_heartbeat_ns_) {
     send(encode_heartbeat(static_cast<std::uint8_t>(bus_config_.master_node_id), NmtState::operational));
-    last_master_heartbeat_ns_ = now_ns;
+    next_master_heartbeat_ns_ += hb;
+    if (next_master_heartbeat_ns_ + half_cycle <= now_ns) next_master_heartbeat_ns_ = now_ns + hb;  // skipped
   }
 }
 

@@ -24,6 +24,9 @@ class ConfigError : public std::runtime_error {
 
 enum class BackendKind { sim, socketcan };
 enum class DriveKind { joint, wheel };
+/// The NMT state the master leaves the drives in when it stops (canopen.on_exit_nmt).
+enum class ExitNmt { pre_operational, stopped, reset_communication };
+const char* to_string(ExitNmt e);
 
 struct DriveConfig {
   std::string name;
@@ -45,12 +48,14 @@ struct CanopenConfig {
   std::uint32_t sync_cob_id = 0x80;
   int heartbeat_producer_ms = 20;  // written to every drive's 0x1017
   int heartbeat_consumer_ms = 60;  // the master's timeout per drive
-  int master_heartbeat_ms = 20;    // the master's heartbeat period (0 = off)
-  int drive_consumer_ms = 100;     // written to every drive's 0x1016:1 (0 = off)
+  int master_heartbeat_ms = 20;    // the master's heartbeat period (0 = off), a multiple of the SYNC period
+  int drive_consumer_ms = 100;     // written to every drive's 0x1016:1 (0 = off); > heartbeat + 1 SYNC
   int max_missed_tpdo = 3;         // SYNC periods without a TPDO1 before a fault
   int sdo_timeout_ms = 50;
   int sdo_retries = 2;
   int enable_timeout_ms = 1000;  // from NMT start to every drive operation enabled
+  int stop_timeout_ms = 500;  // the stop sequence: at most this long per step (quick stop, disable, 0x1016)
+  ExitNmt on_exit_nmt = ExitNmt::pre_operational;  // the NMT command that ends the stop sequence
 };
 
 struct HalConfig {

@@ -82,6 +82,15 @@ class RobotHardware {
   bool deactivate();
   /// The only way out of error: back to unconfigured.
   bool recover();
+  /// Stops every drive and leaves the bus in the state the configuration names (not
+  /// real-time), from any state: active -> inactive (deactivate()); error stays error
+  /// (recover() is still the way out); inactive and a half-configured error state get what
+  /// their backend needs (CANopen: the NMT command). For CANopen: quick stop until every
+  /// drive has stopped, disable voltage, heartbeat consumers off, canopen.on_exit_nmt, with
+  /// SYNC and heartbeat going on the cycle's schedule meanwhile. Every exit path of a
+  /// program that ran the drives calls it (the CANopen backend's destructor does too).
+  /// True if the backend completed its stop sequence.
+  bool safe_stop();
   LifecycleState state() const { return state_; }
   const HardwareFault& fault() const { return fault_; }
 
@@ -135,6 +144,8 @@ class RobotHardware {
   /// The stop request reached the cycle thread (state is error already): put the drives
   /// to zero / quick stop on the next write (the default: on_write() in error does that).
   virtual void on_stop_request(std::int64_t /*now_ns*/) {}
+  /// safe_stop() outside active (active: on_deactivate()); the default has nothing to do.
+  virtual bool on_safe_stop() { return true; }
   void set_fault(int drive, std::uint32_t code, const char* message);  // copies, no allocation
   /// Backends with two wheel drives (the last two) call this in their constructor.
   void set_cart(const CartGeometry& g);
@@ -171,8 +182,11 @@ class MonotonicClock : public Clock {
 };
 
 /// A joint-space positioning move (not real-time): every drive at a proportional velocity
-/// towards its target, clamped to its limit, one cycle per period, until all are within
-/// the tolerance (then zero is written once). What a robot does to reach the start pose.
+/// towards its target, clamped to its limit, one cycle per period on an absolute schedule,
+/// until all are within the tolerance (then zero is written once). What a robot does to
+/// reach the start pose. Every failure (a fault in read() or write(), no valid positions,
+/// the timeout) still writes zero in that cycle -- quick stop to every drive once the
+/// hardware is in error -- before it returns; the caller then runs safe_stop().
 struct MoveSettings {
   std::int64_t period_ns = 10'000'000;
   double gain = 4.0;        // 1/s
@@ -181,7 +195,9 @@ struct MoveSettings {
   std::array<double, kMaxDrives> max_velocity{};  // rad/s per drive
 };
 /// False with `error` set on a hardware fault, an invalid reading or the timeout.
+/// last_write_ns (optional): the clock time of the move's last write(), for the caller to
+/// continue the cycle's schedule from it.
 bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> target, const MoveSettings& m,
-                    std::string& error);
+                    std::string& error, std::int64_t* last_write_ns = nullptr);
 
 }  // namespace tasc::hal

@@ -9,6 +9,19 @@
 // or a non-finite command latches a fault in read() (or write(), for a command); the
 // same cycle's write() and every one after it send quick stop (controlword 0x02) with
 // zero velocity to every drive until reset() is called explicitly.
+//
+// Stop sequence (shutdown()): whatever the phase, the master keeps its cycle going (SYNC,
+// its heartbeat, one RPDO per drive every write()) while it quick-stops every drive (0x02)
+// until each reports quick stop active / switch on disabled / fault, then disables the
+// voltage (0x00) until each reports switch on disabled / fault, then switches off every
+// drive's consumer of the master heartbeat (SDO 0x1016:1 = 0, so that no drive raises EMCY
+// 0x8130 when the master goes quiet), then sends the NMT command canopen.on_exit_nmt and
+// goes quiet. Each step ends after canopen.stop_timeout_ms at the latest (a drive that does
+// not answer does not hold the others up).
+//
+// The master heartbeat goes out with the SYNC, on its own absolute schedule (due times
+// start + k * master_heartbeat_ms, sent by the write() nearest to each: the configuration
+// requires a multiple of the SYNC period).
 #pragma once
 
 #include <tasc/hal/canopen/can_bus.hpp>
@@ -91,8 +104,13 @@ class CanopenMaster {
   /// The application's stop: latches a fault (stop_requested), so this cycle's write() and
   /// every one after it send quick stop with zero velocity until reset(). Real-time safe.
   void quick_stop(std::int64_t now_ns) { latch(FaultKind::stop_requested, 0, 0, 0, now_ns); }
-  /// NMT stop for all drives after disabling them (not real-time).
-  void stop(std::int64_t now_ns);
+  /// Begins the stop sequence (above); read()/write() run it, stopping() is true until the
+  /// NMT command went out. A fault latched before or during it stays latched (fault()).
+  /// Without start() (configuration only) only the NMT command is sent.
+  void shutdown(std::int64_t now_ns);
+  bool stopping() const { return stop_step_ != StopStep::none && stop_step_ != StopStep::done; }
+  /// The stop sequence has run to its end (until the next configure()).
+  bool stopped() const { return stop_step_ == StopStep::done; }
 
   /// The cycle, first half: every received frame, then supervision (may latch a fault).
   void read(std::int64_t now_ns);
@@ -115,6 +133,7 @@ class CanopenMaster {
   std::int32_t to_counts_per_s(int i, double rad_per_s) const;
 
  private:
+  enum class StopStep : std::uint8_t { none, quick_stop, disable, consumer_off, done };
   struct Drive {
     DriveConfig config;
     DriveFeedback feedback;
@@ -128,12 +147,17 @@ class CanopenMaster {
     bool have_position = false;
     int syncs_without_tpdo = 0;
     std::uint16_t controlword = 0;
-    bool resetting = false;  // in fault at reset(): its fault statusword is expected until it leaves
+    bool resetting = false;     // in fault at reset(): its fault statusword is expected until it leaves
+    bool consumer_off = false;  // the stop sequence's SDO 0x1016:1 = 0 was answered
   };
   void dispatch(const CanFrame& f, std::int64_t now_ns);
   void supervise(std::int64_t now_ns);
   void progress_sdo(std::int64_t now_ns);
   void send_sdo(Drive& d, std::int64_t now_ns);
+  void send_sdo(Drive& d, const SdoWrite& w, std::int64_t now_ns);
+  void progress_stop(std::int64_t now_ns);
+  void enter_stop_step(StopStep s, std::int64_t now_ns);
+  void finish_stop();
   void latch(FaultKind k, int node, std::uint32_t code, std::uint8_t reg, std::int64_t now_ns);
   bool send(const CanFrame& f);
 
@@ -145,7 +169,10 @@ class CanopenMaster {
   MasterPhase phase_ = MasterPhase::idle;
   Fault fault_;
   int fault_count_ = 0;
-  std::int64_t started_ns_ = 0, last_master_heartbeat_ns_ = 0;
+  std::int64_t started_ns_ = 0, next_master_heartbeat_ns_ = 0;
+  StopStep stop_step_ = StopStep::none;
+  std::int64_t stop_step_ns_ = 0;      // when the current step began
+  std::int64_t stop_written_ns_ = -1;  // the first write() of the current step (-1: none yet)
   bool started_ = false, error_passive_ = false, bus_off_ = false;
   bool reset_edge_ = false;
   int send_failures_ = 0;
