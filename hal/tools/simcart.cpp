@@ -1,8 +1,14 @@
 // tasc-simcart: the simulated cart's CiA 402 drives (joints and wheels, from the hardware
 // configuration) on a CAN interface, with fault injection from the command line
-// (--inject "COMMAND@SECONDS") or the control socket (--control PATH).
+// (--inject "COMMAND@SECONDS", "COMMAND@move+SECONDS", "COMMAND@loop+SECONDS") or the
+// control socket (--control PATH). With --record it keeps every frame on the bus and, at
+// exit, checks what the master did: its heartbeat period, the largest SYNC gap, and after
+// each injected fault the stop sequence (quick stop to every drive within the deadline,
+// disable voltage, the NMT command, no EMCY 0x8130 afterwards).
 #include "control_socket.hpp"
 
+#include <tasc/hal/canopen/frame_recorder.hpp>
+#include <tasc/hal/canopen/protocol.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
 #include <tasc/hal/canopen_backend.hpp>
 #include <tasc/hal/socketcan_bus.hpp>
@@ -23,10 +29,58 @@ volatile std::sig_atomic_t stop_requested = 0;
 void on_signal(int) {
   stop_requested = 1;
 }
+
+using namespace tasc::hal;
+
+// The drives' side of the bus, recorded (frames from the master: received; the drives':
+// sent), and the master's phases seen from the frames: the start move begins with the
+// first non-zero target velocity, the loop with the first non-zero target after a SYNC
+// period in which every target was zero (the end of the move).
+class Tap : public canopen::CanBus {
+ public:
+  Tap(canopen::CanBus& inner, const HalConfig& c, canopen::FrameRecorder* rec)
+      : inner_(inner), c_(c), rec_(rec) {}
+  std::int64_t now = 0, move_ns = -1, loop_ns = -1;
+  bool send(const canopen::CanFrame& f) override {
+    if (rec_) rec_->record(now, f, false);
+    return inner_.send(f);
+  }
+  bool receive(canopen::CanFrame& f) override {
+    if (!inner_.receive(f)) return false;
+    if (rec_) rec_->record(now, f, true);
+    observe(f);
+    return true;
+  }
+
+ private:
+  void observe(const canopen::CanFrame& f) {
+    if (f.error) return;
+    if (canopen::is_sync(f, c_.canopen.sync_cob_id)) {
+      if (move_ns >= 0 && loop_ns < 0 && rpdos_ > 0) {
+        if (!nonzero_) zero_cycle_ = true;
+      }
+      nonzero_ = false, rpdos_ = 0;
+      return;
+    }
+    for (const auto& d : c_.drives)
+      if (f.id == d.rpdo1_cob_id)
+        if (const auto p = canopen::decode_rpdo1(f)) {
+          ++rpdos_;
+          if (p->target_velocity == 0) return;
+          nonzero_ = true;
+          if (move_ns < 0) move_ns = now;
+          if (zero_cycle_ && loop_ns < 0) loop_ns = now;
+        }
+  }
+  canopen::CanBus& inner_;
+  const HalConfig& c_;
+  canopen::FrameRecorder* rec_;
+  bool nonzero_ = false, zero_cycle_ = false;
+  int rpdos_ = 0;
+};
 }  // namespace
 
 int main(int argc, char** argv) {
-  using namespace tasc::hal;
   CLI::App app{"tasc-simcart: simulated CiA 402 drives on a CAN interface"};
   std::string config_path, interface, control = "/tmp/tasc-simcart.sock";
   std::vector<std::string> injections;
@@ -41,30 +95,66 @@ int main(int argc, char** argv) {
       "COMMAND@SECONDS after start, e.g. 'heartbeat-stop 3@5' "
       "(heartbeat-stop N, fault N CODE, tpdo-drop N [COUNT], tpdo-delay N MS, bus-off, clear [N])");
   app.add_option("--duration", duration, "exit after this many seconds (0 = until SIGINT/SIGTERM)");
+  bool record = false;
+  double heartbeat_tolerance = 0.03, max_sync_gap_ms = 0, stop_deadline_ms = -1;
+  app.add_flag("--record", record,
+               "record the bus; at exit check the master's heartbeat, SYNC gaps, stop sequences");
+  app.add_option("--heartbeat-tolerance", heartbeat_tolerance,
+                 "--record: the master heartbeat's median interval within this fraction of its period");
+  app.add_option("--max-sync-gap-ms", max_sync_gap_ms,
+                 "--record: the largest SYNC gap allowed (0: report only)");
+  app.add_option(
+      "--stop-deadline-ms", stop_deadline_ms,
+      "--record: check the stop sequence after each injected fault; quick stop to every drive within "
+      "this after an EMCY (after heartbeat_consumer_ms + this for heartbeat-stop)");
   CLI11_PARSE(app, argc, argv);
   if (no_control) control.clear();
 
   try {
     const HalConfig config = load_hal_config(config_path);
     if (interface.empty()) interface = config.canopen.interface;
-    SocketCanBus bus(interface);
+    SocketCanBus socket(interface);
+    canopen::FrameRecorder recorder(record ? std::size_t{1} << 19 : 0);
+    Tap bus(socket, config, record ? &recorder : nullptr);
     canopen::SimulatedDriveSet drives(config, bus);
+    enum class From { start, move, loop };
     struct Pending {
       std::string command;
       std::int64_t at_ns;
+      From from;
+    };
+    struct Injected {
+      std::string command;
+      std::int64_t t_ns;
     };
     std::vector<Pending> pending;
+    std::vector<Injected> injected;
     for (const auto& s : injections) {
       const auto at = s.rfind('@');
       if (at == std::string::npos)
-        throw std::invalid_argument("--inject '" + s + "': expected COMMAND@SECONDS");
-      pending.push_back({s.substr(0, at), static_cast<std::int64_t>(std::stod(s.substr(at + 1)) * 1e9)});
+        throw std::invalid_argument(
+            "--inject '" + s + "': expected COMMAND@SECONDS, COMMAND@move+SECONDS or COMMAND@loop+SECONDS");
+      std::string when = s.substr(at + 1);
+      From from = From::start;
+      for (const auto& [prefix, f] : {std::pair{"move+", From::move}, std::pair{"loop+", From::loop}})
+        if (when.rfind(prefix, 0) == 0) from = f, when = when.substr(5);
+      double seconds = 0;
+      try {
+        std::size_t used = 0;
+        seconds = std::stod(when, &used);
+        if (used != when.size() || !(seconds >= 0)) throw std::invalid_argument("");
+      } catch (const std::exception&) {
+        throw std::invalid_argument("--inject '" + s + "': '" + s.substr(at + 1) +
+                                    "' is not SECONDS, move+SECONDS or loop+SECONDS (SECONDS >= 0)");
+      }
+      pending.push_back({s.substr(0, at), static_cast<std::int64_t>(seconds * 1e9), from});
     }
     const int control_fd = control.empty() ? -1 : tools::bind_datagram_socket(control);
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
     MonotonicClock clock;
     const std::int64_t t0 = clock.now_ns();
+    bus.now = t0;
     drives.power_on(t0);
     std::cout << "tasc-simcart: " << drives.size() << " drives (nodes";
     for (int i = 0; i < drives.size(); ++i) std::cout << ' ' << drives.drive(i).node();
@@ -73,18 +163,25 @@ int main(int argc, char** argv) {
     while (!stop_requested) {
       const std::int64_t now = clock.now_ns();
       if (duration > 0 && now - t0 > static_cast<std::int64_t>(duration * 1e9)) break;
-      pollfd p[2] = {{bus.fd(), POLLIN, 0}, {control_fd, POLLIN, 0}};
+      pollfd p[2] = {{socket.fd(), POLLIN, 0}, {control_fd, POLLIN, 0}};
       ::poll(p, control_fd >= 0 ? 2 : 1, 1);
-      drives.process(clock.now_ns());
-      for (auto it = pending.begin(); it != pending.end();)
-        if (clock.now_ns() - t0 >= it->at_ns) {
-          const std::string err = drives.command(it->command, clock.now_ns());
-          std::cout << "tasc-simcart: inject '" << it->command << "': " << (err.empty() ? "ok" : err)
-                    << std::endl;
+      bus.now = clock.now_ns();
+      drives.process(bus.now);
+      for (auto it = pending.begin(); it != pending.end();) {
+        const std::int64_t base = it->from == From::start  ? t0
+                                  : it->from == From::move ? bus.move_ns
+                                                           : bus.loop_ns;
+        if (base >= 0 && clock.now_ns() - base >= it->at_ns) {
+          bus.now = clock.now_ns();
+          const std::string err = drives.command(it->command, bus.now);
+          std::cout << "tasc-simcart: inject '" << it->command << "' at " << (bus.now - t0) * 1e-9
+                    << " s: " << (err.empty() ? "ok" : err) << std::endl;
+          if (err.empty()) injected.push_back({it->command, bus.now});
           it = pending.erase(it);
         } else {
           ++it;
         }
+      }
       if (control_fd >= 0 && (p[1].revents & POLLIN)) {
         char buf[512];
         sockaddr_un from{};
@@ -114,7 +211,42 @@ int main(int argc, char** argv) {
       std::cout << line << '\n';
     }
     std::cout << "tasc-simcart: stopped" << std::endl;
-    return 0;
+    if (!record) return 0;
+    // What the master did, from the recorded bus.
+    int failed = 0;
+    const auto report = [&](const canopen::CheckResult& r) {
+      std::cout << (r.ok ? "PASS " : "FAIL ") << r.name << ": " << r.detail << std::endl;
+      failed += r.ok ? 0 : 1;
+    };
+    const auto& frames = recorder.frames();
+    std::cout << "tasc-simcart: " << frames.size() << " frames recorded (" << recorder.dropped()
+              << " dropped)"
+              << (bus.move_ns >= 0 ? ", start move at " + std::to_string((bus.move_ns - t0) * 1e-9) + " s"
+                                   : "")
+              << (bus.loop_ns >= 0 ? ", loop at " + std::to_string((bus.loop_ns - t0) * 1e-9) + " s" : "")
+              << std::endl;
+    if (config.canopen.master_heartbeat_ms > 0)
+      report(canopen::check_master_heartbeat_period(frames, config, heartbeat_tolerance));
+    canopen::CheckResult gap =
+        canopen::check_max_sync_gap(frames, config, static_cast<std::int64_t>(max_sync_gap_ms * 1e6));
+    if (max_sync_gap_ms > 0)
+      report(gap);
+    else
+      std::cout << "INFO " << gap.name << ": " << gap.detail << std::endl;
+    if (stop_deadline_ms >= 0)
+      for (const auto& i : injected) {
+        if (i.command.rfind("fault", 0) != 0 && i.command.rfind("heartbeat-stop", 0) != 0) continue;
+        const double deadline_ms =
+            stop_deadline_ms + (i.command[0] == 'h' ? config.canopen.heartbeat_consumer_ms : 0);
+        report(canopen::check_stop_sequence(frames, config, "stop sequence after '" + i.command + "'", i.t_ns,
+                                            static_cast<std::int64_t>(deadline_ms * 1e6)));
+      }
+    if (stop_deadline_ms >= 0 && injected.empty()) {
+      std::cout << "FAIL stop sequence: nothing was injected" << std::endl;
+      ++failed;
+    }
+    std::cout << (failed ? "FAIL" : "PASS") << " tasc-simcart checks: " << failed << " failed" << std::endl;
+    return failed ? 3 : 0;
   } catch (const std::exception& e) {
     std::cerr << "tasc-simcart: " << e.what() << std::endl;
     return 2;

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <thread>
+#include <vector>
 
 namespace {
 
@@ -82,6 +83,63 @@ TEST(ClosedLoopHardware, WatchdogZeroIsTheHardwaresStopRequest) {
   ASSERT_EQ(r.hardware.drive_positions.size(), 8u);
   for (int i = 0; i < 8; ++i)
     EXPECT_EQ(r.hardware.drive_positions[static_cast<size_t>(i)], HangingSim::frozen[i]) << i;
+}
+
+// A sim that runs on CLOCK_MONOTONIC like a bus and answers late (its first readings are
+// not fresh), recording the time of every write: the hardware's view of the SYNC schedule.
+class BusLikeSim : public tasc::hal::SimBackend {
+ public:
+  using SimBackend::SimBackend;
+  bool needs_monotonic_time() const override { return true; }
+  tasc::hal::DriveFeedback drive(int i) const override {
+    tasc::hal::DriveFeedback f = SimBackend::drive(i);
+    f.valid = f.valid && reads > 3;
+    return f;
+  }
+  static inline int reads = 0;
+  static inline std::vector<std::int64_t> writes;
+
+ protected:
+  bool on_read(std::int64_t now_ns) override {
+    ++reads;
+    return SimBackend::on_read(now_ns);
+  }
+  bool on_write(std::int64_t now_ns, std::span<const double> v) override {
+    if (writes.size() < writes.capacity()) writes.push_back(now_ns);
+    return SimBackend::on_write(now_ns, v);
+  }
+};
+
+std::unique_ptr<tasc::hal::RobotHardware> open_bus_like(const RunSettings&, const RobotLayout& l) {
+  return std::make_unique<BusLikeSim>(tasc::hal::SimulatedRobotConfig{
+      .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track});
+}
+
+// issue 11: the bus fell silent between the start phase and the first real-time cycle (the
+// runner's set-up -- memory lock, prefault, threads -- ran in between). Now the set-up runs
+// before the hardware starts and the first period follows the last start-phase write by
+// exactly one period: the write times (what a bus sends SYNC at) never leave a gap longer
+// than a period across the handover. Margin: the kernel's start after the last start-phase
+// write must take less than the period (100 ms here; it takes about a millisecond), else one
+// more zero cycle goes out and the gap is that time.
+TEST(ClosedLoopHardware, NoGapInTheWritesAcrossTheHandoverToTheLoop) {
+  BusLikeSim::writes.reserve(1000);
+  RunSettings s;
+  s.seconds = 0.5;
+  s.rate = 10;
+  s.log_rate = 10;
+  s.realtime = true;
+  s.rt.warn = false;
+  const RunResult r = tasc::runtime::ClosedLoop<Rosta>(s, &open_bus_like).run();
+  const auto& w = BusLikeSim::writes;
+  ASSERT_GE(w.size(), 8u);  // start-phase zero writes (not fresh), then the loop's
+  const std::int64_t period = 100'000'000;
+  for (std::size_t i = 1; i < w.size(); ++i) {
+    EXPECT_GT(w[i] - w[i - 1], 0) << i;
+    EXPECT_LE(w[i] - w[i - 1], period) << "a gap of " << (w[i] - w[i - 1]) * 1e-6 << " ms before write " << i;
+  }
+  EXPECT_GE(r.cycles, 1);
+  EXPECT_GT(w.size(), 3u + static_cast<std::size_t>(r.cycles) - 1);  // the loop's writes are in
 }
 
 TEST(ClosedLoopHardware, HalConfigWithoutLoaderSupportIsAnError) {

@@ -74,4 +74,55 @@ TEST(FrameChecks, FaultReaction) {
   EXPECT_FALSE(check_fault_reaction(none, c, "x", 1, 5, 10).ok);  // drive 2 was never stopped
 }
 
+// issue 11's HIL checks (tasc-simcart --record).
+TEST(FrameChecks, StopSequence) {
+  const HalConfig c = two();
+  const auto rpdo = [](std::int64_t t, std::uint32_t id, std::uint16_t cw) {
+    return m(t, encode_rpdo1(id, {cw, 0}));
+  };
+  std::vector<RecordedFrame> r{m(0, encode_rpdo1(0x201, {0x0F, 100})),
+                               m(0, encode_rpdo1(0x202, {0x0F, 100})),
+                               d(1, encode_emcy({1, 0x2310, 1, {}})),
+                               rpdo(2, 0x201, 0x02),
+                               rpdo(2, 0x202, 0x02),
+                               rpdo(4, 0x201, 0x00),
+                               rpdo(4, 0x202, 0x00),
+                               m(6, encode_nmt(NmtCommand::enter_pre_operational, 0))};
+  const auto ok = check_stop_sequence(r, c, "x", 1, 5);
+  EXPECT_TRUE(ok.ok) << ok.detail;
+  // The master of issue 11: quick stops, then silence (no disable, no NMT).
+  const std::vector<RecordedFrame> quiet(r.begin(), r.begin() + 5);
+  EXPECT_FALSE(check_stop_sequence(quiet, c, "x", 1, 5).ok);
+  auto no_nmt = r;
+  no_nmt.pop_back();
+  EXPECT_FALSE(check_stop_sequence(no_nmt, c, "x", 1, 5).ok);
+  auto wrong = r;
+  wrong.back() = m(6, encode_nmt(NmtCommand::stop, 0));  // not canopen.on_exit_nmt
+  EXPECT_FALSE(check_stop_sequence(wrong, c, "x", 1, 5).ok);
+  auto after = r;
+  after.push_back(m(8, encode_sync()));  // the master goes on after its NMT command
+  EXPECT_FALSE(check_stop_sequence(after, c, "x", 1, 5).ok);
+  auto lost = r;
+  lost.push_back(d(1000, encode_emcy({2, 0x8130, 0x11, {}})));  // a drive still watching
+  const auto l = check_stop_sequence(lost, c, "x", 1, 5);
+  EXPECT_FALSE(l.ok);
+  EXPECT_NE(l.detail.find("0x8130"), std::string::npos) << l.detail;
+  EXPECT_FALSE(check_stop_sequence(r, c, "x", 1, 0).ok);  // the quick stop too late
+}
+
+TEST(FrameChecks, MasterHeartbeatPeriodAndSyncGap) {
+  const HalConfig c = two();  // master 127, 20 ms heartbeat, 2 ms SYNC
+  std::vector<RecordedFrame> r;
+  for (int k = 0; k < 50; ++k) r.push_back(m(k * 20'000'000, encode_heartbeat(127, NmtState::operational)));
+  EXPECT_TRUE(check_master_heartbeat_period(r, c, 0.03).ok);
+  std::vector<RecordedFrame> slow;  // 60 ms medians for 50 ms (issue 11) scaled: 24 ms for 20
+  for (int k = 0; k < 50; ++k)
+    slow.push_back(m(k * 24'000'000, encode_heartbeat(127, NmtState::operational)));
+  EXPECT_FALSE(check_master_heartbeat_period(slow, c, 0.03).ok);
+  std::vector<RecordedFrame> s;
+  for (int k = 0; k < 50; ++k) s.push_back(m(k * 2'000'000 + (k >= 25 ? 150'000'000 : 0), encode_sync()));
+  EXPECT_FALSE(check_max_sync_gap(s, c, 100'000'000).ok);
+  EXPECT_TRUE(check_max_sync_gap(s, c, 160'000'000).ok);
+}
+
 }  // namespace

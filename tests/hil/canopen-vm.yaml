@@ -9,9 +9,8 @@ canopen:
   heartbeat_producer_ms: 50  # written to each drive's 0x1017
   heartbeat_consumer_ms: 250  # the master's timeout per drive
   master_heartbeat_ms: 50    # the master's own heartbeat ...
-  drive_consumer_ms: 1000    # ... which each drive watches (0x1016:1); covers the pause
-                             # between tasc run's start move and its first real-time cycle
-                             # (memory lock, prefault, threads: slow in the emulated machine)
+  drive_consumer_ms: 1000    # ... which each drive watches (0x1016:1); generous: a vCPU
+                             # starved by a loaded host is not a dead master
   max_missed_tpdo: 10        # 100 ms: survives a starved vCPU on a loaded host
   sdo_timeout_ms: 200
   sdo_retries: 2

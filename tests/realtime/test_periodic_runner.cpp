@@ -111,6 +111,43 @@ std::uint64_t flagged_overruns(const TestApp& app, std::uint64_t cycles) {
   return n;
 }
 
+// prepare() / start_at(): the set-up's time falls before t0, period 0 is scheduled at t0
+// exactly (a bus continues its schedule from the last command before the loop), and a
+// prepared runner that never starts ends cleanly.
+TEST(PeriodicRunner, StartAtSchedulesPeriodZeroAtTheGivenTime) {
+  constexpr std::int64_t T = 2 * kMs;
+  {
+    TestApp app(5);
+    PeriodicRunner<TestApp> runner(app, settings(T, 5));
+    runner.prepare();
+    EXPECT_EQ(runner.cycles(), 0u);  // the threads wait
+    const std::int64_t t0 = monotonic_ns() + 5 * kMs;
+    runner.start_at(t0);
+    runner.wait();
+    EXPECT_EQ(runner.t0_ns(), t0);
+    ASSERT_EQ(runner.cycles(), 5u);
+    for (std::uint64_t c = 0; c < 5; ++c)
+      EXPECT_EQ(app.timing[c].scheduled_ns, t0 + static_cast<std::int64_t>(app.timing[c].period) * T);
+    EXPECT_EQ(app.timing[0].period, 0u);
+    EXPECT_GE(app.app_start[0], t0);
+    EXPECT_THROW(runner.start_at(t0), std::logic_error);
+  }
+  {
+    TestApp app(3);
+    PeriodicRunner<TestApp> runner(app, settings(T, 3));
+    runner.prepare();
+    const std::int64_t t0 = monotonic_ns() - kMs;  // already past: period 0 at once
+    runner.start_at(t0);
+    runner.wait();
+    EXPECT_EQ(app.timing[0].scheduled_ns, t0);
+  }
+  {
+    TestApp app(3);
+    PeriodicRunner<TestApp> runner(app, settings(T, 3));
+    runner.prepare();
+  }  // destroyed without start_at(): no cycle, no hang
+}
+
 TEST(PeriodicRunner, OverrunIsCountedAndSkipPolicyWaitsForTheNextPeriod) {
   constexpr std::uint64_t n = 20;
   TestApp app(n);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace tasc::hal::canopen {
 
@@ -173,6 +174,108 @@ CheckResult check_fault_reaction(const std::vector<RecordedFrame>& r, const HalC
   res.detail = fmt("quick stop to all drives %.2f ms after the injection (deadline %.2f ms), ", latency * 1e3,
                    static_cast<double>(deadline_ns) * 1e-6) +
                fmt("%.0f commands after it, all zero / not enabling", after);
+  return res;
+}
+
+CheckResult check_master_heartbeat_period(const std::vector<RecordedFrame>& r, const HalConfig& c,
+                                          double tolerance) {
+  CheckResult res{"master heartbeat period", false, ""};
+  const std::uint32_t id = kHeartbeatBase + static_cast<std::uint32_t>(c.canopen.master_node_id);
+  const double period = c.canopen.master_heartbeat_ms * 1e-3;
+  std::vector<double> dts;
+  std::int64_t last = -1;
+  double worst = 0;
+  for (const auto& x : r) {
+    if (!x.from_master || x.frame.error || x.frame.id != id || x.frame.len != 1) continue;
+    if (last >= 0) {
+      dts.push_back(static_cast<double>(x.t_ns - last) * 1e-9);
+      worst = std::max(worst, dts.back());
+    }
+    last = x.t_ns;
+  }
+  const int n = static_cast<int>(dts.size());
+  if (n < 10) {
+    res.detail = fmt("only %.0f heartbeat intervals recorded", n);
+    return res;
+  }
+  std::nth_element(dts.begin(), dts.begin() + n / 2, dts.end());
+  const double median = dts[static_cast<std::size_t>(n / 2)];
+  res.ok = std::abs(median - period) <= tolerance * period;
+  res.detail = fmt("median %.3f ms for %.0f ms configured, ", median * 1e3, period * 1e3) +
+               fmt("longest %.3f ms, %.0f intervals", worst * 1e3, n) +
+               fmt(" (allowed +-%.0f %%)", tolerance * 100);
+  return res;
+}
+
+CheckResult check_max_sync_gap(const std::vector<RecordedFrame>& r, const HalConfig& c,
+                               std::int64_t max_gap_ns) {
+  CheckResult res{"largest SYNC gap", false, ""};
+  std::int64_t last = -1, worst = 0, at = 0;
+  int n = 0;
+  for (const auto& x : r) {
+    if (!x.from_master || !is_sync(x.frame, c.canopen.sync_cob_id)) continue;
+    if (last >= 0 && x.t_ns - last > worst) worst = x.t_ns - last, at = last;
+    last = x.t_ns;
+    ++n;
+  }
+  res.ok = n >= 10 && worst <= max_gap_ns;
+  res.detail =
+      fmt("%.3f ms (from %.6f s), ", static_cast<double>(worst) * 1e-6, static_cast<double>(at) * 1e-9) +
+      fmt("bound %.3f ms, %.0f SYNCs", static_cast<double>(max_gap_ns) * 1e-6, n);
+  return res;
+}
+
+CheckResult check_stop_sequence(const std::vector<RecordedFrame>& r, const HalConfig& c,
+                                const std::string& name, std::int64_t t_fault, std::int64_t deadline_ns) {
+  constexpr std::int64_t kEnd = std::numeric_limits<std::int64_t>::max();
+  CheckResult reaction = check_fault_reaction(r, c, name, t_fault, deadline_ns, kEnd);
+  CheckResult res{name, false, reaction.detail};
+  if (!reaction.ok) return res;
+  const std::size_t n = c.drives.size();
+  std::vector<bool> disabled(n, false);
+  std::size_t count = 0;
+  std::int64_t t_disabled = -1, t_nmt = -1, t_8130 = -1;
+  int after_nmt = 0;
+  NmtCommand want = NmtCommand::enter_pre_operational;
+  if (c.canopen.on_exit_nmt == ExitNmt::stopped) want = NmtCommand::stop;
+  if (c.canopen.on_exit_nmt == ExitNmt::reset_communication) want = NmtCommand::reset_communication;
+  for (const auto& x : r) {
+    if (x.t_ns < t_fault) continue;
+    if (!x.from_master) {
+      if (const auto e = decode_emcy(x.frame); e && e->error_code == 0x8130 && t_8130 < 0) t_8130 = x.t_ns;
+      continue;
+    }
+    if (t_nmt >= 0) {
+      if (drive_of_rpdo(c, x.frame) >= 0 || is_sync(x.frame, c.canopen.sync_cob_id)) ++after_nmt;
+      continue;
+    }
+    if (const int i = drive_of_rpdo(c, x.frame); i >= 0) {
+      const auto p = decode_rpdo1(x.frame);
+      if (p && p->controlword == kCwDisableVoltage && !disabled[static_cast<std::size_t>(i)]) {
+        disabled[static_cast<std::size_t>(i)] = true;
+        if (++count == n) t_disabled = x.t_ns;
+      }
+    }
+    if (const auto m = decode_nmt(x.frame); m && t_disabled >= 0 && m->command == want && m->node == 0)
+      t_nmt = x.t_ns;
+  }
+  if (t_disabled < 0) {
+    res.detail += "; no disable voltage (0x00) to every drive";
+  } else if (t_nmt < 0) {
+    res.detail += fmt("; every drive disabled at +%.2f ms, but no NMT ",
+                      static_cast<double>(t_disabled - t_fault) * 1e-6) +
+                  to_string(c.canopen.on_exit_nmt);
+  } else {
+    res.ok = after_nmt == 0 && t_8130 < 0;
+    res.detail +=
+        fmt("; every drive disabled at +%.2f ms, NMT ", static_cast<double>(t_disabled - t_fault) * 1e-6) +
+        to_string(c.canopen.on_exit_nmt) +
+        fmt(" at +%.2f ms, %.0f RPDO/SYNC after it", static_cast<double>(t_nmt - t_fault) * 1e-6, after_nmt);
+  }
+  res.detail += t_8130 >= 0 ? fmt("; EMCY 0x8130 (heartbeat lost) at +%.2f ms",
+                                  static_cast<double>(t_8130 - t_fault) * 1e-6)
+                            : std::string("; no EMCY 0x8130");
+  if (t_8130 >= 0) res.ok = false;
   return res;
 }
 

@@ -166,6 +166,11 @@ class PeriodicRunner {
   ~PeriodicRunner() {
     if (started_ && !joined_) {
       request_stop();
+      if (prepared_ && !released_) {  // prepared, never started: let the threads see the stop
+        released_ = true;
+        go_.store(true, std::memory_order_release);
+        go_.notify_all();
+      }
       try {
         wait();
       } catch (...) {
@@ -177,6 +182,16 @@ class PeriodicRunner {
   /// scheduling), then the first cycle is scheduled one period from now. Returns once the
   /// cycle thread runs. Prints one line on stderr if something requested was not granted.
   void start() {
+    prepare();
+    start_at(0);
+  }
+
+  /// start() in two steps, so that slow set-up does not fall between the last command of a
+  /// phase before the loop and the loop's first (a bus must not fall silent): prepare()
+  /// does the set-up and returns with the threads waiting; start_at(t0) lets them go with
+  /// period 0 at t0 (CLOCK_MONOTONIC; 0: one period from now). A t0 already past runs
+  /// period 0 at once, and the schedule stays t0 + k * period.
+  void prepare() {
     if (started_) throw std::logic_error("PeriodicRunner: start() twice");
     started_ = true;
     grant_.is_root = geteuid() == 0;
@@ -205,6 +220,14 @@ class PeriodicRunner {
         std::fprintf(stderr, "tasc realtime: running without part of the real-time set-up: %s%s\n",
                      denied.c_str(), grant_.is_root ? "" : " (not root)");
     }
+    prepared_ = true;
+  }
+
+  void start_at(std::int64_t t0_ns) {
+    if (!prepared_ || released_)
+      throw std::logic_error("PeriodicRunner: start_at() without prepare(), or twice");
+    released_ = true;
+    requested_t0_ = t0_ns;
     go_.store(true, std::memory_order_release);
     go_.notify_all();
   }
@@ -213,6 +236,7 @@ class PeriodicRunner {
   /// exception that escaped the App on the cycle thread.
   void wait() {
     if (!started_ || joined_) return;
+    if (prepared_ && !released_) throw std::logic_error("PeriodicRunner: wait() before start_at()");
     pthread_join(cycle_thread_, nullptr);
     monitor_stop_.store(true, std::memory_order_release);
     if (s_.io_deadline_ns > 0) pthread_join(monitor_thread_, nullptr);
@@ -329,7 +353,7 @@ class PeriodicRunner {
 
   void loop() {
     const std::int64_t T = s_.period_ns, deadline = s_.io_deadline_ns;
-    const std::int64_t t0 = monotonic_ns() + T;
+    const std::int64_t t0 = requested_t0_ != 0 ? requested_t0_ : monotonic_ns() + T;
     t0_.store(t0, std::memory_order_release);
     std::uint64_t k = 0, cycle = 0, previous = 0;
     CycleTiming& t = timing_;
@@ -448,7 +472,8 @@ class PeriodicRunner {
   CycleTiming timing_;
   RealtimeGrant grant_;
   pthread_t cycle_thread_{}, monitor_thread_{};
-  bool started_ = false, joined_ = false;
+  bool started_ = false, joined_ = false, prepared_ = false, released_ = false;
+  std::int64_t requested_t0_ = 0;  // written before go_ is released, read after
   std::exception_ptr error_;
   std::atomic<int> ready_{0};
   std::atomic<bool> go_{false}, stop_{false}, monitor_stop_{false}, finished_{false};

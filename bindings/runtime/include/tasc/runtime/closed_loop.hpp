@@ -29,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -103,17 +104,24 @@ class ClosedLoop {
   /// the real-time section of each cycle (tests: allocation counting, RealtimeSanitizer).
   template <class Hooks = realtime::DefaultCycleHooks>
   RunResult run_realtime() {
-    auto w = std::make_unique<World>(s_, open_);
-    Cycle app(*w);
     realtime::RunnerSettings rs;
     rs.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s_.rate));
-    rs.periods = static_cast<std::uint64_t>(w->cycles) + 1;  // periods 0..cycles, as in run_fast
     rs.overrun = s_.overrun;
     rs.ring_capacity = s_.ring_capacity;
     rs.io_deadline_ns = static_cast<std::int64_t>(std::llround(s_.watchdog_deadline * 1e9));
     rs.rt = s_.rt;
-    auto runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(app, rs);
-    if (s_.telemetry) s_.telemetry->begin(w->loop_layout());
+    std::unique_ptr<Cycle> app;
+    std::unique_ptr<realtime::PeriodicRunner<Cycle, Hooks>> runner;
+    // The real-time set-up (memory lock, prefault, threads), the telemetry's start, before the
+    // hardware starts: the loop's first period then follows the start phase's last write by
+    // one period, the bus never falls silent between them (World::hand_over()).
+    auto w = std::make_unique<World>(s_, open_, [&](World& world) {
+      rs.periods = static_cast<std::uint64_t>(world.cycles) + 1;  // periods 0..cycles, as in run_fast
+      app = std::make_unique<Cycle>(world);
+      runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(*app, rs);
+      if (s_.telemetry) s_.telemetry->begin(world.loop_layout());
+      runner->prepare();
+    });
 
     // The non-real-time consumer: time-series rows from the ring, decimated by period.
     std::atomic<bool> consumer_failed{false}, producer_done{false};
@@ -126,12 +134,17 @@ class ClosedLoop {
       }
     });
     try {
-      runner->start();
+      runner->start_at(w->hand_over());
       runner->wait();
     } catch (...) {
       runner->request_stop();
+      try {
+        runner->wait();  // the cycle thread is off the hardware before it is stopped
+      } catch (...) {
+      }
       producer_done.store(true, std::memory_order_release);
       logger.join();
+      w->hw->safe_stop();
       throw;
     }
     producer_done.store(true, std::memory_order_release);  // every record is in the ring
@@ -155,7 +168,19 @@ class ClosedLoop {
  private:
   // ----- the simulated cell and the kernel, built before the first cycle --------------------
   struct World {
-    World(const RunSettings& settings, OpenHardware open) : s(settings) { build(open); }
+    /// before_hardware: called once the kernel and the logging are set up, right before the
+    /// hardware starts (run_realtime: the runner's set-up). A failure after the hardware
+    /// started stops it (safe_stop) before the exception leaves.
+    World(const RunSettings& settings, OpenHardware open,
+          const std::function<void(World&)>& before_hardware = {})
+        : s(settings) {
+      try {
+        build(open, before_hardware);
+      } catch (...) {
+        if (hw) hw->safe_stop();
+        throw;
+      }
+    }
 
     const RunSettings& s;
     VectorP P = Task::default_parameters();
@@ -164,9 +189,10 @@ class ClosedLoop {
     VectorY targets;
     std::unique_ptr<hal::RobotHardware> hw;
     hal::MonotonicClock clock;
-    bool monotonic = false;   // the hardware runs on CLOCK_MONOTONIC (a bus), else on simulated time
-    bool hw_ok = true;        // the last hardware read succeeded
-    std::int64_t now_ns = 0;  // the time of this cycle's read, for its write
+    bool monotonic = false;          // the hardware runs on CLOCK_MONOTONIC (a bus), else on simulated time
+    bool hw_ok = true;               // the last hardware read succeeded
+    std::int64_t now_ns = 0;         // the time of this cycle's read, for its write
+    std::int64_t last_write_ns = 0;  // the start phase's last hardware write (CLOCK_MONOTONIC; a bus)
     std::unique_ptr<SimulatedSensors<Task>> sensors;
     std::vector<std::vector<bool>> blind;
     std::unique_ptr<Kernel> kernel;
@@ -216,10 +242,18 @@ class ClosedLoop {
       if (nd != na)
         throw std::invalid_argument("run: the hardware has " + std::to_string(nd) + " drives, the task " +
                                     std::to_string(na) + " commands");
-      if (!hw->configure() || !hw->activate())
+      if (!hw->configure() || !hw->activate())  // each stops the drives itself on a failure
         throw std::runtime_error("run: the hardware did not start: " + hw->fault().text());
       const std::int64_t t0 = monotonic ? clock.now_ns() : 0;
-      if (!hw->read(t0)) throw std::runtime_error("run: hardware: " + hw->fault().text());
+      const std::int64_t period = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
+      const std::vector<double> zero(static_cast<size_t>(nd), 0.0);
+      // A failure in the start phase: this cycle's write (quick stop once in error) first.
+      const auto fail = [&](std::int64_t now, const std::string& what) {
+        hw->write(now, zero);
+        throw std::runtime_error(what);
+      };
+      last_write_ns = t0;  // activate() cycled until now
+      if (!hw->read(t0)) fail(t0, "run: hardware: " + hw->fault().text());
       std::vector<double> target(static_cast<size_t>(nd), 0.0);
       for (size_t k = 0; k < free.size(); ++k) target[k] = q_start[free[k]];
       if (!hw->set_initial_positions(target)) {
@@ -229,22 +263,25 @@ class ClosedLoop {
         m.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
         for (int j = 0; j < nd; ++j) m.max_velocity[static_cast<size_t>(j)] = 0.5 * ks.max_velocity[j];
         std::string error;
-        if (!hal::move_drives_to(*hw, clock, target, m, error))
-          throw std::runtime_error("run: moving to the start pose: " + error);
+        if (!hal::move_drives_to(*hw, clock, target, m, error, &last_write_ns))
+          throw std::runtime_error("run: moving to the start pose: " + error);  // it wrote zero / quick stop
         result.hardware.start_move_seconds = static_cast<double>(clock.now_ns() - t0) * 1e-9;
       }
-      // A bus answers each SYNC a little later: cycle (zero) until a fresh reading of every drive.
-      const std::vector<double> zero(static_cast<size_t>(nd), 0.0);
+      // A bus answers each SYNC a little later: cycle (zero) until a fresh reading of every
+      // drive, on the period's schedule (a bus: every cycle writes, SYNC and heartbeat go on).
       for (int k = 0;; ++k) {
-        now_ns = monotonic ? clock.now_ns() : 0;
-        if (!hw->read(now_ns)) throw std::runtime_error("run: hardware: " + hw->fault().text());
+        now_ns = 0;
+        if (monotonic)
+          clock.sleep_until_ns(now_ns = last_write_ns + period);  // the schedule's time, as the loop's
+        if (!hw->read(now_ns)) fail(now_ns, "run: hardware: " + hw->fault().text());
         bool fresh = true;
         for (int j = 0; j < nd; ++j) fresh = fresh && hw->drive(j).valid;
-        if (fresh) break;
-        if (k == 50)
-          throw std::runtime_error("run: the hardware gave no valid drive positions in 50 periods");
+        if (fresh && !monotonic) break;
+        if (!fresh && k == 50) fail(now_ns, "run: the hardware gave no valid drive positions in 50 periods");
         hw->write(now_ns, zero);
-        clock.sleep_ns(static_cast<std::int64_t>(std::llround(1e9 / s.rate)));
+        last_write_ns = now_ns;
+        if (fresh) break;
+        if (!monotonic) clock.sleep_ns(period);
       }
       if constexpr (Task::has_differential_drive) {
         const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
@@ -254,15 +291,35 @@ class ClosedLoop {
       }
     }
 
-    /// After the last cycle (not real-time): the drives disabled, the last readings kept.
+    /// Right before the loop's first cycle (run_realtime): its time on CLOCK_MONOTONIC, one
+    /// period after the start phase's last write; 0 (one period from now) without a bus. If
+    /// the set-up after that write (the kernel's start) took longer than a period, one more
+    /// zero cycle goes out now, so that the bus never falls silent for more than a period
+    /// plus the kernel's start.
+    std::int64_t hand_over() {
+      if (!monotonic) return 0;
+      const std::int64_t period = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
+      if (const std::int64_t now = clock.now_ns(); now >= last_write_ns + period) {
+        std::fill(drive_cmd.begin(), drive_cmd.end(), 0.0);
+        const bool ok = hw->read(now);
+        hw->write(now, drive_cmd);  // zero, or quick stop after a fault
+        last_write_ns = now;
+        if (!ok) throw std::runtime_error("run: hardware: " + hw->fault().text());
+      }
+      return last_write_ns + period;
+    }
+
+    /// After the last cycle (not real-time): the drives stopped (safe_stop: for a bus quick
+    /// stop, disable voltage, heartbeat consumers off and the configured NMT state, after a
+    /// fault too), the last readings kept.
     void stop_hardware() {
       for (int i = 0; i < hw->drive_count(); ++i)
         result.hardware.drive_positions.push_back(hw->drive(i).position);
       if (hw->fault().active) result.hardware.fault = hw->fault().text();
-      if (hw->state() == hal::LifecycleState::active) hw->deactivate();
+      hw->safe_stop();
     }
 
-    void build(OpenHardware open) {
+    void build(OpenHardware open, const std::function<void(World&)>& before_hardware) {
       const auto& info = Task::info();
       result.task = info.name;
       dt = 1.0 / s.rate;
@@ -360,7 +417,6 @@ class ClosedLoop {
         ks.estimator.measurement_std[i] =
             std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);
       kernel = std::make_unique<Kernel>(ks);
-      start_hardware(open, q_start, ks);
 
       // Logging, preallocated.
       column_names(result, subset);
@@ -372,6 +428,8 @@ class ClosedLoop {
       ever_inside.assign(ny, false);
       drive_cmd.assign(static_cast<size_t>(na), 0.0);
 
+      if (before_hardware) before_hardware(*this);
+      start_hardware(open, q_start, ks);
       q = read_q(*hw, free);
       if (!sensors->measure(q, in.z, in.valid))
         throw std::runtime_error("run: the true features cannot be computed");

@@ -81,4 +81,19 @@ CheckResult check_fault_reaction(const std::vector<RecordedFrame>& r, const HalC
                                  const std::string& name, std::int64_t t_inject, std::int64_t deadline_ns,
                                  std::int64_t t_until);
 
+/// The master's heartbeat (0x700 + master_node_id): the median interval within
+/// tolerance (fraction) of canopen.master_heartbeat_ms.
+CheckResult check_master_heartbeat_period(const std::vector<RecordedFrame>& r, const HalConfig& c,
+                                          double tolerance);
+/// The longest interval between two SYNCs of the master, at most max_gap_ns (the handovers:
+/// enable -> start move -> real-time loop -> stop sequence).
+CheckResult check_max_sync_gap(const std::vector<RecordedFrame>& r, const HalConfig& c,
+                               std::int64_t max_gap_ns);
+/// The stop sequence after a fault at t_fault: quick stop with zero to every drive within
+/// deadline_ns, then nothing but zero / not enabling, disable voltage (0x00) to every drive,
+/// then the NMT command of canopen.on_exit_nmt, after which the master sends no RPDO or
+/// SYNC, and no drive raised EMCY 0x8130 (heartbeat lost) after the fault.
+CheckResult check_stop_sequence(const std::vector<RecordedFrame>& r, const HalConfig& c,
+                                const std::string& name, std::int64_t t_fault, std::int64_t deadline_ns);
+
 }  // namespace tasc::hal::canopen
