@@ -26,7 +26,9 @@ bool CanopenBackend::stop_drives() {
   const std::int64_t period = period_ns();
   master_.shutdown(clock_.now_ns());
   // On the cycle's schedule: the first step one period after the last write.
-  std::int64_t next = last_write_ns_ >= 0 ? last_write_ns_ + period : clock_.now_ns();
+  std::int64_t next = last_write_ns_ >= 0
+                          ? skip_missed_periods(last_write_ns_ + period, clock_.now_ns(), period)
+                          : clock_.now_ns();
   while (master_.stopping()) {
     clock_.sleep_until_ns(next);
     const std::int64_t now = clock_.now_ns();
@@ -34,8 +36,7 @@ bool CanopenBackend::stop_drives() {
     if (!master_.stopping()) break;
     master_.write(now, v);
     last_write_ns_ = now;
-    next += period;
-    if (next <= clock_.now_ns()) next = clock_.now_ns() + period;  // late: no burst of SYNCs
+    next = skip_missed_periods(next + period, clock_.now_ns(), period);
   }
   return master_.stopped();
 }
@@ -96,7 +97,7 @@ bool CanopenBackend::on_activate() {
   std::int64_t next = clock_.now_ns();
   while (master_.phase() == canopen::MasterPhase::enabling) {
     master_.write(last_write_ns_ = clock_.now_ns(), v);
-    clock_.sleep_until_ns(next += period);
+    clock_.sleep_until_ns(next = skip_missed_periods(next + period, clock_.now_ns(), period));
     master_.read(clock_.now_ns());
   }
   if (master_.phase() == canopen::MasterPhase::operational) return true;

@@ -196,7 +196,7 @@ bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> tar
       return false;
     }
     if (there) return true;
-    next += m.period_ns;
+    next = skip_missed_periods(next + m.period_ns, clock.now_ns(), m.period_ns);
     clock.sleep_until_ns(next);
   }
 }

@@ -101,8 +101,9 @@ int main(int argc, char** argv) {
                "record the bus; at exit check the master's heartbeat, SYNC gaps, stop sequences");
   app.add_option("--heartbeat-tolerance", heartbeat_tolerance,
                  "--record: the master heartbeat's median interval within this fraction of its period");
-  app.add_option("--max-sync-gap-ms", max_sync_gap_ms,
-                 "--record: the largest SYNC gap allowed (0: report only)");
+  app.add_option(
+      "--max-sync-gap-ms", max_sync_gap_ms,
+      "--record: the largest SYNC gap allowed from 2 s before the loop's first command to 0.2 s after");
   app.add_option(
       "--stop-deadline-ms", stop_deadline_ms,
       "--record: check the stop sequence after each injected fault; quick stop to every drive within "
@@ -227,12 +228,17 @@ int main(int argc, char** argv) {
               << std::endl;
     if (config.canopen.master_heartbeat_ms > 0)
       report(canopen::check_master_heartbeat_period(frames, config, heartbeat_tolerance));
-    canopen::CheckResult gap =
-        canopen::check_max_sync_gap(frames, config, static_cast<std::int64_t>(max_sync_gap_ms * 1e6));
-    if (max_sync_gap_ms > 0)
-      report(gap);
-    else
-      std::cout << "INFO " << gap.name << ": " << gap.detail << std::endl;
+    const canopen::CheckResult gap = canopen::check_max_sync_gap(frames, config, 0);
+    std::cout << "INFO " << gap.name << ": " << gap.detail << std::endl;
+    // The handover to the real-time loop: the 2 s before its first command and 0.2 s after.
+    if (max_sync_gap_ms > 0 && bus.loop_ns < 0) {
+      std::cout << "FAIL SYNC gap at the handover: the loop never started" << std::endl;
+      ++failed;
+    } else if (max_sync_gap_ms > 0) {
+      report(canopen::check_max_sync_gap(frames, config, static_cast<std::int64_t>(max_sync_gap_ms * 1e6),
+                                         bus.loop_ns - 2'000'000'000, bus.loop_ns + 200'000'000,
+                                         "SYNC gap at the handover to the loop"));
+    }
     if (stop_deadline_ms >= 0)
       for (const auto& i : injected) {
         if (i.command.rfind("fault", 0) != 0 && i.command.rfind("heartbeat-stop", 0) != 0) continue;

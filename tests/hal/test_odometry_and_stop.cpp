@@ -371,6 +371,36 @@ TEST(FaultExit, SafeStopFromErrorAndFromActive) {
   for (int i = 0; i < 8; ++i) EXPECT_EQ(r.drives.drive(i).nmt(), canopen::NmtState::pre_operational) << i;
 }
 
+// A move whose thread is starved for 60 ms (a loaded machine): before, it caught up with
+// back-to-back cycles -- SYNCs the drives could not answer -- and the master latched "TPDO
+// missing" (seen in the VM). Now missed periods are skipped, the move goes on.
+TEST(MoveDrivesTo, AStarvedThreadSkipsMissedPeriodsInsteadOfABurst) {
+  StopRig r(example("socketcan.yaml"));
+  r.start();
+  struct Starving : Clock {
+    explicit Starving(FaultAt& c) : k(c) {}
+    std::int64_t now_ns() override { return k.now; }
+    void sleep_ns(std::int64_t ns) override {
+      if (++sleeps == 20) ns += 60'000'000;  // 30 periods late (less than the drives' 100 ms watch of the master)
+      k.sleep_ns(ns);
+    }
+    FaultAt& k;
+    int sleeps = 0;
+  } starving(r.clock);
+  const std::vector<double> target(8, 0.3);
+  MoveSettings m;
+  m.period_ns = r.period();
+  m.max_velocity.fill(1.0);
+  std::string error;
+  const std::size_t before = r.syncs().size();
+  EXPECT_TRUE(move_drives_to(*r.hw, starving, target, m, error)) << error;
+  const auto t = r.syncs();
+  int bursts = 0;
+  for (std::size_t i = before + 1; i < t.size(); ++i) bursts += t[i] - t[i - 1] < r.period() / 2 ? 1 : 0;
+  EXPECT_EQ(bursts, 0);
+  EXPECT_GT(starving.sleeps, 20);
+}
+
 TEST(HalConfig, ErrorPrefixNamesTheLineOfAField) {
   const HalConfig c = parse_hal_config(
       "backend: sim\ncart:\n  wheel_radius: 0.2\n  track: 0.6\ndrives:\n"

@@ -82,14 +82,15 @@ endif()
 # EMCY in the real-time loop; each time quick stop to every drive within 70 ms (one 20 ms
 # SYNC period + 50 ms of VM scheduling slack, as hil.canopen's --slack-ms), then disable
 # voltage, then the NMT command, and no EMCY 0x8130 afterwards; the master heartbeat's
-# median period within 3 % of 40 ms; the largest SYNC gap (the handovers) at most 200 ms
-# (10 periods; before the fix 150-250 ms on an idle host, 0.8-1.5 s loaded). README.md.
+# median period within 3 % of 40 ms; the largest SYNC gap in the 2 s before the loop's first
+# command (the handover from the start move) at most 150 ms (7.5 periods: room for a starved
+# vCPU; before the fix the gap was 150-250 ms on an idle host, 0.8-1.5 s loaded). README.md.
 if(TARGET tasc-simcart-static AND TARGET tasc-static)
   tasc_hil_test(canopen_fault_exit TIMEOUT 500 COMMAND bash ${hil_run} --timeout 400
     --bin $<TARGET_FILE:tasc-simcart-static> --bin $<TARGET_FILE:tasc-static>
     --bin ${CMAKE_CURRENT_SOURCE_DIR}/stop-guest.sh
     --file ${CMAKE_CURRENT_SOURCE_DIR}/rosta-vm.yaml:/hil/rosta.yaml
-    -- stop-guest.sh /hil/rosta.yaml 70 200 --rate 50 --log-rate 50 --seconds 4 --watchdog 0.5)
+    -- stop-guest.sh /hil/rosta.yaml 70 150 --rate 50 --log-rate 50 --seconds 4 --watchdog 0.5)
   set_tests_properties(hil.canopen_fault_exit PROPERTIES RUN_SERIAL TRUE)
 else()
   message(STATUS "hil.canopen_fault_exit not registered: no tasc-simcart-static and tasc-static")

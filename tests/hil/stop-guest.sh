@@ -9,8 +9,9 @@
 # heartbeat, after the master's consumer time), then disable voltage to every drive, then
 # the NMT command of canopen.on_exit_nmt, nothing after it, and no EMCY 0x8130 (heartbeat
 # lost) from any drive in the 2.5 s after tasc exits (the drives watch the master for 1 s).
-# Run 3 also checks the master heartbeat's period (median within 3 %) and the largest SYNC
-# gap (the handovers enable -> start move -> loop -> stop) against MAX_SYNC_GAP_MS.
+# Every run checks the master heartbeat's period (median within 3 %); run 3 also the largest
+# SYNC gap in the 2 s before the loop's first command (the handover from the start move)
+# against MAX_SYNC_GAP_MS.
 # Usage: stop-guest.sh CONFIG STOP_DEADLINE_MS MAX_SYNC_GAP_MS [tasc run options...]
 config=${1:?usage: stop-guest.sh CONFIG STOP_DEADLINE_MS MAX_SYNC_GAP_MS [tasc run options...]}
 deadline=${2:?stop deadline (ms)}

@@ -208,13 +208,15 @@ CheckResult check_master_heartbeat_period(const std::vector<RecordedFrame>& r, c
 }
 
 CheckResult check_max_sync_gap(const std::vector<RecordedFrame>& r, const HalConfig& c,
-                               std::int64_t max_gap_ns) {
-  CheckResult res{"largest SYNC gap", false, ""};
+                               std::int64_t max_gap_ns, std::int64_t from_ns, std::int64_t to_ns,
+                               const std::string& name) {
+  CheckResult res{name, false, ""};
   std::int64_t last = -1, worst = 0, at = 0;
   int n = 0;
   for (const auto& x : r) {
     if (!x.from_master || !is_sync(x.frame, c.canopen.sync_cob_id)) continue;
-    if (last >= 0 && x.t_ns - last > worst) worst = x.t_ns - last, at = last;
+    if (last >= 0 && x.t_ns >= from_ns && x.t_ns <= to_ns && x.t_ns - last > worst)
+      worst = x.t_ns - last, at = last;
     last = x.t_ns;
     ++n;
   }

@@ -181,6 +181,15 @@ class MonotonicClock : public Clock {
   void sleep_until_ns(std::int64_t t_ns) override;
 };
 
+/// The next cycle start on the schedule `next`, `next + period`, ...: `next` if it is still
+/// ahead of `now`, else the first slot after `now` (as PeriodicRunner's skip policy): a
+/// starved thread skips the periods it missed instead of catching up with back-to-back
+/// cycles (a burst of SYNCs the drives cannot answer in time).
+inline std::int64_t skip_missed_periods(std::int64_t next, std::int64_t now, std::int64_t period) {
+  if (next <= now) next += ((now - next) / period + 1) * period;
+  return next;
+}
+
 /// A joint-space positioning move (not real-time): every drive at a proportional velocity
 /// towards its target, clamped to its limit, one cycle per period on an absolute schedule,
 /// until all are within the tolerance (then zero is written once). What a robot does to

@@ -271,8 +271,9 @@ class ClosedLoop {
       // drive, on the period's schedule (a bus: every cycle writes, SYNC and heartbeat go on).
       for (int k = 0;; ++k) {
         now_ns = 0;
-        if (monotonic)
-          clock.sleep_until_ns(now_ns = last_write_ns + period);  // the schedule's time, as the loop's
+        if (monotonic)  // the schedule's time, as the loop's; missed periods skipped, no burst
+          clock.sleep_until_ns(now_ns =
+                                   hal::skip_missed_periods(last_write_ns + period, clock.now_ns(), period));
         if (!hw->read(now_ns)) fail(now_ns, "run: hardware: " + hw->fault().text());
         bool fresh = true;
         for (int j = 0; j < nd; ++j) fresh = fresh && hw->drive(j).valid;

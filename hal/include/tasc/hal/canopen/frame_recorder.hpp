@@ -9,6 +9,7 @@
 #include <tasc/hal/hal_config.hpp>
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -85,10 +86,12 @@ CheckResult check_fault_reaction(const std::vector<RecordedFrame>& r, const HalC
 /// tolerance (fraction) of canopen.master_heartbeat_ms.
 CheckResult check_master_heartbeat_period(const std::vector<RecordedFrame>& r, const HalConfig& c,
                                           double tolerance);
-/// The longest interval between two SYNCs of the master, at most max_gap_ns (the handovers:
-/// enable -> start move -> real-time loop -> stop sequence).
+/// The longest interval between two SYNCs of the master that ends in [from_ns, to_ns], at
+/// most max_gap_ns (the handovers: enable -> start move -> real-time loop -> stop sequence).
 CheckResult check_max_sync_gap(const std::vector<RecordedFrame>& r, const HalConfig& c,
-                               std::int64_t max_gap_ns);
+                               std::int64_t max_gap_ns, std::int64_t from_ns = 0,
+                               std::int64_t to_ns = std::numeric_limits<std::int64_t>::max(),
+                               const std::string& name = "largest SYNC gap");
 /// The stop sequence after a fault at t_fault: quick stop with zero to every drive within
 /// deadline_ns, then nothing but zero / not enabling, disable voltage (0x00) to every drive,
 /// then the NMT command of canopen.on_exit_nmt, after which the master sends no RPDO or
