@@ -1,5 +1,5 @@
 #include <tasc/runtime/simulation.hpp>
-#include <tasc/task_model.hpp>
+#include <tasc/task.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -64,15 +64,10 @@ void validate(const RunSettings& s, SettingNames names) {
   };
   named(s.gains, limits::gain, "gains", "--gain");
   named(s.uncertainty, limits::uncertainty, "uncertainty", "--uncertainty");
-  // A teach value lies within its feature coordinate's range (unknown names: the loop says so).
-  const TaskInfo* info = nullptr;
-  for (const TaskModel* t : compiled_tasks())
-    if (s.task == t->info().name) info = &t->info();
+  // A teach value is finite and within the default coordinate span here; the loop checks it
+  // against its feature coordinate's declared range (and unknown names) with the task.
   for (const auto& [name, v] : s.teach) {
-    SettingRange r{-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"};
-    if (info)
-      for (const auto& c : info->feature)
-        if (name == c.name) r.lo = c.min, r.hi = c.max;
+    const SettingRange r{-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"};
     if (name.empty()) fail(std::string(cli ? "--teach" : "teach") + ": an empty name");
     if (const std::string e = r.check(v); !e.empty())
       fail(std::string(cli ? "--teach " : "teach ") + name + ": " + e);

@@ -446,6 +446,9 @@ class ClosedLoop {
           throw std::invalid_argument("run: --teach names '" + name +
                                       "', which is not a coordinate of the taught loop '" +
                                       info.loops[0].name + "'");
+        const auto& c = info.feature[static_cast<size_t>(g0.offset + k)];
+        if (const std::string e = SettingRange{c.min, c.max, false, "m or rad"}.check(value); !e.empty())
+          throw std::invalid_argument("run: teach " + name + ": " + e + " (the range of '" + c.name + "')");
         teach_f[k] = value;
       }
       for (int j = 0; j < nq; ++j)
