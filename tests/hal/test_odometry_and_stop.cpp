@@ -354,6 +354,26 @@ TEST(FaultExit, TheBackendLeavesEveryDriveDisabledAndQuietAfterAFault) {
   }
 }
 
+// A fault in activate()'s enable loop (a drive that stays in fault): before, activate()
+// returned false on the read that saw it, without another write; now that cycle sends quick
+// stop to every drive and the stop sequence follows (disable, NMT pre-operational).
+TEST(FaultExit, AFaultWhileEnablingQuickStopsAndStopsEveryDrive) {
+  StopRig r(example("socketcan.yaml"));
+  ASSERT_TRUE(r.hw->configure());
+  r.drives.command("fault 2 0x1000", r.clock.now);  // stuck in fault when the master starts
+  const std::int64_t t = r.clock.now;
+  EXPECT_FALSE(r.hw->activate());
+  EXPECT_EQ(r.hw->state(), LifecycleState::error);
+  EXPECT_NE(r.hw->fault().text().find("node 2"), std::string::npos) << r.hw->fault().text();
+  EXPECT_GT(r.quick_stop_to_all_after(t), 0);
+  EXPECT_TRUE(r.hw->master().stopped());
+  r.clock.sleep_ns(r.period());
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(r.drives.drive(i).nmt(), canopen::NmtState::pre_operational) << i;
+    EXPECT_NE(r.drives.drive(i).state(), canopen::Cia402State::operation_enabled) << i;
+  }
+}
+
 // safe_stop() from error keeps the error (recover() is still the way out) and runs the
 // sequence once; from active it is deactivate().
 TEST(FaultExit, SafeStopFromErrorAndFromActive) {
@@ -381,7 +401,8 @@ TEST(MoveDrivesTo, AStarvedThreadSkipsMissedPeriodsInsteadOfABurst) {
     explicit Starving(FaultAt& c) : k(c) {}
     std::int64_t now_ns() override { return k.now; }
     void sleep_ns(std::int64_t ns) override {
-      if (++sleeps == 20) ns += 60'000'000;  // 30 periods late (less than the drives' 100 ms watch of the master)
+      if (++sleeps == 20)
+        ns += 60'000'000;  // 30 periods late (less than the drives' 100 ms watch of the master)
       k.sleep_ns(ns);
     }
     FaultAt& k;
