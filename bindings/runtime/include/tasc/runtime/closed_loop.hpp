@@ -136,6 +136,9 @@ class ClosedLoop {
     try {
       runner->start_at(w->hand_over());
       runner->wait();
+      // At once, on the loop's schedule (the logging thread may still be draining the ring):
+      // the bus must not fall silent between the loop's last cycle and the stop sequence.
+      w->stop_hardware();
     } catch (...) {
       runner->request_stop();
       try {
@@ -159,7 +162,6 @@ class ClosedLoop {
     rt.report = rep;
     bins(runner->latency(), rt.latency_bins);
     bins(runner->compute_time(), rt.compute_bins);
-    w->stop_hardware();
     w->finish();
     if (rep.faults) w->result.converged = false;
     return std::move(w->result);
