@@ -135,10 +135,12 @@ class ClosedLoop {
     });
     try {
       runner->start_at(w->hand_over());
+      // At once, on the loop's schedule: the bus must not fall silent between the loop's last
+      // cycle and the stop sequence, neither while the logging thread drains the ring nor
+      // while wait() joins the watchdog thread (it sleeps up to the I/O deadline).
+      while (!runner->finished()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      w->stop_hardware();  // the cycle thread is done with the hardware
       runner->wait();
-      // At once, on the loop's schedule (the logging thread may still be draining the ring):
-      // the bus must not fall silent between the loop's last cycle and the stop sequence.
-      w->stop_hardware();
     } catch (...) {
       runner->request_stop();
       try {
