@@ -229,6 +229,11 @@ class ClosedLoop {
     });
     try {
       runner->start_at(w->hand_over());
+      // At once, on the loop's schedule: the bus must not fall silent between the loop's last
+      // cycle and the stop sequence, neither while the logging thread drains the ring nor
+      // while wait() joins the watchdog thread (it sleeps up to the I/O deadline).
+      while (!runner->finished()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      w->stop_hardware();  // the cycle thread is done with the hardware
       runner->wait();
     } catch (...) {
       runner->request_stop();
@@ -253,7 +258,6 @@ class ClosedLoop {
     rt.report = rep;
     bins(runner->latency(), rt.latency_bins);
     bins(runner->compute_time(), rt.compute_bins);
-    w->stop_hardware();
     w->finish();
     if (rep.faults) w->result.converged = false;
     return std::move(w->result);
