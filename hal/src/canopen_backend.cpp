@@ -20,7 +20,7 @@ CanopenBackend::~CanopenBackend() {
 }
 
 bool CanopenBackend::stop_drives() {
-  if (master_.stopped()) return true;
+  if (master_.stopped()) return master_.stop_timeout_node() == 0;
   const std::array<double, kMaxDrives> zero{};
   const std::span<const double> v(zero.data(), static_cast<std::size_t>(master_.drive_count()));
   const std::int64_t period = period_ns();
@@ -38,6 +38,18 @@ bool CanopenBackend::stop_drives() {
     last_write_ns_ = now;
     next = skip_missed_periods(next + period, clock_.now_ns(), period);
   }
+  if (master_.stopped() && master_.stop_timeout_node() != 0) {
+    char b[160];
+    std::snprintf(b, sizeof b, "canopen: stop sequence: '%s' timed out after %d ms, node %d did not follow",
+                  canopen::to_string(master_.stop_timeout_step()), config_.canopen.stop_timeout_ms,
+                  master_.stop_timeout_node());
+    int index = -1;
+    for (int i = 0; i < master_.drive_count(); ++i)
+      if (config_.drives[static_cast<std::size_t>(i)].node_id == master_.stop_timeout_node()) index = i;
+    if (!fault().active) set_fault(index, 0, b);
+    return false;
+  }
+  consumers_off_ = master_.stopped();
   return master_.stopped();
 }
 
@@ -89,6 +101,10 @@ bool CanopenBackend::on_configure() {
 }
 
 bool CanopenBackend::on_activate() {
+  // After a stop sequence the drives no longer watch the master's heartbeat (0x1016:1 = 0):
+  // the SDO configuration again (it writes 0x1016) before they are enabled.
+  if (consumers_off_ && !on_configure()) return false;
+  consumers_off_ = false;
   const auto period = static_cast<std::int64_t>(config_.canopen.sync_period_s * 1e9);
   const std::array<double, kMaxDrives> zero{};
   const std::span<const double> v(zero.data(), static_cast<std::size_t>(master_.drive_count()));

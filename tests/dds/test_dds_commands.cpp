@@ -190,17 +190,16 @@ TEST(DdsCommands, AParameterOutsideAFiniteRangeNeverReachesTheLoop) {
   Rig rig("param");
   auto& [net, bridge, client, loop] = rig;
   ASSERT_TRUE(client.wait_matched(30)) << "no discovery on loopback";
-  // The task file gives cart.wheel_radius min 0.001 and (today) no max: the fallback span
-  // around the default 0.1 applies (0.1 + 10 x 0.1); with a finite max from the task file,
-  // that one.
+  // The range of cart.wheel_radius is the task file's (a template without one would get the
+  // fallback span around its default, dds::parameter_range).
   dds::ParameterRange range;
   for (const auto& p : Rosta::info().parameters)
     if (std::string(p.name) == "cart.wheel_radius") range = dds::parameter_range(p.min, p.max, p.value);
   ASSERT_TRUE(std::isfinite(range.max) && range.max < 1e299);
   Reply r = client.request(1, {}, {{"cart.wheel_radius", 1e300}});
   EXPECT_FALSE(r.accepted);
-  EXPECT_EQ(r.reason.rfind("out of limits: parameter 'cart.wheel_radius' = 1e+300 is outside 0.001 .. ", 0),
-            0u)
+  // The range the task file declares (diff_drive_cart.yaml: 0.01 .. 1 m).
+  EXPECT_EQ(r.reason.rfind("out of limits: parameter 'cart.wheel_radius' = 1e+300 is outside 0.01 .. 1", 0), 0u)
       << r.reason;
   r = client.request(2, {}, {{"cart.wheel_radius", range.max * 1.01}});
   EXPECT_FALSE(r.accepted) << "above the max";

@@ -13,7 +13,7 @@ fi
 cmake -S "$src/tests/fuzz_taskc/project" -B "$build" -G Ninja -DCMAKE_CXX_COMPILER="$cxx" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTASC_SOURCE_DIR="$src" >"$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
-ninja -C "$build" fuzz_taskc
+ninja -C "$build" -j 2 fuzz_taskc
 
 # The big reproducers: good/minimal.yaml with one output whose expression is generated.
 big="$build/big"
@@ -35,5 +35,7 @@ cd "$build"
 ./fuzz_taskc -timeout=300 -rss_limit_mb=4096 "$big"/*.yaml
 corpus="$build/corpus"
 rm -rf "$corpus" && mkdir -p "$corpus" && cp "$src"/tests/fuzz_taskc/corpus/* "$corpus"/
-./fuzz_taskc -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "$corpus"
+# A fixed seed: the same mutations every run (CI judges this binary, not the luck of a
+# draw); a generous per-input timeout: a loaded 2-core machine runs ASan code slowly.
+./fuzz_taskc -seed=1 -max_total_time="$seconds" -timeout=60 -rss_limit_mb=2048 -print_final_stats=1 "$corpus"
 echo "fuzz: no crash over $(ls "$big" | wc -l) big reproducers and ${seconds} s over $(ls "$corpus" | wc -l) corpus entries"

@@ -519,7 +519,7 @@ TEST_F(StopTest, AfterALoopFaultQuickStopThenDisableThenConsumersOffThenNmt) {
 
 TEST_F(StopTest, NormalStopEndsInTheConfiguredNmtState) {
   for (const auto& [exit, cmd] : {std::pair{ExitNmt::stopped, NmtCommand::stop},
-                                 std::pair{ExitNmt::reset_communication, NmtCommand::reset_communication}}) {
+                                  std::pair{ExitNmt::reset_communication, NmtCommand::reset_communication}}) {
     config.canopen.on_exit_nmt = exit;
     InMemoryCanNetwork n2(2);
     Tap t2(n2.endpoint(0));
@@ -565,6 +565,47 @@ TEST_F(StopTest, ADriveThatNoLongerAnswersDoesNotHoldTheSequenceUp) {
   EXPECT_LE(
       now - t,
       2 * (static_cast<std::int64_t>(config.canopen.stop_timeout_ms) * 1'000'000 + 2 * period) + 11 * period);
+}
+
+TEST_F(StopTest, DisableVoltageOnlyAtStandstill) {
+  // "Quick stop active" means braking: power off before standstill lets a joint coast (or
+  // an arm drop). Drives on a 2 rad/s^2 ramp from 0.5 rad/s need 0.25 s to stop.
+  bring_up();
+  for (int i = 0; i < drives.size(); ++i) drives.drive(i).set_quick_stop_deceleration(2.0);
+  std::fill(velocity.begin(), velocity.end(), 0.5);
+  for (int k = 0; k < 20; ++k) cycle();
+  ASSERT_GT(drives.drive(0).velocity_rad_s(), 0.4);
+  master.shutdown(now);
+  int disables_while_moving = 0, quick_stop_cycles = 0;
+  for (int k = 0; k < 1000 && master.stopping(); ++k) {
+    tap.sent.clear();
+    cycle();
+    for (const auto& f : tap.sent)
+      for (int i = 0; i < drives.size(); ++i)
+        if (f.id == config.drives[static_cast<std::size_t>(i)].rpdo1_cob_id) {
+          const auto cw = decode_rpdo1(f)->controlword;
+          if (cw == kCwQuickStop && i == 0) ++quick_stop_cycles;
+          if (cw == kCwDisableVoltage &&
+              std::abs(drives.drive(i).velocity_rad_s()) > 0.01 * config.drives[0].max_velocity)
+            ++disables_while_moving;
+        }
+  }
+  EXPECT_TRUE(master.stopped());
+  EXPECT_EQ(master.stop_timeout_node(), 0) << "the ramp is shorter than the stop timeout";
+  EXPECT_EQ(disables_while_moving, 0);
+  EXPECT_GE(quick_stop_cycles * period, 200'000'000) << "quick stop held until the drives stood still";
+  for (int i = 0; i < drives.size(); ++i) EXPECT_EQ(drives.drive(i).velocity_rad_s(), 0.0) << i;
+}
+
+TEST_F(StopTest, AStepThatTimesOutIsReportedWithItsNode) {
+  bring_up();
+  drives.by_node(6)->stop_heartbeat(true);
+  drives.by_node(6)->drop_tpdos(-1);
+  run_stop();
+  EXPECT_TRUE(master.stopped());
+  EXPECT_EQ(master.stop_timeout_node(), 6);
+  EXPECT_EQ(master.stop_timeout_step(), CanopenMaster::StopStep::quick_stop);
+  EXPECT_STREQ(to_string(master.stop_timeout_step()), "quick stop to standstill");
 }
 
 TEST_F(StopTest, BeforeStartOnlyTheNmtCommand) {

@@ -119,9 +119,11 @@ std::unique_ptr<tasc::hal::RobotHardware> open_bus_like(const RunSettings&, cons
 // runner's set-up -- memory lock, prefault, threads -- ran in between). Now the set-up runs
 // before the hardware starts and the first period follows the last start-phase write by
 // exactly one period: the write times (what a bus sends SYNC at) never leave a gap longer
-// than a period across the handover. Margin: the kernel's start after the last start-phase
-// write must take less than the period (100 ms here; it takes about a millisecond), else one
-// more zero cycle goes out and the gap is that time.
+// than a period across the handover. Margin: one more period (the kernel's start after the
+// last start-phase write takes about a millisecond; if it took longer than the period, one
+// more zero cycle would go out after it): no gap above two periods, where the runner's set-up
+// in between used to leave 150-250 ms at 10 Hz (PeriodicRunner.StartAtSchedulesPeriodZero...
+// checks the schedule itself exactly).
 TEST(ClosedLoopHardware, NoGapInTheWritesAcrossTheHandoverToTheLoop) {
   BusLikeSim::writes.reserve(1000);
   RunSettings s;
@@ -136,7 +138,8 @@ TEST(ClosedLoopHardware, NoGapInTheWritesAcrossTheHandoverToTheLoop) {
   const std::int64_t period = 100'000'000;
   for (std::size_t i = 1; i < w.size(); ++i) {
     EXPECT_GT(w[i] - w[i - 1], 0) << i;
-    EXPECT_LE(w[i] - w[i - 1], period) << "a gap of " << (w[i] - w[i - 1]) * 1e-6 << " ms before write " << i;
+    EXPECT_LE(w[i] - w[i - 1], 2 * period)
+        << "a gap of " << (w[i] - w[i - 1]) * 1e-6 << " ms before write " << i;
   }
   EXPECT_GE(r.cycles, 1);
   EXPECT_GT(w.size(), 3u + static_cast<std::size_t>(r.cycles) - 1);  // the loop's writes are in

@@ -391,6 +391,35 @@ TEST(FaultExit, SafeStopFromErrorAndFromActive) {
   for (int i = 0; i < 8; ++i) EXPECT_EQ(r.drives.drive(i).nmt(), canopen::NmtState::pre_operational) << i;
 }
 
+// After a stop sequence the drives no longer watch the master's heartbeat (0x1016:1 = 0):
+// activating again from inactive must give it back to them before they are enabled, else a
+// master that dies later leaves them at their last velocity.
+TEST(FaultExit, ActivateAfterDeactivateRearmsTheDrivesHeartbeatWatch) {
+  StopRig r(example("socketcan.yaml"));
+  r.start();
+  ASSERT_TRUE(r.hw->deactivate());
+  for (int i = 0; i < 8; ++i) ASSERT_EQ(r.drives.drive(i).od_value(0x1016, 1), 0u) << i;
+  ASSERT_TRUE(r.hw->activate()) << r.hw->fault().text();
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_NE(r.drives.drive(i).od_value(0x1016, 1), 0u) << i;
+    EXPECT_EQ(r.drives.drive(i).state(), canopen::Cia402State::operation_enabled) << i;
+  }
+}
+
+// A stop sequence whose step timed out (a drive that no longer answers) is no success: the
+// stop fails and the fault names the step and the node.
+TEST(FaultExit, AStopThatTimedOutFailsNamingTheNode) {
+  StopRig r(example("socketcan.yaml"));
+  r.start();
+  r.drives.command("heartbeat-stop 3", r.clock.now);
+  r.drives.command("tpdo-drop 3 -1", r.clock.now);
+  EXPECT_FALSE(r.hw->safe_stop());
+  EXPECT_NE(r.hw->fault().text().find("stop sequence: 'quick stop to standstill' timed out"),
+            std::string::npos)
+      << r.hw->fault().text();
+  EXPECT_NE(r.hw->fault().text().find("node 3"), std::string::npos) << r.hw->fault().text();
+}
+
 // A move whose thread is starved for 60 ms (a loaded machine): before, it caught up with
 // back-to-back cycles -- SYNCs the drives could not answer -- and the master latched "TPDO
 // missing" (seen in the VM). Now missed periods are skipped, the move goes on.

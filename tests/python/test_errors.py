@@ -51,7 +51,7 @@ def test_parameters(rosta):
         rosta.set_parameter("nope", 1.0)
     with pytest.raises(ValueError, match="'tool_length' of task 'rosta' is constant"):
         rosta.set_parameter("tool_length", 0.4)
-    with pytest.raises(ValueError, match=r"'cart.wheel_radius' = 0.000000 is outside \[0.001"):
+    with pytest.raises(ValueError, match=r"'cart.wheel_radius' = 0.000000 is outside \[0.010000, 1.000000\]"):
         rosta.set_parameter("cart.wheel_radius", 0.0)
     with pytest.raises(ValueError, match="task 'rosta' has no parameter named 'nope' \\(known: cart.wheel_radius"):
         rosta.parameter("nope")

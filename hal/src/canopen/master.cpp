@@ -151,8 +151,21 @@ void CanopenMaster::reset(std::int64_t now_ns) {
   }
 }
 
+const char* to_string(CanopenMaster::StopStep s) {
+  switch (s) {
+    case CanopenMaster::StopStep::none: return "none";
+    case CanopenMaster::StopStep::quick_stop: return "quick stop to standstill";
+    case CanopenMaster::StopStep::disable: return "disable voltage";
+    case CanopenMaster::StopStep::consumer_off: return "heartbeat consumer off (SDO 0x1016:1)";
+    case CanopenMaster::StopStep::done: return "done";
+  }
+  return "?";
+}
+
 void CanopenMaster::shutdown(std::int64_t now_ns) {
   if (stop_step_ != StopStep::none) return;  // under way or done
+  stop_timeout_node_ = 0;
+  stop_timeout_step_ = StopStep::none;
   if (!started_) {
     finish_stop();
     return;
@@ -185,9 +198,14 @@ void CanopenMaster::finish_stop() {
 }
 
 namespace {
-bool quick_stopped(Cia402State s) {
-  return s == Cia402State::quick_stop_active || s == Cia402State::switch_on_disabled ||
-         s == Cia402State::not_ready_to_switch_on || s == Cia402State::fault;
+/// Stopped under quick stop: "quick stop active" only says the drive is on its braking ramp
+/// (CiA 402; with quick stop option codes 5..8 it stays there at standstill), so it counts
+/// once the drive's velocity is at standstill (1 % of its limit); a drive that went on to
+/// switch on disabled (option codes 1..3) or to fault has stopped.
+bool quick_stopped(const CanopenMaster::DriveStopView& d) {
+  if (d.state == Cia402State::quick_stop_active) return std::abs(d.velocity) <= 0.01 * d.max_velocity;
+  return d.state == Cia402State::switch_on_disabled || d.state == Cia402State::not_ready_to_switch_on ||
+         d.state == Cia402State::fault;
 }
 bool disabled(Cia402State s) {
   return s == Cia402State::switch_on_disabled || s == Cia402State::not_ready_to_switch_on ||
@@ -201,10 +219,17 @@ void CanopenMaster::progress_stop(std::int64_t now_ns) {
   switch (stop_step_) {
     case StopStep::quick_stop:
     case StopStep::disable:
-      for (const auto& d : drives_)
-        all = all && d.feedback.stamp_ns > stop_written_ns_ &&
-              (stop_step_ == StopStep::quick_stop ? quick_stopped(d.feedback.state)
-                                                  : disabled(d.feedback.state));
+      for (const auto& d : drives_) {
+        const bool done = d.feedback.stamp_ns > stop_written_ns_ &&
+                          (stop_step_ == StopStep::quick_stop
+                               ? quick_stopped({d.feedback.state, d.feedback.velocity, d.config.max_velocity})
+                               : disabled(d.feedback.state));
+        if (!done && timed_out && stop_timeout_node_ == 0) {  // the first drive that did not follow
+          stop_timeout_node_ = d.config.node_id;
+          stop_timeout_step_ = stop_step_;
+        }
+        all = all && done;
+      }
       if (!all && !timed_out) return;
       if (stop_step_ == StopStep::quick_stop)
         enter_stop_step(StopStep::disable, now_ns);
@@ -220,6 +245,10 @@ void CanopenMaster::progress_stop(std::int64_t now_ns) {
         if (!d.consumer_off && d.sdo_waiting && now_ns - d.sdo_sent_ns > ms(bus_config_.sdo_timeout_ms) &&
             d.sdo_attempts <= bus_config_.sdo_retries)
           send_sdo(d, {0x1016, 1, 4, 0}, now_ns);
+        if (!d.consumer_off && timed_out && stop_timeout_node_ == 0) {
+          stop_timeout_node_ = d.config.node_id;
+          stop_timeout_step_ = stop_step_;
+        }
       }
       if (all || timed_out) finish_stop();
       return;

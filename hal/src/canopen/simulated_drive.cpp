@@ -177,8 +177,13 @@ void SimulatedDrive::on_sync(std::int64_t now_ns, CanBus& out) {
     rpdo_pending_ = false;
   }
   if (state_ == Cia402State::quick_stop_active) {
-    velocity_counts_ = 0;  // an ideal drive stops at once; transition 12 at the next SYNC
-    state_ = drive_transition(state_, Cia402Command::none, true);
+    // On the quick-stop ramp (an ideal drive stops at once); transition 12 at standstill.
+    const double step = quick_stop_decel_ * config_.counts_per_rad() * dt;
+    if (quick_stop_decel_ <= 0 || std::abs(velocity_counts_) <= step)
+      velocity_counts_ = 0;
+    else
+      velocity_counts_ -= velocity_counts_ > 0 ? step : -step;
+    if (velocity_counts_ == 0) state_ = drive_transition(state_, Cia402Command::none, true);
   } else if (state_ == Cia402State::operation_enabled && mode() == 9) {
     velocity_counts_ = pending_target_;
   } else {

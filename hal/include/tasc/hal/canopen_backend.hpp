@@ -46,6 +46,7 @@ class CanopenBackend : public RobotHardware {
   canopen::CanopenMaster master_;
   Clock& clock_;
   bool recovering_ = false;
+  bool consumers_off_ = false;       // a stop sequence ran: configure again before enabling
   std::int64_t last_write_ns_ = -1;  // the last cycle's write (the schedule the stop sequence continues)
 };
 

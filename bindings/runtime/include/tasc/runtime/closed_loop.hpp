@@ -33,6 +33,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -67,16 +68,22 @@ class ParameterModelCheck final : public CommandModelCheck {
 
   /// `subset`: the estimated chi_u coordinates, in LoopState::u_hat order; `index`: each
   /// tunable parameter's index into P, in LoopLayout::parameters order.
-  ParameterModelCheck(const typename Kernel::Settings& ks, std::vector<int> subset, std::vector<int> index,
-                      const VectorQ& q_start, const VectorF& f_start, const VectorU& u_start)
-      : ks_(ks),
-        subset_(std::move(subset)),
-        index_(std::move(index)),
-        q_start_(q_start),
-        f_start_(f_start),
-        u_start_(u_start) {}
+  ParameterModelCheck(const typename Kernel::Settings& ks, std::vector<int> subset, std::vector<int> index)
+      : ks_(ks), subset_(std::move(subset)), index_(std::move(index)) {}
+
+  /// The state the kernel started from, for the checks before the first published state
+  /// (the telemetry, and with it this check, starts before the hardware and the kernel do).
+  void set_start(const VectorQ& q, const VectorF& f, const VectorU& u) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    q_start_ = q;
+    f_start_ = f;
+    u_start_ = u;
+    started_ = true;
+  }
 
   std::string check(const std::vector<double>& values, const LoopState* latest) override {
+    std::lock_guard<std::mutex> lock(mutex_);  // the bridge's thread against set_start()
+    if (!started_ && !latest) return "the loop has not started yet";
     if (values.size() != index_.size())
       return "the model check got " + std::to_string(values.size()) + " parameter values for " +
              std::to_string(index_.size());
@@ -130,9 +137,11 @@ class ParameterModelCheck final : public CommandModelCheck {
   }
   typename Kernel::Settings ks_;
   std::vector<int> subset_, index_;
-  VectorQ q_start_;
-  VectorF f_start_;
-  VectorU u_start_;
+  std::mutex mutex_;
+  bool started_ = false;
+  VectorQ q_start_ = VectorQ::Zero();
+  VectorF f_start_ = VectorF::Zero();
+  VectorU u_start_ = VectorU::Zero();
   TaskController<Task> controller_{ks_.controller};
   typename Task::VectorL l_;
   typename Task::LoopJacobians J_;
@@ -155,6 +164,8 @@ class ClosedLoop {
   /// Columns of the time series at most: t, (y, y_ref, valid) per output, chi_q, commands,
   /// estimated chi_u, faults.
   static constexpr int kMaxColumns = 2 + 3 * ny + nq + na + nu;
+  /// The longest stall of the loop the kernel integrates over (s); a longer one is a fault.
+  static constexpr double kMaxStallSeconds = 1.0;
 
   /// Opens the hardware for the run; nullptr: only the built-in sim backend.
   using OpenHardware = std::unique_ptr<hal::RobotHardware> (*)(const RunSettings&, const RobotLayout&);
@@ -294,6 +305,9 @@ class ClosedLoop {
     std::unique_ptr<SimulatedSensors<Task>> sensors;
     std::vector<std::vector<bool>> blind;
     std::unique_ptr<Kernel> kernel;
+    bool started = false;  // the kernel has started (World's construction is complete)
+    mutable std::shared_ptr<ParameterModelCheck<Task>>
+        model_check;  // the telemetry's, if any (loop_layout())
     typename Kernel::Inputs in;
     VectorA cmd = VectorA::Zero();
     std::vector<double> drive_cmd;
@@ -516,9 +530,11 @@ class ClosedLoop {
       for (size_t k = 0; k < subset.size(); ++k) ks.estimated[k] = subset[k];
       ks.estimator.initial_std = 0.02;  // prior: a few cm / degrees of calibration error
       ks.nominal_period = dt;
-      // A cycle after a stall integrates the periods it missed; a stall longer than the
-      // watchdog's deadline (10 periods at least) is a fault, as a hanging read or write is.
-      ks.max_period_ratio = std::max(10.0, (s.watchdog_deadline > 0 ? s.watchdog_deadline : 0.1) * s.rate);
+      // A cycle after a stall integrates the periods it missed (the references, the
+      // estimator's process noise, the acceleration limit); a stall of the whole loop
+      // longer than kMaxStallSeconds is a kernel fault (period). Not tighter: a loaded
+      // machine without real-time rights stalls for tens of milliseconds.
+      ks.max_period_ratio = std::max(10.0, kMaxStallSeconds * s.rate);
       for (int i = 0; i < nz; ++i)
         ks.estimator.measurement_std[i] =
             std::max(noise_std[i], 0.1 * info.measurements[static_cast<size_t>(i)].tolerance);
@@ -546,6 +562,8 @@ class ClosedLoop {
       if (!kernel->start(q, f_guess, targets))
         throw std::runtime_error("run: the kernel cannot resolve chi_f at the start");
       kernel->references().set_target(targets);
+      started = true;
+      if (model_check) model_check->set_start(q, kernel->feature_estimate(), kernel->uncertainty_estimate());
     }
 
     // ----- the cycle's phases (no allocation) ----------------------------------------------------
@@ -802,9 +820,10 @@ class ClosedLoop {
           l.parameter_max.push_back(p.max);
           l.parameter_default.push_back(p.value);
         }
-      l.model_check = std::make_shared<ParameterModelCheck<Task>>(
-          kernel->settings(), subset, l.parameter_index, q, kernel->feature_estimate(),
-          kernel->uncertainty_estimate());
+      model_check =
+          std::make_shared<ParameterModelCheck<Task>>(kernel->settings(), subset, l.parameter_index);
+      if (started) model_check->set_start(q, kernel->feature_estimate(), kernel->uncertainty_estimate());
+      l.model_check = model_check;
       return l;
     }
   };

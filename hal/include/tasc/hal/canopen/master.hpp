@@ -12,12 +12,15 @@
 //
 // Stop sequence (shutdown()): whatever the phase, the master keeps its cycle going (SYNC,
 // its heartbeat, one RPDO per drive every write()) while it quick-stops every drive (0x02)
-// until each reports quick stop active / switch on disabled / fault, then disables the
+// until each is at standstill (quick stop active at under 1 % of its velocity limit, or
+// switch on disabled / fault: quick stop active alone means "braking"), then disables the
 // voltage (0x00) until each reports switch on disabled / fault, then switches off every
 // drive's consumer of the master heartbeat (SDO 0x1016:1 = 0, so that no drive raises EMCY
 // 0x8130 when the master goes quiet), then sends the NMT command canopen.on_exit_nmt and
 // goes quiet. Each step ends after canopen.stop_timeout_ms at the latest (a drive that does
-// not answer does not hold the others up).
+// not answer does not hold the others up; the timeout must exceed the drives' quick-stop
+// ramp); a step that ended by its timeout is reported (stop_timeout_node()), and the
+// backend's stop then fails with a fault naming the step and the node.
 //
 // The master heartbeat goes out with the SYNC, on its own absolute schedule (due times
 // start + k * master_heartbeat_ms, sent by the write() nearest to each: the configuration
@@ -111,6 +114,16 @@ class CanopenMaster {
   bool stopping() const { return stop_step_ != StopStep::none && stop_step_ != StopStep::done; }
   /// The stop sequence has run to its end (until the next configure()).
   bool stopped() const { return stop_step_ == StopStep::done; }
+  enum class StopStep : std::uint8_t { none, quick_stop, disable, consumer_off, done };
+  /// The step of the last stop sequence that ended by its timeout (canopen.stop_timeout_ms)
+  /// and the first node that did not follow it; node 0: every step completed.
+  int stop_timeout_node() const { return stop_timeout_node_; }
+  StopStep stop_timeout_step() const { return stop_timeout_step_; }
+  /// What the stop sequence needs of a drive to call it stopped (quick stop: standstill).
+  struct DriveStopView {
+    Cia402State state;
+    double velocity, max_velocity;  // rad/s
+  };
 
   /// The cycle, first half: every received frame, then supervision (may latch a fault).
   void read(std::int64_t now_ns);
@@ -133,7 +146,6 @@ class CanopenMaster {
   std::int32_t to_counts_per_s(int i, double rad_per_s) const;
 
  private:
-  enum class StopStep : std::uint8_t { none, quick_stop, disable, consumer_off, done };
   struct Drive {
     DriveConfig config;
     DriveFeedback feedback;
@@ -171,11 +183,15 @@ class CanopenMaster {
   int fault_count_ = 0;
   std::int64_t started_ns_ = 0, next_master_heartbeat_ns_ = 0;
   StopStep stop_step_ = StopStep::none;
+  int stop_timeout_node_ = 0;
+  StopStep stop_timeout_step_ = StopStep::none;
   std::int64_t stop_step_ns_ = 0;      // when the current step began
   std::int64_t stop_written_ns_ = -1;  // the first write() of the current step (-1: none yet)
   bool started_ = false, error_passive_ = false, bus_off_ = false;
   bool reset_edge_ = false;
   int send_failures_ = 0;
 };
+
+const char* to_string(CanopenMaster::StopStep s);
 
 }  // namespace tasc::hal::canopen

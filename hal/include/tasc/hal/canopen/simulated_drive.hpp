@@ -40,6 +40,9 @@ class SimulatedDrive {
   /// Send the TPDOs this long after the SYNC (0: at once).
   void delay_tpdos(std::int64_t ns) { tpdo_delay_ns_ = ns; }
   void clear_injections();
+  /// Quick stop decelerates at this rate (rad/s^2 at the output) instead of stopping at
+  /// once, staying in "quick stop active" until standstill, like a real drive's 0x6085 ramp.
+  void set_quick_stop_deceleration(double rad_per_s2) { quick_stop_decel_ = rad_per_s2; }
 
   int node() const { return config_.node_id; }
   Cia402State state() const { return state_; }
@@ -87,6 +90,7 @@ class SimulatedDrive {
   std::int64_t tpdo_delay_ns_ = 0;
   std::deque<std::pair<std::int64_t, CanFrame>> delayed_;
   std::uint16_t last_emcy_ = 0;
+  double quick_stop_decel_ = 0;  // rad/s^2; 0: an ideal drive stops at once
 };
 
 /// The drives of a configuration on one bus endpoint.
