@@ -199,7 +199,8 @@ TEST(DdsCommands, AParameterOutsideAFiniteRangeNeverReachesTheLoop) {
   Reply r = client.request(1, {}, {{"cart.wheel_radius", 1e300}});
   EXPECT_FALSE(r.accepted);
   // The range the task file declares (diff_drive_cart.yaml: 0.01 .. 1 m).
-  EXPECT_EQ(r.reason.rfind("out of limits: parameter 'cart.wheel_radius' = 1e+300 is outside 0.01 .. 1", 0), 0u)
+  EXPECT_EQ(r.reason.rfind("out of limits: parameter 'cart.wheel_radius' = 1e+300 is outside 0.01 .. 1", 0),
+            0u)
       << r.reason;
   r = client.request(2, {}, {{"cart.wheel_radius", range.max * 1.01}});
   EXPECT_FALSE(r.accepted) << "above the max";
@@ -231,13 +232,20 @@ std::unique_ptr<runtime::ParameterModelCheck<Rosta>> rosta_check(std::vector<dou
       values.push_back(p.value);
       names.emplace_back(p.name);
     }
-  return std::make_unique<runtime::ParameterModelCheck<Rosta>>(Kernel::Settings{}, std::vector<int>{}, index,
-                                                               q, f, u);
+  auto check =
+      std::make_unique<runtime::ParameterModelCheck<Rosta>>(Kernel::Settings{}, std::vector<int>{}, index);
+  check->set_start(q, f, u);
+  return check;
 }
 
 TEST(DdsCommands, TheTaskModelRejectsParametersThatWouldFaultTheNextCycle) {
   std::vector<double> values;
   std::vector<std::string> names;
+  {
+    // Before the kernel has started (the telemetry starts first) nothing can be judged.
+    runtime::ParameterModelCheck<Rosta> early(TaskKernel<Rosta>::Settings{}, {}, {});
+    EXPECT_EQ(early.check({}, nullptr), "the loop has not started yet");
+  }
   auto check = rosta_check(values, names);
   EXPECT_EQ(check->check(values, nullptr), "") << "the default parameters run";
   const auto at = [&](const std::string& name) {
