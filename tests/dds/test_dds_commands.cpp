@@ -190,6 +190,9 @@ TEST(DdsCommands, AParameterOutsideAFiniteRangeNeverReachesTheLoop) {
   Rig rig("param");
   auto& [net, bridge, client, loop] = rig;
   ASSERT_TRUE(client.wait_matched(30)) << "no discovery on loopback";
+  // The loop runs once a first command is applied (before the kernel has started, a
+  // parameter cannot be judged by the model: "the loop has not started yet").
+  ASSERT_TRUE(client.request(9, {{"a.force_z", -10}}).accepted);
   // The range of cart.wheel_radius is the task file's (a template without one would get the
   // fallback span around its default, dds::parameter_range).
   dds::ParameterRange range;
