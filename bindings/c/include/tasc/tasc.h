@@ -45,7 +45,7 @@ typedef enum tasc_status {
 #define TASC_FAULT_RESOLUTION 0x4u
 #define TASC_FAULT_SINGULAR_LOOP 0x8u
 #define TASC_FAULT_NON_FINITE_COMMAND 0x10u
-#define TASC_FAULT_PERIOD 0x20u                 /* dt <= 0, not finite or above 10 periods */
+#define TASC_FAULT_PERIOD 0x20u                  /* dt <= 0, not finite or above 10 periods */
 #define TASC_FAULT_IMPLAUSIBLE_ROBOT_STATE 0x40u /* chi_q outside the task's ranges (with margin) */
 
 typedef struct tasc_kernel tasc_kernel;
