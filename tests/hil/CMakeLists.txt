@@ -44,6 +44,13 @@ tasc_hil_test(selftest_timeout COMMAND bash ${hil_match} nonzero
 tasc_hil_test(selftest_dynamic_bin COMMAND bash ${hil_match} nonzero
   "is dynamically linked" -- bash ${hil_run} --bin /bin/true -- /bin/true)
 
+# A dynamically linked binary runs with --dyn-bin (its shared libraries copied in): Cyclone
+# DDS in the guest, ping/pong over its loopback. The round-trip line ("size 12 mean") comes
+# only from a ping that a pong answered.
+tasc_hil_test(dds_in_guest COMMAND bash ${hil_match} zero
+  "size 12 mean [0-9.]+us" "TASC-HIL-RESULT: 0" -- bash ${hil_run} --timeout 180
+  --dyn-bin /usr/bin/ddsperf --bin ${CMAKE_CURRENT_SOURCE_DIR}/dds-guest.sh -- dds-guest.sh)
+
 # ----- CANopen master against the simulated cart (hal/tools) ----------------------------------
 # tasc-simcart-static (8 simulated CiA 402 drives) in the background and the master-side
 # client tasc-canopen-hil-static in the VM, bus timing of canopen-vm.yaml (100 Hz SYNC: what

@@ -10,6 +10,10 @@
 # Options:
 #   --bin PATH         copy PATH into the guest as /bin/<basename> (repeatable). ELF files
 #                      must be statically linked; scripts (#!/bin/sh) are fine too.
+#   --dyn-bin PATH     copy a dynamically linked ELF PATH into the guest as /bin/<basename>,
+#                      with every shared library it loads (ldd on the host) and the program
+#                      interpreter at their host paths (repeatable): e.g. a binary that needs
+#                      Debian's Cyclone DDS, which has no static library.
 #   --file SRC:DEST    copy SRC into the guest as DEST (absolute path, repeatable).
 #   --timeout SECONDS  wall-clock limit for the VM (boot + command + poweroff), default 120.
 #   --mem MB           guest memory, default 256.
@@ -38,10 +42,12 @@ smp=2
 quiet=0
 extra_modules=""
 bins=()
+dyn_bins=()
 files=()
 while [ $# -gt 0 ]; do
   case $1 in
     --bin) [ $# -ge 2 ] || die "--bin needs a path"; bins+=("$2"); shift 2 ;;
+    --dyn-bin) [ $# -ge 2 ] || die "--dyn-bin needs a path"; dyn_bins+=("$2"); shift 2 ;;
     --file) [ $# -ge 2 ] || die "--file needs SRC:DEST"; files+=("$2"); shift 2 ;;
     --timeout) [ $# -ge 2 ] || die "--timeout needs seconds"; timeout_s=$2; shift 2 ;;
     --mem) [ $# -ge 2 ] || die "--mem needs MB"; mem=$2; shift 2 ;;
@@ -68,6 +74,19 @@ check_static() {
 for b in ${bins[@]+"${bins[@]}"}; do
   [ -f "$b" ] || die "--bin $b: no such file"
   check_static "$b"
+done
+# The shared libraries of a --dyn-bin: every absolute path ldd resolves, and the interpreter.
+dyn_libs() {
+  local f=$1 out
+  out=$(ldd "$f" 2>&1) || die "--dyn-bin $f: ldd failed: $out"
+  grep -q "not found" <<<"$out" && die "--dyn-bin $f: a library is missing on the host: $(grep 'not found' <<<"$out" | head -1)"
+  sed -n 's/^.*=> \(\/[^ ]*\) (0x.*$/\1/p; s/^[[:space:]]*\(\/[^ ]*\) (0x.*$/\1/p' <<<"$out" | sort -u
+}
+for b in ${dyn_bins[@]+"${dyn_bins[@]}"}; do
+  [ -f "$b" ] || die "--dyn-bin $b: no such file"
+  readelf -l "$b" 2>/dev/null | grep -q "Requesting program interpreter" ||
+    die "--dyn-bin $b is not a dynamically linked ELF (use --bin)"
+  command -v ldd >/dev/null || die "'ldd' not found (package libc-bin)"
 done
 for spec in ${files[@]+"${files[@]}"}; do
   src=${spec%%:*}; dest=${spec#*:}
@@ -199,6 +218,21 @@ done
 
 for b in ${bins[@]+"${bins[@]}"}; do
   cp "$b" "$root/bin/$(basename "$b")" && chmod 755 "$root/bin/$(basename "$b")" || die "copying $b"
+done
+# Shared libraries keep their host paths (".." folded, symlinks not resolved) in a merged-/usr
+# layout like Debian 12's (/lib and /lib64 are links into /usr), so the loader, its default
+# directories and every RUNPATH find them as on the host.
+if [ ${#dyn_bins[@]} -gt 0 ]; then
+  mkdir -p "$root/usr/lib" "$root/usr/lib64" && ln -s usr/lib "$root/lib" && ln -s usr/lib64 "$root/lib64" ||
+    die "creating the guest's /lib"
+fi
+for b in ${dyn_bins[@]+"${dyn_bins[@]}"}; do
+  cp "$b" "$root/bin/$(basename "$b")" && chmod 755 "$root/bin/$(basename "$b")" || die "copying $b"
+  for lib in $(dyn_libs "$b"); do
+    lib=$(realpath -s "$lib")
+    [ -e "$root$lib" ] && continue
+    mkdir -p "$root$(dirname "$lib")" && cp -L "$lib" "$root$lib" || die "copying $lib (for $b)"
+  done
 done
 for spec in ${files[@]+"${files[@]}"}; do
   src=${spec%%:*}; dest=${spec#*:}
