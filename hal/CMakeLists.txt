@@ -9,6 +9,7 @@ set(tasc_hal_sources
   src/hal_config.cpp
   src/canopen_backend.cpp
   src/socketcan_bus.cpp
+  src/can_interface_status.cpp
   src/canopen/protocol.cpp
   src/canopen/cia402.cpp
   src/canopen/can_bus.cpp

@@ -1,5 +1,6 @@
-add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp)
-target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::runtime tasc::dds CLI11::CLI11)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp doctor_command.cpp)
+target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::runtime tasc::dds CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 # version.hpp (`tasc --version`): the project version and the source's git commit, written at
 # every build by version.cmake ("unknown" without git).
@@ -24,13 +25,13 @@ tasc_warnings(tasc)
 # (tests/hil: the RoSta loop over CAN). Built from the runtime's and hal's objects so that
 # yaml-cpp comes in as its static archive.
 if(TASC_HAL_STATIC_TOOLS)
-  add_executable(tasc-static main.cpp options.cpp task_commands.cpp run_command.cpp
+  add_executable(tasc-static main.cpp options.cpp task_commands.cpp run_command.cpp doctor_command.cpp
     $<TARGET_OBJECTS:tasc_runtime> $<TARGET_OBJECTS:tasc_hal_objects>)
   add_dependencies(tasc-static tasc_cli_version)
   target_include_directories(tasc-static PRIVATE
     $<TARGET_PROPERTY:tasc_runtime,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include
     ${tasc_version_dir})
-  target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 ${TASC_YAML_CPP_STATIC})
+  target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 nlohmann_json::nlohmann_json ${TASC_YAML_CPP_STATIC})
   target_link_options(tasc-static PRIVATE -static)
   # No DDS in the VM (Debian ships Cyclone DDS as a shared library only): no --dds, monitor, set.
   target_compile_definitions(tasc-static PRIVATE TASC_CLI_DDS=0 TASC_PLOT_SCRIPT="" TASC_PYTHON="/usr/bin/python3")

@@ -9,6 +9,7 @@
 #if TASC_CLI_DDS
 #include "dds_commands.hpp"
 #endif
+#include "doctor_command.hpp"
 #include "run_command.hpp"
 #include "task_commands.hpp"
 #include "version.hpp"  // generated at build time: TASC_VERSION_STRING, TASC_GIT_COMMIT
@@ -62,6 +63,7 @@ int main(int argc, char** argv) {
                        "print the version and the git commit it was built from");
   tasc::cli::add_task_commands(app);
   tasc::cli::add_run_command(app);
+  tasc::cli::add_doctor_command(app);
 #if TASC_CLI_DDS
   tasc::cli::add_dds_commands(app);
 #endif

@@ -116,6 +116,15 @@ tasc_cli_test(task_observability_tolerance_used zero
 tasc_cli_test(task_observability_default_tolerance zero MATCH "^rank 6 of 6: every direction is observable"
   COMMAND ${tasc} task observability rosta)
 
+# ----- tasc doctor ---------------------------------------------------------------------------------
+add_test(NAME cli.doctor_verdicts_and_can_truth COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doctor_test.py ${tasc})
+tasc_cli_test(doctor_rate_nan nonzero MATCH "^--rate: must be a finite number in \\[1, 100000\\] Hz, got 'nan'$"
+  COMMAND ${tasc} doctor --rate nan)
+tasc_cli_test(doctor_latency_seconds_huge nonzero MATCH "^--latency-seconds: must be a finite number in \\(0, 600\\] s, got '1e300'$"
+  COMMAND ${tasc} doctor --latency-seconds 1e300)
+tasc_cli_test(doctor_priority_range nonzero MATCH "^--priority: must be an integer in \\[0, 99\\], got '100'$"
+  COMMAND ${tasc} doctor --priority 100)
+
 # ----- tasc monitor, tasc set ------------------------------------------------------------------------
 tasc_cli_test(monitor_timeout_nan nonzero MATCH "^--timeout: must be a finite number in \\[0, 1e\\+06\\] s, got 'nan'$"
   COMMAND ${tasc} monitor --timeout nan --count 1)

@@ -83,6 +83,17 @@ else()
   message(STATUS "hil.rosta_over_can not registered: no tasc-simcart-static and tasc-static")
 endif()
 
+# ----- tasc doctor in the guest: vcan0 is there ------------------------------------------------
+# The guest has CAN (vcan0 up) and no PREEMPT_RT: the CAN row passes, a missing interface
+# fails, the kernel row warns, and the exit status is the worst verdict (fail: 2).
+if(TARGET tasc-static)
+  tasc_hil_test(doctor_in_guest COMMAND bash ${hil_match} zero
+    "pass  can\\.vcan0 +'vcan0' is up, virtual CAN" "fail  can\\.nosuch0 +no interface 'nosuch0'"
+    "warn  kernel\\.preempt_rt" "doctor rc 2" -- bash ${hil_run} --timeout 180
+    --bin $<TARGET_FILE:tasc-static>
+    -- sh -c "tasc-static doctor --can vcan0 --can nosuch0 --latency-seconds 0.5; echo \"doctor rc $?\"")
+endif()
+
 # ----- issue 11: every exit of `tasc run --hal` leaves the drives safe ---------------------------
 # stop-guest.sh: three runs of tasc-static over vcan0 against tasc-simcart-static, which
 # records the bus and checks it: an EMCY and a heartbeat loss during the start move, an

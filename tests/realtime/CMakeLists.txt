@@ -5,6 +5,7 @@ tasc_test(test_spsc_ring tasc::kernel)
 tasc_test(test_timing_stats tasc::kernel)
 tasc_test(test_periodic_runner tasc::kernel)
 tasc_test(test_watchdog tasc::kernel)
+tasc_test(test_readiness tasc::kernel)
 tasc_test(test_realtime_closed_loop tasc::runtime)
 tasc_test(test_realtime_no_allocation tasc::runtime tasc::task::rosta)
 
