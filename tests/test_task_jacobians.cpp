@@ -438,3 +438,22 @@ TEST(TripodLaserTask, Sizes) {
 }
 
 }  // namespace
+
+// The measurements a robot coordinate gives directly (RoSta's cart pose, eq. (14)) are marked
+// for the loop, which reads them from chi_q; every sensor's measurement is -1.
+TEST(TaskStructure, MeasurementsThatAreRobotCoordinatesAreMarked) {
+  using R = tasc::tasks::rosta::Task;
+  const auto& info = R::info();
+  for (int j = 0; j < R::nz; ++j) {
+    const std::string name = info.measurements[static_cast<size_t>(j)].name;
+    const int q = R::measurement_robot_coordinate[static_cast<size_t>(j)];
+    if (name.rfind("cart.", 0) == 0) {
+      ASSERT_GE(q, 0) << name;
+      EXPECT_EQ(name, info.robot[static_cast<size_t>(q)].name);
+    } else {
+      EXPECT_EQ(q, -1) << name;
+    }
+  }
+  using T = tasc::tasks::tripod_laser::Task;
+  for (int j = 0; j < T::nz; ++j) EXPECT_EQ(T::measurement_robot_coordinate[static_cast<size_t>(j)], -1);
+}
