@@ -1,16 +1,19 @@
 #include <tasc/hal/canopen_backend.hpp>
-#include <tasc/hal/sim_backend.hpp>
-#include <tasc/hal/socketcan_bus.hpp>
 
 #include <cstdio>
 
 #include <array>
+#include <string>
 
 namespace tasc::hal {
 
 CanopenBackend::CanopenBackend(const HalConfig& config, canopen::CanBus& bus, Clock& clock)
     : config_(config), master_(config, bus), clock_(clock) {
   if (config.wheel_count() == 2) set_cart(config.cart);
+  for (int k = 0; k < master_.sensor_count(); ++k) {
+    std::string e;
+    if (!add_source(master_.sensor(k), e)) set_fault(-1, 0, e.c_str());  // the configuration rules this out
+  }
 }
 
 CanopenBackend::~CanopenBackend() {
@@ -83,7 +86,7 @@ bool CanopenBackend::report_master_fault() {
   std::snprintf(b, sizeof b, "canopen: %s, node %d, code 0x%04X, error register 0x%02X",
                 canopen::to_string(k.kind), k.node, static_cast<unsigned>(k.code),
                 static_cast<unsigned>(k.error_register));
-  set_fault(index, k.code, b);
+  if (!fault().active) set_fault(index, k.code, b);  // the first cause stays (a sensor's, a stop request)
   return false;
 }
 
@@ -142,22 +145,6 @@ bool CanopenBackend::on_write(std::int64_t now_ns, std::span<const double> veloc
   master_.write(now_ns, velocity);  // zero and quick stop while a fault is latched
   last_write_ns_ = now_ns;
   return !master_.fault_latched() || report_master_fault();
-}
-
-std::unique_ptr<RobotHardware> make_hardware(const HalConfig& config) {
-  if (config.backend == BackendKind::sim) return std::make_unique<SimBackend>(config);
-  // The bus and the clock in a base constructed before and destroyed after the backend,
-  // whose destructor may still run the stop sequence on them.
-  struct Resources {
-    SocketCanBus bus;
-    MonotonicClock clock;
-  };
-  struct Owning : private Resources, CanopenBackend {
-    explicit Owning(const HalConfig& c)
-        : Resources{SocketCanBus(c.canopen.interface), {}},
-          CanopenBackend(c, Resources::bus, Resources::clock) {}
-  };
-  return std::make_unique<Owning>(config);
 }
 
 }  // namespace tasc::hal

@@ -7,6 +7,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -24,6 +26,59 @@ const char* to_string(ExitNmt e) {
     case ExitNmt::reset_communication: return "reset_communication";
   }
   return "?";
+}
+
+const char* to_string(SensorKind k) {
+  switch (k) {
+    case SensorKind::canopen: return "canopen";
+    case SensorKind::dds: return "dds";
+    case SensorKind::sim: return "sim";
+  }
+  return "?";
+}
+
+const char* to_string(SensorValueType t) {
+  switch (t) {
+    case SensorValueType::integer16: return "INTEGER16";
+    case SensorValueType::integer32: return "INTEGER32";
+    case SensorValueType::unsigned16: return "UNSIGNED16";
+    case SensorValueType::unsigned32: return "UNSIGNED32";
+    case SensorValueType::real32: return "REAL32";
+  }
+  return "?";
+}
+
+int size_of(SensorValueType t) {
+  return t == SensorValueType::integer16 || t == SensorValueType::unsigned16 ? 2 : 4;
+}
+
+std::vector<std::string> SensorConfig::known_values() const {
+  if (kind != SensorKind::canopen) return value_names;
+  std::vector<std::string> v;
+  for (const auto& x : values) v.push_back(x.name);
+  return v;
+}
+
+int HalConfig::drive_of_coordinate(std::string_view coordinate) const {
+  for (std::size_t i = 0; i < drives.size(); ++i)
+    if (drives[i].kind == DriveKind::joint && drives[i].coordinate == coordinate) return static_cast<int>(i);
+  return -1;
+}
+
+const SensorConfig* HalConfig::sensor(std::string_view name) const {
+  for (const auto& s : sensors)
+    if (s.name == name) return &s;
+  return nullptr;
+}
+
+std::vector<MeasurementBinding> HalConfig::measurement_bindings() const {
+  std::vector<MeasurementBinding> out;
+  for (const auto& m : measurements)
+    out.push_back({m.measurement, m.sensor, m.value,
+                   static_cast<std::int64_t>(std::llround(m.max_age_ms * 1e6)),
+                   source + ":" + std::to_string(m.line) + ":" + std::to_string(m.column),
+                   "measurements." + m.measurement});
+  return out;
 }
 
 std::string HalConfig::error_prefix(const std::string& field) const {
@@ -123,6 +178,249 @@ class Parser {
     return n.Scalar();
   }
 
+  /// A name: letters, digits, '_', '.', '-', '[', ']' (a task coordinate, a sensor, a value).
+  std::string name(const YAML::Node& n, const std::string& field) {
+    std::string s = text(n, field);
+    for (const char ch : s)
+      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-' ||
+            ch == '[' || ch == ']'))
+        fail(n, field, "not a name (letters, digits, '_', '.', '-', '[', ']')");
+    return s;
+  }
+
+  template <class E>
+  E choice(const YAML::Node& n, const std::string& field,
+           std::initializer_list<std::pair<const char*, E>> options) {
+    const std::string v = text(n, field);
+    std::string list;
+    for (const auto& [k, e] : options) {
+      if (v == k) return e;
+      list += (list.empty() ? "'" : ", '") + std::string(k) + "'";
+    }
+    fail(n, field, "expected one of " + list);
+  }
+
+  static int line_of(const YAML::Node& n) { return n.Mark().line + 1; }
+
+  std::vector<std::string> name_list(const YAML::Node& n, const std::string& field) {
+    field_ = field;
+    if (!n.IsSequence() || n.size() == 0) fail(n, field, "expected a non-empty list of names");
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const std::string f = field + "[" + std::to_string(i) + "]";
+      const std::string v = name(n[i], f);
+      for (const auto& o : out)
+        if (o == v) fail(n[i], f, "duplicate value name '" + v + "'");
+      out.push_back(v);
+    }
+    if (static_cast<int>(out.size()) > kMaxSourceValues)
+      fail(n, field, "at most " + std::to_string(kMaxSourceValues) + " values");
+    return out;
+  }
+
+  void sensor_value(const YAML::Node& n, const std::string& f, SensorValueConfig& v) {
+    require_map(n, f, {"name", "cob_id", "byte", "type", "scale", "offset", "min", "max", "freeze_ms"});
+    v.line = line_of(n);
+    const auto need = [&](const char* key) {
+      const auto x = n[key];
+      if (!x) fail(n, f + "." + key, "missing");
+      return x;
+    };
+    v.name = name(need("name"), f + ".name");
+    v.cob_id = static_cast<std::uint32_t>(integer(need("cob_id"), f + ".cob_id", 0x181, 0x57F));
+    v.byte = static_cast<int>(integer(need("byte"), f + ".byte", 0, 7));
+    v.type = choice<SensorValueType>(need("type"), f + ".type",
+                                     {{"INTEGER16", SensorValueType::integer16},
+                                      {"INTEGER32", SensorValueType::integer32},
+                                      {"UNSIGNED16", SensorValueType::unsigned16},
+                                      {"UNSIGNED32", SensorValueType::unsigned32},
+                                      {"REAL32", SensorValueType::real32}});
+    if (v.byte + size_of(v.type) > 8)
+      fail(n["byte"], f + ".byte",
+           "a " + std::string(to_string(v.type)) + " at byte " + std::to_string(v.byte) +
+               " does not fit in the 8 bytes of a frame");
+    if (const auto x = n["scale"]) {
+      v.scale = number(x, f + ".scale", -1e12, 1e12);
+      if (v.scale == 0) fail(x, f + ".scale", "must not be 0");
+    }
+    if (const auto x = n["offset"]) v.offset = number(x, f + ".offset", -1e12, 1e12, false);
+    if (const auto x = n["min"]) v.min = number(x, f + ".min", -1e15, 1e15, false);
+    if (const auto x = n["max"]) v.max = number(x, f + ".max", -1e15, 1e15, false);
+    if (n["min"] && n["max"] && !(v.min < v.max)) fail(n["max"], f + ".max", "must exceed min");
+    if (const auto x = n["freeze_ms"]) v.freeze_ms = number(x, f + ".freeze_ms", 0, 3.6e6, false);
+  }
+
+  void sensors(const YAML::Node& list, HalConfig& c) {
+    field_ = "sensors";
+    if (!list.IsSequence()) fail(list, "sensors", "expected a list");
+    if (static_cast<int>(list.size()) > kMaxSources)
+      fail(list, "sensors", "at most " + std::to_string(kMaxSources) + " sensors");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const YAML::Node n = list[i];
+      const std::string f = "sensors[" + std::to_string(i) + "]";
+      if (!n.IsMap()) fail(n, f, "expected a mapping");
+      SensorConfig sc;
+      sc.line = line_of(n);
+      c.lines[f] = sc.line;
+      const auto k = n["kind"];
+      if (!k) fail(n, f + ".kind", "missing (canopen, dds or sim)");
+      sc.kind = choice<SensorKind>(
+          k, f + ".kind",
+          {{"canopen", SensorKind::canopen}, {"dds", SensorKind::dds}, {"sim", SensorKind::sim}});
+      switch (sc.kind) {
+        case SensorKind::canopen:
+          require_map(
+              n, f,
+              {"name", "kind", "node_id", "heartbeat_consumer_ms", "on_loss", "on_out_of_range", "values"});
+          break;
+        case SensorKind::dds: require_map(n, f, {"name", "kind", "topic", "values"}); break;
+        case SensorKind::sim: require_map(n, f, {"name", "kind", "values"}); break;
+      }
+      const auto nm = n["name"];
+      if (!nm) fail(n, f + ".name", "missing");
+      sc.name = name(nm, f + ".name");
+      for (const auto& o : c.sensors)
+        if (o.name == sc.name) fail(nm, f + ".name", "duplicate sensor name '" + sc.name + "'");
+      const auto vals = n["values"];
+      if (sc.kind == SensorKind::canopen) {
+        if (c.backend != BackendKind::socketcan)
+          fail(k, f + ".kind", "a CANopen sensor node needs 'backend: socketcan'");
+        const auto id = n["node_id"];
+        if (!id) fail(n, f + ".node_id", "missing");
+        sc.node_id = static_cast<int>(integer(id, f + ".node_id", 1, 127));
+        if (const auto v = n["heartbeat_consumer_ms"])
+          sc.heartbeat_consumer_ms = static_cast<int>(integer(v, f + ".heartbeat_consumer_ms", 0, 65535));
+        const std::initializer_list<std::pair<const char*, SensorReaction>> reactions = {
+            {"invalid", SensorReaction::invalid}, {"fault", SensorReaction::fault}};
+        if (const auto v = n["on_loss"]) sc.on_loss = choice<SensorReaction>(v, f + ".on_loss", reactions);
+        if (const auto v = n["on_out_of_range"])
+          sc.on_out_of_range = choice<SensorReaction>(v, f + ".on_out_of_range", reactions);
+        if (!vals) fail(n, f + ".values", "missing");
+        field_ = f + ".values";
+        if (!vals.IsSequence() || vals.size() == 0) fail(vals, f + ".values", "expected a non-empty list");
+        if (static_cast<int>(vals.size()) > kMaxSourceValues)
+          fail(vals, f + ".values", "at most " + std::to_string(kMaxSourceValues) + " values");
+        for (std::size_t j = 0; j < vals.size(); ++j) {
+          const std::string vf = f + ".values[" + std::to_string(j) + "]";
+          SensorValueConfig v;
+          sensor_value(vals[j], vf, v);
+          for (const auto& o : sc.values) {
+            if (o.name == v.name)
+              fail(vals[j]["name"], vf + ".name", "duplicate value name '" + v.name + "'");
+            if (o.cob_id == v.cob_id && v.byte < o.byte + size_of(o.type) &&
+                o.byte < v.byte + size_of(v.type))
+              fail(vals[j]["byte"], vf + ".byte",
+                   "overlaps value '" + o.name + "' in COB-ID 0x" + hex(v.cob_id) + " (bytes " +
+                       std::to_string(o.byte) + ".." + std::to_string(o.byte + size_of(o.type) - 1) + ")");
+          }
+          sc.values.push_back(v);
+        }
+      } else {
+        if (sc.kind == SensorKind::dds) {
+          const auto t = n["topic"];
+          if (!t) fail(n, f + ".topic", "missing");
+          sc.topic = text(t, f + ".topic");
+        }
+        if (vals) sc.value_names = name_list(vals, f + ".values");
+      }
+      c.sensors.push_back(std::move(sc));
+    }
+  }
+
+  /// A CANopen sensor node's node id and COB-IDs against the drives', the master's, SYNC's
+  /// and the other nodes' (after the drives are known).
+  void check_sensor_ids(const YAML::Node& list, const HalConfig& c) {
+    std::map<std::uint32_t, std::string> used;  // COB-ID -> who
+    const auto own = [&](std::uint32_t id, const std::string& who) { used.emplace(id, who); };
+    own(0, "NMT");
+    own(c.canopen.sync_cob_id, "SYNC");
+    own(0x700u + static_cast<std::uint32_t>(c.canopen.master_node_id), "the master's heartbeat");
+    for (const auto& d : c.drives) {
+      const auto node = static_cast<std::uint32_t>(d.node_id);
+      own(d.rpdo1_cob_id, "drive '" + d.name + "' RPDO1");
+      own(d.tpdo1_cob_id, "drive '" + d.name + "' TPDO1");
+      own(d.tpdo2_cob_id, "drive '" + d.name + "' TPDO2");
+      own(0x80 + node, "drive '" + d.name + "' EMCY");
+      own(0x580 + node, "drive '" + d.name + "' SDO");
+      own(0x600 + node, "drive '" + d.name + "' SDO");
+      own(0x700 + node, "drive '" + d.name + "' heartbeat");
+    }
+    for (std::size_t i = 0; i < c.sensors.size(); ++i) {
+      const SensorConfig& s = c.sensors[i];
+      if (s.kind != SensorKind::canopen) continue;
+      const YAML::Node n = list[i];
+      const std::string f = "sensors[" + std::to_string(i) + "]";
+      if (s.node_id == c.canopen.master_node_id) fail(n["node_id"], f + ".node_id", "the master's node id");
+      for (const auto& d : c.drives)
+        if (d.node_id == s.node_id)
+          fail(n["node_id"], f + ".node_id", "the node id of drive '" + d.name + "'");
+      const auto node = static_cast<std::uint32_t>(s.node_id);
+      for (const auto& [id, what] : {std::pair{0x80 + node, "EMCY"}, std::pair{0x580 + node, "SDO"},
+                                     std::pair{0x600 + node, "SDO"}, std::pair{0x700 + node, "heartbeat"}})
+        if (const auto it = used.find(id); it != used.end())
+          fail(n["node_id"], f + ".node_id",
+               "its " + std::string(what) + " COB-ID 0x" + hex(id) + " is " + it->second + "'s");
+      std::set<std::uint32_t> mine;
+      for (std::size_t j = 0; j < s.values.size(); ++j) {
+        const std::uint32_t id = s.values[j].cob_id;
+        if (const auto it = used.find(id); it != used.end() && !mine.count(id))
+          fail(n["values"][j]["cob_id"], f + ".values[" + std::to_string(j) + "].cob_id",
+               "COB-ID 0x" + hex(id) + " is used by " + it->second);
+        mine.insert(id);
+      }
+      for (const auto id : mine) used.emplace(id, "sensor '" + s.name + "'");
+      used.emplace(0x80 + node, "sensor '" + s.name + "' EMCY");
+      used.emplace(0x580 + node, "sensor '" + s.name + "' SDO");
+      used.emplace(0x600 + node, "sensor '" + s.name + "' SDO");
+      used.emplace(0x700 + node, "sensor '" + s.name + "' heartbeat");
+    }
+  }
+
+  void measurements(const YAML::Node& m, HalConfig& c) {
+    field_ = "measurements";
+    if (!m.IsMap())
+      fail(m, "measurements", "expected a mapping: task measurement -> {sensor, value, max_age_ms}");
+    for (const auto& kv : m) {
+      const std::string task_name = name(kv.first, "measurements");
+      const std::string f = "measurements." + task_name;
+      for (const auto& o : c.measurements)
+        if (o.measurement == task_name)
+          fail(kv.first, f, "measurement bound twice (first at line " + std::to_string(o.line) + ")");
+      const YAML::Node b = kv.second;
+      require_map(b, f, {"sensor", "value", "max_age_ms"});
+      HalConfig::Measurement x;
+      x.measurement = task_name;
+      x.line = kv.first.Mark().line + 1;
+      x.column = kv.first.Mark().column + 1;
+      c.lines[f] = x.line;
+      const auto sn = b["sensor"];
+      if (!sn) fail(b, f + ".sensor", "missing");
+      x.sensor = name(sn, f + ".sensor");
+      const auto vn = b["value"];
+      if (!vn) fail(b, f + ".value", "missing");
+      x.value = name(vn, f + ".value");
+      if (const auto a = b["max_age_ms"]) x.max_age_ms = number(a, f + ".max_age_ms", 0, 3.6e6, false);
+      const SensorConfig* s = c.sensor(x.sensor);
+      if (!s) {
+        std::string known;
+        for (const auto& o : c.sensors) known += (known.empty() ? "" : ", ") + o.name;
+        fail(sn, f + ".sensor",
+             "unknown sensor '" + x.sensor +
+                 "' (known: " + (known.empty() ? "none: add a 'sensors' entry" : known) + ")");
+      }
+      const auto known = s->known_values();
+      if (!known.empty() && std::find(known.begin(), known.end(), x.value) == known.end()) {
+        std::string list;
+        for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+        fail(vn, f + ".value",
+             "sensor '" + x.sensor + "' has no value '" + x.value + "' (its values: " + list + ")");
+      }
+      if (static_cast<int>(c.measurements.size()) >= kMaxMeasurements)
+        fail(kv.first, f, "at most " + std::to_string(kMaxMeasurements) + " measurements");
+      c.measurements.push_back(x);
+    }
+  }
+
   void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults) {
     if (const auto v = n["encoder_counts"])
       d.encoder_counts = static_cast<double>(integer(v, f + ".encoder_counts", 1, 1LL << 30));
@@ -130,14 +428,28 @@ class Parser {
     if (const auto v = n["max_velocity"]) d.max_velocity = number(v, f + ".max_velocity", 0, 1e4);
     if (defaults) return;
     if (const auto v = n["name"]) d.name = text(v, f + ".name");
-    if (const auto v = n["kind"]) {
-      const std::string k = text(v, f + ".kind");
-      if (k == "joint")
-        d.kind = DriveKind::joint;
-      else if (k == "wheel")
-        d.kind = DriveKind::wheel;
+    if (const auto v = n["kind"])
+      fail(v, f + ".kind",
+           "replaced by 'coordinate: <the task's joint coordinate>' (e.g. arm.q3) or 'wheel: left|right'");
+    const auto coord = n["coordinate"];
+    const auto wheel = n["wheel"];
+    if (coord && wheel)
+      fail(wheel, f + ".wheel", "a drive has either 'coordinate' (a joint) or 'wheel', not both");
+    if (!coord && !wheel)
+      fail(n, f + ".coordinate",
+           "missing: the task coordinate this joint drives (e.g. arm.q3), or 'wheel: left|right'");
+    if (coord) {
+      d.kind = DriveKind::joint;
+      d.coordinate = name(coord, f + ".coordinate");
+    } else {
+      d.kind = DriveKind::wheel;
+      const std::string w = text(wheel, f + ".wheel");
+      if (w == "left")
+        d.wheel = WheelSide::left;
+      else if (w == "right")
+        d.wheel = WheelSide::right;
       else
-        fail(v, f + ".kind", "expected 'joint' or 'wheel'");
+        fail(wheel, f + ".wheel", "expected 'left' or 'right'");
     }
     const auto id = n["node_id"];
     if (!id) fail(n, f + ".node_id", "missing");
@@ -182,7 +494,8 @@ class Parser {
     c.source = source_;
     if (!root.IsMap())
       throw ConfigError(source_ + ":1:1: error: expected a mapping with 'backend' and 'drives'");
-    require_map(root, "", {"backend", "cart", "canopen", "drive_defaults", "drives"});
+    require_map(root, "",
+                {"backend", "cart", "canopen", "drive_defaults", "drives", "sensors", "measurements"});
     for (const auto& kv : root) {
       const std::string k = key(kv.first, "");
       c.lines[k] = kv.first.Mark().line + 1;
@@ -295,26 +608,47 @@ class Parser {
       const YAML::Node n = drives[i];
       const std::string f = "drives[" + std::to_string(i) + "]";
       require_map(n, f,
-                  {"name", "kind", "node_id", "encoder_counts", "gear_ratio", "max_velocity", "rpdo1_cob_id",
-                   "tpdo1_cob_id", "tpdo2_cob_id"});
+                  {"name", "coordinate", "wheel", "kind", "node_id", "encoder_counts", "gear_ratio",
+                   "max_velocity", "rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id"});
       DriveConfig d = defaults;
+      d.line = line_of(n);
+      c.lines[f] = d.line;
       drive_fields(n, f, d, false);
+      for (const auto& o : c.drives) {
+        if (d.kind == DriveKind::joint && o.coordinate == d.coordinate)
+          fail(n["coordinate"], f + ".coordinate",
+               "coordinate '" + d.coordinate + "' is driven twice (drive '" + o.name + "', line " +
+                   std::to_string(o.line) + ")");
+        if (d.kind == DriveKind::wheel && o.wheel == d.wheel)
+          fail(n["wheel"], f + ".wheel",
+               "two " + n["wheel"].Scalar() + " wheels (drive '" + o.name + "', line " +
+                   std::to_string(o.line) + ")");
+      }
       if (d.name.empty()) d.name = "drive" + std::to_string(d.node_id);
       if (!ids.insert(d.node_id).second) fail(n["node_id"], f + ".node_id", "duplicate node id");
       if (!names.insert(d.name).second)
         fail(n["name"] ? n["name"] : n, f + ".name", "duplicate name '" + d.name + "'");
       for (const auto cob : {d.rpdo1_cob_id, d.tpdo1_cob_id, d.tpdo2_cob_id})
         if (!cobs.insert(cob).second) fail(n, f, "COB-ID 0x" + hex(cob) + " used twice");
-      if (!c.drives.empty() && c.drives.back().kind == DriveKind::wheel && d.kind == DriveKind::joint)
-        fail(n["kind"] ? n["kind"] : n, f + ".kind", "joints must come before the wheels");
       c.drives.push_back(d);
     }
     if (c.wheel_count() != 0 && c.wheel_count() != 2)
       fail(drives, "drives",
-           "a differential-drive cart has exactly 2 wheels (left, right), found " +
+           "a differential-drive cart has exactly 2 wheels (wheel: left, wheel: right), found " +
                std::to_string(c.wheel_count()));
     if (static_cast<int>(c.drives.size()) > kMaxDrives)
       fail(drives, "drives", "at most " + std::to_string(kMaxDrives) + " drives");
+    // The backends' order: the joints as in the file, then the left and the right wheel
+    // (the odometry's); the task binds them by coordinate, not by this order.
+    std::stable_sort(c.drives.begin(), c.drives.end(), [](const DriveConfig& a, const DriveConfig& b) {
+      const auto rank = [](const DriveConfig& d) {
+        return d.kind == DriveKind::joint ? 0 : d.wheel == WheelSide::left ? 1 : 2;
+      };
+      return rank(a) < rank(b);
+    });
+    if (const auto s = root["sensors"]) sensors(s, c);
+    check_sensor_ids(root["sensors"], c);
+    if (const auto m = root["measurements"]) measurements(m, c);
     return c;
   }
 

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace tasc::hal {
 
@@ -65,6 +66,179 @@ bool RobotHardware::transition(bool ok, LifecycleState next) {
   return true;
 }
 
+bool RobotHardware::add_source(MeasurementSource& source, std::string& error) {
+  const std::string name(source.name());
+  if (state_ != LifecycleState::unconfigured) {
+    error = "sensor '" + name + "': sources are added before configure()";
+    return false;
+  }
+  if (static_cast<int>(sources_.size()) >= kMaxSources) {
+    error = "sensor '" + name + "': more than " + std::to_string(kMaxSources) + " sources";
+    return false;
+  }
+  if (name.empty()) {
+    error = "a measurement source without a name";
+    return false;
+  }
+  if (find_source(name)) {
+    error = "sensor '" + name + "': a source of this name was added already";
+    return false;
+  }
+  const int n = source.value_count();
+  if (n < 0 || n > kMaxSourceValues) {
+    error = "sensor '" + name + "': " + std::to_string(n) + " values, at most " +
+            std::to_string(kMaxSourceValues);
+    return false;
+  }
+  Source s;
+  s.source = &source;
+  s.latest.assign(static_cast<std::size_t>(n), MeasurementReading{});
+  sources_.push_back(std::move(s));
+  return true;
+}
+
+bool RobotHardware::add_source(std::unique_ptr<MeasurementSource> source, std::string& error) {
+  if (!source) {
+    error = "a null measurement source";
+    return false;
+  }
+  if (!add_source(*source, error)) return false;
+  sources_.back().owned = std::move(source);
+  return true;
+}
+
+MeasurementSource* RobotHardware::find_source(std::string_view name) const {
+  for (const auto& s : sources_)
+    if (s.source->name() == name) return s.source;
+  return nullptr;
+}
+
+int RobotHardware::measurement_index(std::string_view name) const {
+  for (std::size_t i = 0; i < bound_.size(); ++i)
+    if (bound_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+bool RobotHardware::bind_measurements(const std::vector<MeasurementBinding>& bindings, std::string& error) {
+  error.clear();
+  const auto problem = [&](const MeasurementBinding& b, const std::string& sub, const std::string& what) {
+    if (!error.empty()) error += '\n';
+    error += (b.where.empty() ? std::string("hardware") : b.where) + ": error: field '" +
+             (b.field.empty() ? "measurements." + b.measurement : b.field) + sub + "': " + what;
+  };
+  if (state_ != LifecycleState::unconfigured) {
+    error = "hardware: measurements are bound before configure()";
+    return false;
+  }
+  if (static_cast<int>(bindings.size()) > kMaxMeasurements) {
+    error = "hardware: " + std::to_string(bindings.size()) + " measurements, at most " +
+            std::to_string(kMaxMeasurements);
+    return false;
+  }
+  std::vector<Bound> bound;
+  for (std::size_t i = 0; i < bindings.size(); ++i) {
+    const MeasurementBinding& b = bindings[i];
+    if (b.measurement.empty()) {
+      problem(b, "", "a measurement without a name");
+      continue;
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (bindings[j].measurement == b.measurement) {
+        problem(b, "",
+                "measurement '" + b.measurement + "' bound twice (first at " + bindings[j].where + ")");
+        break;
+      }
+    if (b.max_age_ns < 0) problem(b, ".max_age_ms", "negative");
+    int source = -1;
+    for (std::size_t s = 0; s < sources_.size(); ++s)
+      if (sources_[s].source->name() == b.sensor) source = static_cast<int>(s);
+    if (source < 0) {
+      std::string known;
+      for (const auto& s : sources_) known += (known.empty() ? "" : ", ") + std::string(s.source->name());
+      problem(b, ".sensor",
+              "unknown sensor '" + b.sensor + "' (known: " + (known.empty() ? "none" : known) + ")");
+      continue;
+    }
+    const MeasurementSource& src = *sources_[static_cast<std::size_t>(source)].source;
+    int value = -1;
+    std::string known;
+    for (int k = 0; k < src.value_count(); ++k) {
+      if (src.value_name(k) == b.value) value = k;
+      known += (known.empty() ? "" : ", ") + std::string(src.value_name(k));
+    }
+    if (value < 0) {
+      problem(b, ".value",
+              "sensor '" + b.sensor + "' has no value '" + b.value +
+                  "' (its values: " + (known.empty() ? "none" : known) + ")");
+      continue;
+    }
+    bound.push_back({b.measurement, source, value, b.max_age_ns});
+  }
+  if (!error.empty()) return false;
+  bound_ = std::move(bound);
+  readings_.fill(MeasurementReading{});
+  ages_.fill(std::numeric_limits<std::int64_t>::max());
+  return true;
+}
+
+bool RobotHardware::start_sources() {
+  for (auto& s : sources_) {
+    std::string e;
+    if (!s.source->start(e)) {
+      const std::string text =
+          "sensor '" + std::string(s.source->name()) + "': " + (e.empty() ? "does not start" : e);
+      set_fault(-1, 0, text.c_str());
+      stop_sources();
+      return false;
+    }
+    for (auto& r : s.latest) r = MeasurementReading{};
+  }
+  sources_started_ = true;
+  have_read_ = false;
+  for (std::size_t i = 0; i < bound_.size(); ++i) {
+    readings_[i] = MeasurementReading{};
+    ages_[i] = std::numeric_limits<std::int64_t>::max();
+  }
+  return true;
+}
+
+void RobotHardware::stop_sources() {
+  for (auto& s : sources_) s.source->stop();
+  sources_started_ = false;
+}
+
+bool RobotHardware::read_measurements(std::int64_t now_ns) {
+  // A stamp up to one read period ahead is clock granularity (a frame received between the
+  // backend's read and this one); further ahead it is a wrong clock: invalid.
+  const std::int64_t ahead = have_read_ ? std::max<std::int64_t>(now_ns - last_read_ns_, 0) : 0;
+  last_read_ns_ = now_ns;
+  have_read_ = true;
+  for (auto& s : sources_) {
+    s.source->sample(now_ns, std::span<MeasurementReading>(s.latest));
+    if (s.source->faulted()) {
+      char b[sizeof fault_.message];
+      std::snprintf(b, sizeof b, "sensor '%.*s': %s", static_cast<int>(s.source->name().size()),
+                    s.source->name().data(), s.source->fault_text());
+      set_fault(-1, 0, b);
+      state_ = LifecycleState::error;
+      on_stop_request(now_ns);  // quick stop on every drive from this cycle's write on
+      return false;
+    }
+  }
+  for (std::size_t i = 0; i < bound_.size(); ++i) {
+    const Bound& b = bound_[i];
+    MeasurementReading r =
+        sources_[static_cast<std::size_t>(b.source)].latest[static_cast<std::size_t>(b.value)];
+    const std::int64_t age = now_ns - r.stamp_ns;
+    if (!std::isfinite(r.value)) r.valid = false;
+    if (b.max_age_ns > 0 && age > b.max_age_ns) r.valid = false;
+    if (age < -ahead) r.valid = false;
+    readings_[i] = r;
+    ages_[i] = age;
+  }
+  return true;
+}
+
 bool RobotHardware::configure() {
   if (state_ != LifecycleState::unconfigured) return false;
   return transition(on_configure(), LifecycleState::inactive);
@@ -72,11 +246,16 @@ bool RobotHardware::configure() {
 
 bool RobotHardware::activate() {
   if (state_ != LifecycleState::inactive) return false;
-  return transition(on_activate(), LifecycleState::active);
+  if (!transition(on_activate(), LifecycleState::active)) return false;
+  if (start_sources()) return true;
+  on_deactivate();  // the drives were enabled: stop them again
+  state_ = LifecycleState::error;
+  return false;
 }
 
 bool RobotHardware::deactivate() {
   if (state_ != LifecycleState::active) return false;
+  stop_sources();
   return transition(on_deactivate(), LifecycleState::inactive);
 }
 
@@ -105,6 +284,7 @@ bool RobotHardware::honour_stop_request(std::int64_t now_ns) {
 bool RobotHardware::recover() {
   if (state_ != LifecycleState::error) return false;
   if (!on_recover()) return false;  // still in error
+  if (sources_started_) stop_sources();
   fault_ = HardwareFault{};
   stop_request_.store(false, std::memory_order_release);
   state_ = LifecycleState::unconfigured;
@@ -116,7 +296,9 @@ bool RobotHardware::safe_stop() {
     case LifecycleState::active: return deactivate();
     case LifecycleState::unconfigured: return true;
     case LifecycleState::inactive:
-    case LifecycleState::error: return on_safe_stop();
+    case LifecycleState::error:
+      if (sources_started_) stop_sources();
+      return on_safe_stop();
   }
   return false;
 }
@@ -134,7 +316,7 @@ bool RobotHardware::read(std::int64_t now_ns) {
         odometry_.reset(0, 0, 0, l.position, r.position, now_ns);
     }
   }
-  if (ok) return true;
+  if (ok) return read_measurements(now_ns);
   state_ = LifecycleState::error;
   return false;
 }

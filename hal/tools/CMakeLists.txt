@@ -2,13 +2,13 @@
 # master-side hardware-in-the-loop client), dynamically linked and, for the HIL VM that
 # has no shared libraries, as fully static *-static variants.
 add_library(tasc_hal_tools_objects OBJECT hil_runner.cpp control_socket.cpp)
-target_link_libraries(tasc_hal_tools_objects PRIVATE tasc_hal_objects)
+target_link_libraries(tasc_hal_tools_objects PRIVATE tasc_hal_simulated_objects)
 tasc_warnings(tasc_hal_tools_objects)
 
 foreach(tool simcart canopen_hil)
   string(REPLACE "_" "-" name "tasc-${tool}")
   add_executable(${name} ${tool}.cpp $<TARGET_OBJECTS:tasc_hal_tools_objects>)
-  target_link_libraries(${name} PRIVATE tasc::hal CLI11::CLI11)
+  target_link_libraries(${name} PRIVATE tasc::hal_simulated CLI11::CLI11)
   tasc_warnings(${name})
 endforeach()
 
@@ -20,8 +20,10 @@ if(TASC_HAL_STATIC_TOOLS)
   endif()
   foreach(tool simcart canopen_hil)
     string(REPLACE "_" "-" name "tasc-${tool}")
-    add_executable(${name}-static ${tool}.cpp $<TARGET_OBJECTS:tasc_hal_tools_objects> $<TARGET_OBJECTS:tasc_hal_objects>)
-    target_include_directories(${name}-static PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include)
+    add_executable(${name}-static ${tool}.cpp $<TARGET_OBJECTS:tasc_hal_tools_objects> $<TARGET_OBJECTS:tasc_hal_objects>
+                   $<TARGET_OBJECTS:tasc_hal_simulated_objects>)
+    target_include_directories(${name}-static PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../include
+                                                      ${CMAKE_CURRENT_SOURCE_DIR}/../simulated/include)
     target_link_libraries(${name}-static PRIVATE CLI11::CLI11 ${TASC_YAML_CPP_STATIC})
     target_link_options(${name}-static PRIVATE -static)
     tasc_warnings(${name}-static)

@@ -19,22 +19,7 @@ namespace {
 using namespace tasc::hal;
 
 // Simulated time: the in-process drives run in 100 us slices while the master sleeps.
-class SimulatedClock : public Clock {
- public:
-  explicit SimulatedClock(canopen::SimulatedDriveSet& d) : drives_(d) {}
-  std::int64_t now_ns() override { return now_; }
-  void sleep_ns(std::int64_t ns) override {
-    const std::int64_t end = now_ + ns;
-    while (now_ < end) {
-      now_ = std::min(end, now_ + 100'000);
-      drives_.process(now_);
-    }
-  }
-
- private:
-  canopen::SimulatedDriveSet& drives_;
-  std::int64_t now_ = 1'000'000'000;
-};
+using SimulatedClock = canopen::DriveSetClock;
 
 class InProcessInjector : public hil::Injector {
  public:

@@ -159,6 +159,9 @@ int main(int argc, char** argv) {
     drives.power_on(t0);
     std::cout << "tasc-simcart: " << drives.size() << " drives (nodes";
     for (int i = 0; i < drives.size(); ++i) std::cout << ' ' << drives.drive(i).node();
+    if (drives.sensor_count() > 0) std::cout << "), " << drives.sensor_count() << " sensor nodes (";
+    for (int k = 0; k < drives.sensor_count(); ++k)
+      std::cout << (k ? " " : "") << drives.sensor(k).name() << '=' << drives.sensor(k).node();
     std::cout << ") on " << interface << (control_fd >= 0 ? ", control socket " + control : std::string())
               << std::endl;
     while (!stop_requested) {

@@ -3,10 +3,12 @@
 tasc_test(test_canopen_protocol tasc::hal)
 tasc_test(test_cia402 tasc::hal)
 tasc_test(test_hal_config tasc::hal)
-tasc_test(test_canopen_master tasc::hal)
-tasc_test(test_hal_backends tasc::hal)
-tasc_test(test_frame_recorder tasc::hal)
-tasc_test(test_odometry_and_stop tasc::hal)
+tasc_test(test_canopen_master tasc::hal_simulated)
+tasc_test(test_hal_backends tasc::hal_simulated)
+tasc_test(test_frame_recorder tasc::hal_simulated)
+tasc_test(test_odometry_and_stop tasc::hal_simulated)
+tasc_test(test_measurements tasc::hal)
+tasc_test(test_sensor_node tasc::hal_simulated)
 tasc_test(test_closed_loop_hardware tasc::runtime tasc::task::rosta)
 
 set(hal_config ${PROJECT_SOURCE_DIR}/hal/config/socketcan.yaml)
@@ -55,5 +57,12 @@ if(TARGET tasc-static)
             $<TARGET_FILE:tasc-static>)
   set_tests_properties(hal.tasc_static_is_static PROPERTIES PASS_REGULAR_EXPRESSION "rosta")
 endif()
+
+# The production library carries no simulation: no simulated drive or sensor node, no frame
+# recorder (they are in tasc::hal_simulated).
+add_test(NAME hal.production_has_no_simulation
+  COMMAND bash -c "nm -C \"$0\" | grep -E 'SimulatedDrive|SimulatedSensorNode|FrameRecorder' && { echo \"simulation in $0\"; exit 1; }; nm -C \"$1\" | grep -q 'SimulatedSensorNode::on_sync' || { echo \"nm found nothing in $1\"; exit 1; }; echo clean"
+          $<TARGET_FILE:tasc_hal> $<TARGET_FILE:tasc_hal_simulated>)
+set_tests_properties(hal.production_has_no_simulation PROPERTIES PASS_REGULAR_EXPRESSION "^clean")
 
 add_subdirectory(fuzz)

@@ -9,7 +9,9 @@ using namespace tasc::hal;
 using namespace tasc::hal::canopen;
 
 HalConfig two() {
-  return parse_hal_config("backend: socketcan\ndrives:\n  - {node_id: 1}\n  - {node_id: 2}\n", "t");
+  return parse_hal_config(
+      "backend: socketcan\ndrives:\n  - {node_id: 1, coordinate: q1}\n  - {node_id: 2, coordinate: q2}\n",
+      "t");
 }
 RecordedFrame m(std::int64_t t, const CanFrame& f) {
   return {t, f, true};

@@ -33,8 +33,8 @@ TEST(SimBackend, LifecycleAndMotion) {
   EXPECT_NEAR(hw.drive(0).position, 0.5, 1e-9);
   EXPECT_EQ(hw.drive(0).state, DriveState::enabled);
   EXPECT_TRUE(hw.cart_pose().valid);
-  EXPECT_GT(hw.cart_pose().x, 0.04);      // both wheels forward
-  EXPECT_FALSE(hw.force_torque().valid);  // published by the runtime, not computed in hal
+  EXPECT_GT(hw.cart_pose().x, 0.04);     // both wheels forward
+  EXPECT_EQ(hw.measurement_count(), 0);  // no source injected: hal computes no measurement itself
   ASSERT_TRUE(hw.deactivate());
   EXPECT_EQ(hw.state(), LifecycleState::inactive);
 }
@@ -64,20 +64,7 @@ TEST(SimBackend, KeepsSimulatedRobotApi) {
   EXPECT_FALSE(hw.cart_pose().valid);
 }
 
-// Simulated time in which the drives run while the backend waits.
-class DriveClock : public Clock {
- public:
-  explicit DriveClock(canopen::SimulatedDriveSet& d) : d_(d) {}
-  std::int64_t now_ns() override { return now; }
-  void sleep_ns(std::int64_t ns) override {
-    const std::int64_t end = now + ns;
-    while (now < end) d_.process(now = std::min(end, now + 100'000));
-  }
-  std::int64_t now = 1'000'000'000;
-
- private:
-  canopen::SimulatedDriveSet& d_;
-};
+using DriveClock = canopen::DriveSetClock;
 
 TEST(CanopenBackend, LifecycleFaultAndRecovery) {
   const HalConfig c = example("socketcan.yaml");

@@ -20,20 +20,7 @@ HalConfig example(const char* name) {
   return load_hal_config(std::string(TASC_SOURCE_DIR) + "/hal/config/" + name);
 }
 
-// Simulated time in which the drives run while the backend waits.
-class DriveClock : public Clock {
- public:
-  explicit DriveClock(canopen::SimulatedDriveSet& d) : d_(d) {}
-  std::int64_t now_ns() override { return now; }
-  void sleep_ns(std::int64_t ns) override {
-    const std::int64_t end = now + ns;
-    while (now < end) d_.process(now = std::min(end, now + 100'000));
-  }
-  std::int64_t now = 1'000'000'000;
-
- private:
-  canopen::SimulatedDriveSet& d_;
-};
+using DriveClock = canopen::DriveSetClock;
 
 // The CANopen backend on in-process simulated drives over the in-memory bus.
 struct CanRig {
@@ -454,7 +441,7 @@ TEST(MoveDrivesTo, AStarvedThreadSkipsMissedPeriodsInsteadOfABurst) {
 TEST(HalConfig, ErrorPrefixNamesTheLineOfAField) {
   const HalConfig c = parse_hal_config(
       "backend: sim\ncart:\n  wheel_radius: 0.2\n  track: 0.6\ndrives:\n"
-      "  - {node_id: 1}\n",
+      "  - {node_id: 1, coordinate: arm.q1}\n",
       "robot.yaml");
   EXPECT_EQ(c.cart.wheel_radius, 0.2);
   EXPECT_EQ(c.error_prefix("cart.track"), "robot.yaml:4:1: error: field 'cart.track': ");

@@ -23,11 +23,11 @@ drive_defaults:
   gear_ratio: 100            # motor revolutions per output revolution
   max_velocity: 1.0          # rad/s at the output
 drives:
-  - {name: joint1, kind: joint, node_id: 1}
-  - {name: joint2, kind: joint, node_id: 2}
-  - {name: joint3, kind: joint, node_id: 3}
-  - {name: joint4, kind: joint, node_id: 4, gear_ratio: 50}
-  - {name: joint5, kind: joint, node_id: 5, gear_ratio: 50}
-  - {name: joint6, kind: joint, node_id: 6, gear_ratio: 50}
-  - {name: wheel_left, kind: wheel, node_id: 7, gear_ratio: 20, max_velocity: 5.0}
-  - {name: wheel_right, kind: wheel, node_id: 8, gear_ratio: 20, max_velocity: 5.0}
+  - {name: joint1, coordinate: arm.q1, node_id: 1}
+  - {name: joint2, coordinate: arm.q2, node_id: 2}
+  - {name: joint3, coordinate: arm.q3, node_id: 3}
+  - {name: joint4, coordinate: arm.q4, node_id: 4, gear_ratio: 50}
+  - {name: joint5, coordinate: arm.q5, node_id: 5, gear_ratio: 50}
+  - {name: joint6, coordinate: arm.q6, node_id: 6, gear_ratio: 50}
+  - {name: wheel_left, wheel: left, node_id: 7, gear_ratio: 20, max_velocity: 5.0}
+  - {name: wheel_right, wheel: right, node_id: 8, gear_ratio: 20, max_velocity: 5.0}

@@ -82,6 +82,15 @@ CanopenMaster::CanopenMaster(const HalConfig& config, CanBus& bus) : bus_config_
                                              static_cast<std::uint32_t>(bus_config_.drive_consumer_ms);
     d.plan[static_cast<std::size_t>(n++)] = {0x1016, 1, 4, consumer};
   }
+  for (const auto& sc : config.sensors)
+    if (sc.kind == SensorKind::canopen) sensors_.emplace_back(sc, config.canopen);
+  for (std::size_t k = 0; k < sensors_.size(); ++k) {
+    const auto mark = [&](std::uint32_t id) { sensor_of_[id & 0x7FF] = static_cast<std::int8_t>(k + 1); };
+    const SensorConfig& sc = sensors_[k].config();
+    for (const auto& v : sc.values) mark(v.cob_id);
+    mark(0x80u + static_cast<std::uint32_t>(sc.node_id));
+    mark(0x700u + static_cast<std::uint32_t>(sc.node_id));
+  }
 }
 
 const std::array<CanopenMaster::SdoWrite, CanopenMaster::kMaxSdoSteps>& CanopenMaster::sdo_plan(
@@ -101,6 +110,7 @@ void CanopenMaster::configure(std::int64_t now_ns) {
   phase_ = MasterPhase::configuring;
   started_ = false;
   stop_step_ = StopStep::none;
+  for (auto& s : sensors_) s.stop_supervision();
   for (auto& d : drives_) {
     d.plan_step = 0;
     d.sdo_attempts = 0;
@@ -128,6 +138,7 @@ void CanopenMaster::start(std::int64_t now_ns, bool reset_faults) {
   next_master_heartbeat_ns_ = now_ns;  // the first write() sends it; then every period on
   stop_step_ = StopStep::none;
   phase_ = MasterPhase::enabling;
+  for (auto& s : sensors_) s.start_supervision(now_ns);
   for (auto& d : drives_) {
     d.last_heartbeat_ns = now_ns;  // the first heartbeat is due within the consumer time
     d.syncs_without_tpdo = 0;
@@ -143,6 +154,7 @@ void CanopenMaster::reset(std::int64_t now_ns) {
   send(encode_nmt(NmtCommand::start, 0));
   started_ns_ = now_ns;
   phase_ = MasterPhase::enabling;
+  for (auto& s : sensors_) s.start_supervision(now_ns);
   for (auto& d : drives_) {
     d.last_heartbeat_ns = now_ns;
     d.syncs_without_tpdo = 0;
@@ -193,6 +205,7 @@ void CanopenMaster::finish_stop() {
   send(encode_nmt(c, 0));
   stop_step_ = StopStep::done;
   started_ = false;
+  for (auto& s : sensors_) s.stop_supervision();
   for (auto& d : drives_) d.sdo_waiting = false;
   if (phase_ != MasterPhase::fault) phase_ = MasterPhase::idle;
 }
@@ -276,6 +289,10 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) {
   }
   if (f.rtr || f.len > 8) return;
   const std::uint32_t id = f.id & 0x7FF;
+  if (const int s = sensor_of_[id]; s > 0) {
+    sensors_[static_cast<std::size_t>(s - 1)].on_frame(f, now_ns);
+    return;
+  }
   if (const int t = tpdo1_of_[id]; t > 0) {
     if (const auto p = decode_tpdo1(f)) {
       Drive& d = drives_[static_cast<std::size_t>(t - 1)];
@@ -375,6 +392,7 @@ void CanopenMaster::progress_sdo(std::int64_t now_ns) {
 }
 
 void CanopenMaster::supervise(std::int64_t now_ns) {
+  for (auto& s : sensors_) s.supervise(now_ns);
   for (auto& d : drives_) {
     if (now_ns - d.last_heartbeat_ns > ms(bus_config_.heartbeat_consumer_ms))
       latch(FaultKind::heartbeat_lost, d.config.node_id, 0, 0, now_ns);

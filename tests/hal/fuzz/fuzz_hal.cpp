@@ -1,5 +1,6 @@
 // libFuzzer target over the CANopen frame decoders (and everything a received frame
-// reaches: the master's dispatch, a simulated drive's SDO server and PDO unpacking) and
+// reaches: the master's dispatch, a sensor node's decoding and supervision, a simulated
+// drive's SDO server and PDO unpacking, a simulated sensor node's NMT) and
 // over the hardware configuration parser. The first byte chooses: even = frames, odd =
 // configuration text.
 #include <tasc/hal/canopen/cia402.hpp>
@@ -8,8 +9,10 @@
 #include <tasc/hal/canopen/simulated_drive.hpp>
 #include <tasc/hal/hal_config.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 using namespace tasc::hal;
@@ -18,8 +21,12 @@ using namespace tasc::hal::canopen;
 namespace {
 const HalConfig& config() {
   static const HalConfig c = parse_hal_config(
-      "backend: socketcan\ndrives:\n  - {node_id: 1}\n  - {node_id: 2, kind: wheel}\n  - {node_id: 3, kind: "
-      "wheel}\n",
+      "backend: socketcan\ndrives:\n  - {node_id: 1, coordinate: q1}\n  - {node_id: 2, wheel: left}\n"
+      "  - {node_id: 3, wheel: right}\nsensors:\n  - {name: ft, kind: canopen, node_id: 9, "
+      "heartbeat_consumer_ms: 50,"
+      " values: [{name: a, cob_id: 0x199, byte: 0, type: INTEGER16, scale: 0.1, min: -10, max: 10},"
+      " {name: b, cob_id: 0x199, byte: 2, type: REAL32, freeze_ms: 5}, {name: c, cob_id: 0x299, byte: 0,"
+      " type: UNSIGNED32}]}\n",
       "fuzz");
   return c;
 }
@@ -55,6 +62,10 @@ void frames(const std::uint8_t* data, std::size_t size) {
     if ((data[at + 2] & 4) != 0) master.start(now);
     if ((data[at + 2] & 8) != 0) master.reset(now);
     master.write(now, v);
+    std::array<MeasurementReading, kMaxSourceValues> r{};
+    for (int k = 0; k < master.sensor_count(); ++k)
+      master.sensor(k).sample(now, std::span<MeasurementReading>(
+                                       r.data(), static_cast<std::size_t>(master.sensor(k).value_count())));
   }
 }
 }  // namespace

@@ -5,9 +5,11 @@
 // deactivate(), safe_stop() in any state, recover(), a failed configure()/activate(), the
 // destructor -- runs the master's stop sequence (quick stop, disable voltage, heartbeat
 // consumers off, canopen.on_exit_nmt) with SYNC and heartbeat going on the period's
-// schedule, continuing from the last cycle's write.
+// schedule, continuing from the last cycle's write. The configuration's CANopen sensor nodes
+// (the master's) are sources of the backend from its construction on.
 #pragma once
 
+#include <tasc/hal/backend_factory.hpp>  // make_hardware(), declared here before it had a file of its own
 #include <tasc/hal/canopen/master.hpp>
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/hardware.hpp>
@@ -49,8 +51,5 @@ class CanopenBackend : public RobotHardware {
   bool consumers_off_ = false;       // a stop sequence ran: configure again before enabling
   std::int64_t last_write_ns_ = -1;  // the last cycle's write (the schedule the stop sequence continues)
 };
-
-/// The backend a configuration names, on its own SocketCanBus for `socketcan`.
-std::unique_ptr<RobotHardware> make_hardware(const HalConfig& config);
 
 }  // namespace tasc::hal

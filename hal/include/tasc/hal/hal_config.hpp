@@ -1,9 +1,12 @@
-// The hardware configuration file (YAML): which backend, the drives (name, kind, CANopen
-// node id, encoder resolution, gear ratio, velocity limit, PDO COB-IDs) and the bus
-// timing. Read once at start-up; every error names the file, line, field and value.
-// The format is documented in docs/hal.md.
+// The hardware configuration file (YAML): which backend, the drives (name, the task
+// coordinate or cart wheel each one drives, CANopen node id, encoder resolution, gear
+// ratio, velocity limit, PDO COB-IDs), the bus timing, the sensors (CANopen sensor nodes,
+// DDS inputs, the simulated world) and the binding of the task's measurements to sensor
+// values by name. Read once at start-up; every error names the file, line, field and
+// value. The format is documented in docs/hal.md.
 #pragma once
 
+#include <tasc/hal/hardware.hpp>
 #include <tasc/hal/wheel_odometry.hpp>
 
 #include <cstdint>
@@ -24,6 +27,7 @@ class ConfigError : public std::runtime_error {
 
 enum class BackendKind { sim, socketcan };
 enum class DriveKind { joint, wheel };
+enum class WheelSide { none, left, right };
 /// The NMT state the master leaves the drives in when it stops (canopen.on_exit_nmt).
 enum class ExitNmt { pre_operational, stopped, reset_communication };
 const char* to_string(ExitNmt e);
@@ -31,6 +35,9 @@ const char* to_string(ExitNmt e);
 struct DriveConfig {
   std::string name;
   DriveKind kind = DriveKind::joint;
+  std::string coordinate;             // a joint: the task's robot coordinate it drives ("arm.q3")
+  WheelSide wheel = WheelSide::none;  // a wheel: which side of the differential-drive cart
+  int line = 0;                       // the line of its entry in the file (for later errors)
   int node_id = 0;
   double encoder_counts = 4096;  // encoder counts per motor revolution
   double gear_ratio = 1;         // motor revolutions per output revolution
@@ -58,12 +65,62 @@ struct CanopenConfig {
   ExitNmt on_exit_nmt = ExitNmt::pre_operational;  // the NMT command that ends the stop sequence
 };
 
+/// What a sensor does when it goes wrong: its values become invalid (their constraints drop
+/// out until it recovers), or it is a fault (the hardware goes to error, quick stop).
+enum class SensorReaction { invalid, fault };
+enum class SensorKind { canopen, dds, sim };
+const char* to_string(SensorKind k);
+/// The CiA 301 data types a sensor value can have in a TPDO (little-endian).
+enum class SensorValueType { integer16, integer32, unsigned16, unsigned32, real32 };
+const char* to_string(SensorValueType t);
+int size_of(SensorValueType t);  // bytes
+
+/// One value of a CANopen sensor node: where it is in which TPDO and how it maps to SI.
+struct SensorValueConfig {
+  std::string name;
+  std::uint32_t cob_id = 0;  // the TPDO carrying it (0x181..0x57F, not a drive's)
+  int byte = 0;              // offset of its first byte in the frame, 0..7
+  SensorValueType type = SensorValueType::integer16;
+  double scale = 1, offset = 0;      // value = raw * scale + offset (SI units)
+  double min = -1e300, max = 1e300;  // valid range of the value (after scale and offset)
+  double freeze_ms = 0;              // 0: off; else a raw value unchanged this long is invalid (stuck)
+  int line = 0;
+};
+
+struct SensorConfig {
+  std::string name;
+  SensorKind kind = SensorKind::sim;
+  int line = 0;
+  // canopen
+  int node_id = 0;
+  int heartbeat_consumer_ms = 0;                             // 0: no heartbeat supervision
+  SensorReaction on_loss = SensorReaction::invalid;          // heartbeat lost, not operational, EMCY
+  SensorReaction on_out_of_range = SensorReaction::invalid;  // a value outside [min, max]
+  std::vector<SensorValueConfig> values;
+  // dds
+  std::string topic;
+  // dds and sim: the value names if the file lists them (checked again when bound)
+  std::vector<std::string> value_names;
+  /// Every value name the file gives (canopen: values[].name; dds/sim: value_names).
+  std::vector<std::string> known_values() const;
+};
+
 struct HalConfig {
   std::string source;  // the file it came from
   BackendKind backend = BackendKind::sim;
   CartGeometry cart;  // the differential-drive cart's geometry (both backends' odometry)
   CanopenConfig canopen;
-  std::vector<DriveConfig> drives;  // joints first, then the left and right wheel
+  /// Joints first (in the order of the file), then the left and the right wheel; each drive
+  /// says which task coordinate (joint) or wheel it drives: bind by DriveConfig::coordinate.
+  std::vector<DriveConfig> drives;
+  std::vector<SensorConfig> sensors;
+  /// measurements: task measurement name -> sensor value, in the order of the file.
+  struct Measurement {
+    std::string measurement, sensor, value;
+    double max_age_ms = 0;  // 0: no limit
+    int line = 0, column = 0;
+  };
+  std::vector<Measurement> measurements;
 
   std::map<std::string, int> lines;  // line (1-based) of each field given: "drives", "cart.track", ...
 
@@ -73,6 +130,12 @@ struct HalConfig {
     return n;
   }
   int wheel_count() const { return static_cast<int>(drives.size()) - joint_count(); }
+  /// The drive that drives this task coordinate, or -1.
+  int drive_of_coordinate(std::string_view coordinate) const;
+  const SensorConfig* sensor(std::string_view name) const;
+  /// The measurements section as bindings for RobotHardware::bind_measurements(); each
+  /// names its file:line:column and field ("measurements.a.force_z") for errors.
+  std::vector<MeasurementBinding> measurement_bindings() const;
   /// "file:line:1: error: field 'f': " for errors found after parsing (by a user of the
   /// configuration, e.g. a task that needs other drives); the line of the field if given,
   /// else of its section, else 1.

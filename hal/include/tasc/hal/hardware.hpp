@@ -1,7 +1,9 @@
 // The hardware boundary: what a control loop sees of a robot. Drives take velocity
-// commands and report position, velocity, state and fault; sensors (force/torque,
-// camera features, laser range, cart pose) report readings. Every reading carries its
-// validity and a timestamp. No bus, no task math.
+// commands and report position, velocity, state and fault; measurement sources
+// (measurement.hpp: CANopen sensor nodes, DDS inputs, the simulated world) report named
+// values, bound to the task's measurements by name (bind_measurements()). Every reading
+// carries its validity and capture timestamp; a bound reading older than its maximum age
+// is invalid. No bus, no task math.
 //
 // Lifecycle (like ros2_control's hardware components):
 //
@@ -16,13 +18,16 @@
 // and activate() again. Nothing leaves error on its own.
 #pragma once
 
+#include <tasc/hal/measurement.hpp>
 #include <tasc/hal/wheel_odometry.hpp>
 
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 namespace tasc::hal {
 
@@ -43,24 +48,15 @@ struct DriveFeedback {
   std::int64_t stamp_ns = 0;
 };
 
-struct ForceTorqueReading {
-  std::array<double, 6> wrench{};  // force (N), torque (N m) in the sensor frame
-  bool valid = false;
-  std::int64_t stamp_ns = 0;
-};
-
-struct CameraFeatureReading {
-  static constexpr int kMaxFeatures = 8;
-  std::array<double, 2 * kMaxFeatures> uv{};  // image coordinates, (u, v) per feature
-  int count = 0;
-  bool valid = false;
-  std::int64_t stamp_ns = 0;
-};
-
-struct LaserRangeReading {
-  double range = 0;  // m
-  bool valid = false;
-  std::int64_t stamp_ns = 0;
+/// The binding of one task measurement to one value of a source (a hal configuration's
+/// `measurements:` entry; HalConfig::measurement_bindings() makes them).
+struct MeasurementBinding {
+  std::string measurement;      // the task's name, "a.force_z"
+  std::string sensor;           // the source's name(), "ft"
+  std::string value;            // the source's value_name(k), "fz"
+  std::int64_t max_age_ns = 0;  // a reading older than this is invalid; 0: no limit
+  std::string where;            // "file:line:col" of the entry, the start of its errors
+  std::string field;            // "measurements.a.force_z"
 };
 
 /// What went wrong, for the log and the operator (not for the real-time path to format).
@@ -103,9 +99,38 @@ class RobotHardware {
 
   virtual int drive_count() const = 0;
   virtual DriveFeedback drive(int i) const = 0;
-  virtual ForceTorqueReading force_torque() const { return {}; }
-  virtual CameraFeatureReading camera_features() const { return {}; }
-  virtual LaserRangeReading laser_range() const { return {}; }
+
+  // ----- measurements (sources and their binding: not real-time, while unconfigured) -----
+  /// Adds a source the hardware samples in every read() (after the drives) and starts and
+  /// stops with activate() / deactivate() / safe_stop(). Non-owning: the source must
+  /// outlive the hardware. False with `error` set if the hardware is not unconfigured,
+  /// kMaxSources are there already, the source has more than kMaxSourceValues values, or
+  /// a source of the same name() is there.
+  bool add_source(MeasurementSource& source, std::string& error);
+  bool add_source(std::unique_ptr<MeasurementSource> source, std::string& error);
+  int source_count() const { return static_cast<int>(sources_.size()); }
+  MeasurementSource& source(int s) const { return *sources_[static_cast<std::size_t>(s)].source; }
+  /// The source of this name, or nullptr.
+  MeasurementSource* find_source(std::string_view name) const;
+  /// Replaces the binding of the task's measurements to source values (all or nothing).
+  /// False with `error` set -- one line per problem, each "file:line:col: error: field
+  /// 'measurements.a.force_z.sensor': ..." (MeasurementBinding::where, field) -- for an
+  /// unknown sensor (the known ones listed), an unknown value (the sensor's values listed),
+  /// a measurement bound twice, more than kMaxMeasurements, or a hardware that is not
+  /// unconfigured.
+  bool bind_measurements(const std::vector<MeasurementBinding>& bindings, std::string& error);
+  /// The bound measurements, in the order of the bindings.
+  int measurement_count() const { return static_cast<int>(bound_.size()); }
+  const std::string& measurement_name(int i) const { return bound_[static_cast<std::size_t>(i)].name; }
+  /// The measurement of this name, or -1.
+  int measurement_index(std::string_view name) const;
+  /// The reading of the last read(): the source's value and stamp; valid if the source
+  /// said so, its age (now - stamp) is within max_age (if any) and the stamp is not in the
+  /// future by more than one read period. Real-time.
+  MeasurementReading measurement(int i) const { return readings_[static_cast<std::size_t>(i)]; }
+  /// now - stamp at the last read() (ns; large before the first reading arrived).
+  std::int64_t measurement_age_ns(int i) const { return ages_[static_cast<std::size_t>(i)]; }
+  std::int64_t measurement_max_age_ns(int i) const { return bound_[static_cast<std::size_t>(i)].max_age_ns; }
   /// The cart's world pose by wheel odometry from the two wheel drives (the last two),
   /// updated in every read(); the origin at the first valid wheel readings unless
   /// set_cart_pose() says otherwise; invalid without a cart.
@@ -154,6 +179,27 @@ class RobotHardware {
  private:
   bool transition(bool ok, LifecycleState next);
   bool honour_stop_request(std::int64_t now_ns);
+  /// Samples every source and updates the bound readings; false (error state, stop as for a
+  /// drive fault) if a source has faulted. Real-time.
+  bool read_measurements(std::int64_t now_ns);
+  bool start_sources();
+  void stop_sources();
+  struct Source {
+    MeasurementSource* source = nullptr;
+    std::unique_ptr<MeasurementSource> owned;
+    std::vector<MeasurementReading> latest;  // value_count() entries, allocated in add_source
+  };
+  struct Bound {
+    std::string name;
+    int source = 0, value = 0;
+    std::int64_t max_age_ns = 0;
+  };
+  std::vector<Source> sources_;
+  std::vector<Bound> bound_;
+  std::array<MeasurementReading, kMaxMeasurements> readings_{};
+  std::array<std::int64_t, kMaxMeasurements> ages_{};
+  std::int64_t last_read_ns_ = 0;
+  bool have_read_ = false, sources_started_ = false;
   WheelOdometry odometry_;
   bool has_cart_ = false;
   std::atomic<bool> stop_request_{false};

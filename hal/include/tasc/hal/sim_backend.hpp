@@ -1,7 +1,8 @@
 // The `sim` backend: the built-in SimulatedRobot behind the RobotHardware interface.
-// read(now) advances the simulation to now; write() sets the velocity commands. Sensor
-// readings that need task math (force/torque, camera, laser) are computed outside hal
-// and published here with set_*(); the cart pose is the wheel odometry of every backend.
+// read(now) advances the simulation to now; write() sets the velocity commands. Measurements
+// that need task math (force/torque, camera, laser: the simulated world, written outside hal)
+// come from sources injected with add_source() like on any backend; the cart pose is the
+// wheel odometry of every backend.
 #pragma once
 
 #include <tasc/hal/hal_config.hpp>
@@ -23,13 +24,6 @@ class SimBackend : public RobotHardware {
   DriveFeedback drive(int i) const override;
   /// A simulation starts anywhere: sets the drive positions (joints, then wheels).
   bool set_initial_positions(std::span<const double> position) override;
-  ForceTorqueReading force_torque() const override { return force_torque_; }
-  CameraFeatureReading camera_features() const override { return camera_; }
-  LaserRangeReading laser_range() const override { return laser_; }
-
-  void set_force_torque(const ForceTorqueReading& r) { force_torque_ = r; }
-  void set_camera_features(const CameraFeatureReading& r) { camera_ = r; }
-  void set_laser_range(const LaserRangeReading& r) { laser_ = r; }
 
  protected:
   bool on_configure() override { return true; }
@@ -43,9 +37,6 @@ class SimBackend : public RobotHardware {
   SimulatedRobot robot_;
   std::int64_t last_ns_ = -1;
   bool enabled_ = false;
-  ForceTorqueReading force_torque_;
-  CameraFeatureReading camera_;
-  LaserRangeReading laser_;
 };
 
 }  // namespace tasc::hal

@@ -11,8 +11,9 @@ find_package(yaml-cpp REQUIRED)
 set(hal ${TASC_SOURCE_DIR}/hal)
 add_executable(fuzz_hal ${TASC_SOURCE_DIR}/tests/hal/fuzz/fuzz_hal.cpp
   ${hal}/src/hal_config.cpp ${hal}/src/canopen/protocol.cpp ${hal}/src/canopen/cia402.cpp
-  ${hal}/src/canopen/can_bus.cpp ${hal}/src/canopen/master.cpp ${hal}/src/canopen/simulated_drive.cpp)
-target_include_directories(fuzz_hal PRIVATE ${hal}/include)
+  ${hal}/src/canopen/can_bus.cpp ${hal}/src/canopen/master.cpp ${hal}/src/canopen/sensor_node.cpp
+  ${hal}/simulated/src/simulated_drive.cpp ${hal}/simulated/src/simulated_sensor_node.cpp)
+target_include_directories(fuzz_hal PRIVATE ${hal}/include ${hal}/simulated/include)
 target_compile_options(fuzz_hal PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
                                         -Wall -Wextra -Wpedantic -Werror)
 target_link_options(fuzz_hal PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -22,6 +22,11 @@
 // ramp); a step that ended by its timeout is reported (stop_timeout_node()), and the
 // backend's stop then fails with a fault naming the step and the node.
 //
+// Sensor nodes (config.sensors of kind canopen): the master routes their TPDOs, heartbeats
+// and EMCYs to them in read(), starts their supervision with the drives' NMT start (the
+// broadcast) and runs their heartbeat consumers with the drives'. Their reaction is theirs
+// (SensorNode: invalid values, or a fault the hardware turns into quick stop).
+//
 // The master heartbeat goes out with the SYNC, on its own absolute schedule (due times
 // start + k * master_heartbeat_ms, sent by the write() nearest to each: the configuration
 // requires a multiple of the SYNC period).
@@ -30,6 +35,7 @@
 #include <tasc/hal/canopen/can_bus.hpp>
 #include <tasc/hal/canopen/cia402.hpp>
 #include <tasc/hal/canopen/protocol.hpp>
+#include <tasc/hal/canopen/sensor_node.hpp>
 #include <tasc/hal/hal_config.hpp>
 
 #include <array>
@@ -145,6 +151,10 @@ class CanopenMaster {
 
   std::int32_t to_counts_per_s(int i, double rad_per_s) const;
 
+  int sensor_count() const { return static_cast<int>(sensors_.size()); }
+  SensorNode& sensor(int k) { return sensors_[static_cast<std::size_t>(k)]; }
+  const SensorNode& sensor(int k) const { return sensors_[static_cast<std::size_t>(k)]; }
+
  private:
   struct Drive {
     DriveConfig config;
@@ -178,6 +188,8 @@ class CanopenMaster {
   std::vector<Drive> drives_;
   std::array<int, 128> by_node_{};                          // node id -> drive index + 1
   std::array<std::int8_t, 0x800> tpdo1_of_{}, tpdo2_of_{};  // COB-ID -> drive index + 1
+  std::vector<SensorNode> sensors_;
+  std::array<std::int8_t, 0x800> sensor_of_{};  // COB-ID (TPDO, EMCY, heartbeat) -> sensor index + 1
   MasterPhase phase_ = MasterPhase::idle;
   Fault fault_;
   int fault_count_ = 0;

@@ -265,17 +265,81 @@ void SimulatedDrive::tick(std::int64_t now_ns, CanBus& out) {
 
 SimulatedDriveSet::SimulatedDriveSet(const HalConfig& config, CanBus& bus) : bus_(bus) {
   for (const auto& d : config.drives) drives_.emplace_back(d, config.canopen);
+  for (const auto& s : config.sensors)
+    if (s.kind == SensorKind::canopen)
+      sensors_.emplace_back(s, config.canopen, config.canopen.heartbeat_producer_ms);
 }
 
 void SimulatedDriveSet::power_on(std::int64_t now_ns) {
   for (auto& d : drives_) d.power_on(now_ns, bus_);
+  for (auto& s : sensors_) s.power_on(now_ns, bus_);
 }
 
 void SimulatedDriveSet::process(std::int64_t now_ns) {
   CanFrame f;
-  while (bus_.receive(f))
+  while (bus_.receive(f)) {
     for (auto& d : drives_) d.on_frame(f, now_ns, bus_);
+    for (auto& s : sensors_) s.on_frame(f, now_ns, bus_);
+  }
   for (auto& d : drives_) d.tick(now_ns, bus_);
+  for (auto& s : sensors_) s.tick(now_ns, bus_);
+}
+
+namespace {
+/// The EMCY error code of a `fault N CODE` command; "" or the error message.
+std::string error_code(std::istream& in, const char* example, std::uint16_t& out) {
+  std::string code;
+  if (!(in >> code)) return std::string("'fault' needs an error code, e.g. ") + example;
+  unsigned long v = 0;
+  try {
+    v = std::stoul(code, nullptr, 0);
+  } catch (...) {
+    return "bad error code '" + code + "'";
+  }
+  if (v == 0 || v > 0xFFFF) return "error code '" + code + "' not in 0x0001..0xFFFF";
+  out = static_cast<std::uint16_t>(v);
+  return "";
+}
+}  // namespace
+
+SimulatedSensorNode* SimulatedDriveSet::sensor_by_node(int node) {
+  for (auto& s : sensors_)
+    if (s.node() == node) return &s;
+  return nullptr;
+}
+
+SimulatedSensorNode* SimulatedDriveSet::sensor_by_name(std::string_view name) {
+  for (auto& s : sensors_)
+    if (s.name() == name) return &s;
+  return nullptr;
+}
+
+std::string SimulatedDriveSet::sensor_command(SimulatedSensorNode& s, const std::string& verb,
+                                              std::istream& in) {
+  if (verb == "clear") {
+    s.clear_injections();
+  } else if (verb == "heartbeat-stop") {
+    s.stop_heartbeat(true);
+  } else if (verb == "freeze") {
+    s.freeze(true);
+  } else if (verb == "tpdo-drop") {
+    s.stop_tpdos(true);
+  } else if (verb == "fault") {
+    std::uint16_t code = 0;
+    if (auto e = error_code(in, "fault 20 0x5000", code); !e.empty()) return e;
+    s.emcy(code, 0x01, bus_);
+  } else if (verb == "value") {
+    std::string name;
+    double v = 0;
+    if (!(in >> name >> v)) return "'value' needs a value name and a number, e.g. value 20 fz 1e6";
+    const int k = s.value_index(name);
+    if (k < 0) return "sensor '" + s.name() + "' has no value '" + name + "'";
+    s.override_value(k, v);
+  } else {
+    return "unknown command '" + verb + "' for sensor node " + std::to_string(s.node()) +
+           " (heartbeat-stop N, fault N CODE, freeze N, tpdo-drop N, value N NAME VALUE, clear [N])";
+  }
+  return "";
 }
 
 SimulatedDrive* SimulatedDriveSet::by_node(int node) {
@@ -297,11 +361,13 @@ std::string SimulatedDriveSet::command(const std::string& line, std::int64_t now
   if (verb == "clear") {
     if (!(in >> node)) {
       for (auto& d : drives_) d.clear_injections();
+      for (auto& s : sensors_) s.clear_injections();
       return "";
     }
   } else if (!(in >> node)) {
     return "'" + verb + "' needs a node id";
   }
+  if (SimulatedSensorNode* s = sensor_by_node(static_cast<int>(node))) return sensor_command(*s, verb, in);
   SimulatedDrive* d = by_node(static_cast<int>(node));
   if (!d) return "no drive with node id " + std::to_string(node);
   if (verb == "clear") {
@@ -309,16 +375,9 @@ std::string SimulatedDriveSet::command(const std::string& line, std::int64_t now
   } else if (verb == "heartbeat-stop") {
     d->stop_heartbeat(true);
   } else if (verb == "fault") {
-    std::string code;
-    if (!(in >> code)) return "'fault' needs an error code, e.g. fault 3 0x2310";
-    unsigned long v = 0;
-    try {
-      v = std::stoul(code, nullptr, 0);
-    } catch (...) {
-      return "bad error code '" + code + "'";
-    }
-    if (v == 0 || v > 0xFFFF) return "error code '" + code + "' not in 0x0001..0xFFFF";
-    d->raise_fault(static_cast<std::uint16_t>(v), now_ns, bus_);
+    std::uint16_t code = 0;
+    if (auto e = error_code(in, "fault 3 0x2310", code); !e.empty()) return e;
+    d->raise_fault(code, now_ns, bus_);
   } else if (verb == "tpdo-drop") {
     long count = -1;
     if (!(in >> count)) count = -1;

@@ -10,8 +10,11 @@
 #include <tasc/hal/canopen/can_bus.hpp>
 #include <tasc/hal/canopen/cia402.hpp>
 #include <tasc/hal/canopen/protocol.hpp>
+#include <tasc/hal/canopen/simulated_sensor_node.hpp>
 #include <tasc/hal/hal_config.hpp>
+#include <tasc/hal/hardware.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -93,7 +96,8 @@ class SimulatedDrive {
   double quick_stop_decel_ = 0;  // rad/s^2; 0: an ideal drive stops at once
 };
 
-/// The drives of a configuration on one bus endpoint.
+/// The drives and the CANopen sensor nodes of a configuration on one bus endpoint (the
+/// nodes' heartbeat every canopen.heartbeat_producer_ms).
 class SimulatedDriveSet {
  public:
   SimulatedDriveSet(const HalConfig& config, CanBus& bus);
@@ -104,15 +108,40 @@ class SimulatedDriveSet {
   SimulatedDrive& drive(int i) { return drives_[static_cast<std::size_t>(i)]; }
   /// The drive with this node id, or nullptr.
   SimulatedDrive* by_node(int node);
+  int sensor_count() const { return static_cast<int>(sensors_.size()); }
+  SimulatedSensorNode& sensor(int k) { return sensors_[static_cast<std::size_t>(k)]; }
+  /// The sensor node with this node id or name, or nullptr.
+  SimulatedSensorNode* sensor_by_node(int node);
+  SimulatedSensorNode* sensor_by_name(std::string_view name);
   /// One fault-injection command (the control socket's and the tests' language):
   ///   heartbeat-stop N | fault N CODE | tpdo-drop N [COUNT] | tpdo-delay N MS |
-  ///   bus-off | clear [N]
+  ///   bus-off | clear [N]; for a sensor node N: heartbeat-stop N | fault N CODE (its EMCY) |
+  ///   freeze N | tpdo-drop N (silent) | value N NAME VALUE (sent instead of the provided one, e.g. out of
+  ///   range) | clear [N]
   /// Returns "" on success, otherwise an error message.
   std::string command(const std::string& line, std::int64_t now_ns);
 
  private:
+  std::string sensor_command(SimulatedSensorNode& s, const std::string& verb, std::istream& in);
   CanBus& bus_;
   std::vector<SimulatedDrive> drives_;
+  std::vector<SimulatedSensorNode> sensors_;
+};
+
+/// Simulated time for a backend's lifecycle waits: the drives and sensor nodes of the set run
+/// in 100 us slices while the backend sleeps. `now` starts at 1 s and is the tests' to read.
+class DriveSetClock : public Clock {
+ public:
+  explicit DriveSetClock(SimulatedDriveSet& d) : d_(d) {}
+  std::int64_t now_ns() override { return now; }
+  void sleep_ns(std::int64_t ns) override {
+    const std::int64_t end = now + ns;
+    while (now < end) d_.process(now = std::min(end, now + 100'000));
+  }
+  std::int64_t now = 1'000'000'000;
+
+ private:
+  SimulatedDriveSet& d_;
 };
 
 }  // namespace tasc::hal::canopen
