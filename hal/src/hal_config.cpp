@@ -640,12 +640,11 @@ class Parser {
       fail(drives, "drives", "at most " + std::to_string(kMaxDrives) + " drives");
     // The backends' order: the joints as in the file, then the left and the right wheel
     // (the odometry's); the task binds them by coordinate, not by this order.
-    std::stable_sort(c.drives.begin(), c.drives.end(), [](const DriveConfig& a, const DriveConfig& b) {
-      const auto rank = [](const DriveConfig& d) {
-        return d.kind == DriveKind::joint ? 0 : d.wheel == WheelSide::left ? 1 : 2;
-      };
-      return rank(a) < rank(b);
-    });
+    std::vector<DriveConfig> ordered;  // (not std::stable_sort: libstdc++'s deprecated get_temporary_buffer)
+    for (const WheelSide side : {WheelSide::none, WheelSide::left, WheelSide::right})
+      for (const auto& d : c.drives)
+        if (d.wheel == side) ordered.push_back(d);
+    c.drives = std::move(ordered);
     if (const auto s = root["sensors"]) sensors(s, c);
     check_sensor_ids(root["sensors"], c);
     if (const auto m = root["measurements"]) measurements(m, c);
