@@ -612,6 +612,7 @@ class Parser {
                    "max_velocity", "rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id"});
       DriveConfig d = defaults;
       d.line = line_of(n);
+      d.field = f;
       c.lines[f] = d.line;
       drive_fields(n, f, d, false);
       for (const auto& o : c.drives) {

@@ -198,7 +198,9 @@ TEST(HalConfig, DrivesNameTheirCoordinateOrWheel) {
   EXPECT_EQ(c.drives[1].name, "a");
   EXPECT_EQ(c.drives[2].wheel, WheelSide::left);
   EXPECT_EQ(c.drives[3].wheel, WheelSide::right);
-  EXPECT_EQ(c.drives[3].line, 3);  // its line in the file
+  EXPECT_EQ(c.drives[3].line, 3);             // its line in the file
+  EXPECT_EQ(c.drives[3].field, "drives[0]");  // its index in the file, for errors
+  EXPECT_EQ(c.error_prefix(c.drives[3].field), "robot.yaml:3:1: error: field 'drives[0]': ");
   EXPECT_EQ(c.drive_of_coordinate("arm.q1"), 1);
   EXPECT_EQ(c.drive_of_coordinate("arm.q3"), -1);
   EXPECT_EQ(c.error_prefix("drives[2]"), "robot.yaml:5:1: error: field 'drives[2]': ");

@@ -14,6 +14,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
 
 namespace {
@@ -301,6 +302,27 @@ TEST(SensorNodeOnTheBus, HeartbeatLossAsAFaultStopsEveryDriveInThatCycle) {
   c.clock.sleep_ns(c.period);            // the drives took it at the SYNC
   for (int i = 0; i < c.devices.size(); ++i)
     EXPECT_NE(c.devices.drive(i).state(), Cia402State::operation_enabled) << i;
+}
+
+// A node that reboots (boot-up heartbeat after the start) has lost its operational state:
+// its values are invalid (on_loss: invalid), or it is a fault.
+TEST(SensorNodeOnTheBus, ARebootedNodeIsLost) {
+  for (const char* reaction : {"invalid", "fault"}) {
+    Cell c(reaction);
+    c.start();
+    for (int k = 0; k < 5; ++k) ASSERT_TRUE(c.cycle());
+    c.node().power_on(c.clock.now, c.net.endpoint(1));
+    const bool ok = c.cycle();
+    EXPECT_STREQ(c.hw.master().sensor(0).loss_text(), "NMT state 0x00 (not operational)") << reaction;
+    if (std::string(reaction) == "invalid") {
+      EXPECT_TRUE(ok);
+      EXPECT_TRUE(c.none_valid());
+    } else {
+      EXPECT_FALSE(ok);
+      EXPECT_EQ(c.hw.fault().text(), "sensor 'ft': CANopen sensor node 20: NMT state 0x00 (not operational)");
+      c.expect_quick_stop_to_every_drive();
+    }
+  }
 }
 
 TEST(SensorNodeOnTheBus, EmcyMakesItsValuesInvalidUntilTheErrorReset) {

@@ -94,8 +94,9 @@ bool SensorNode::on_frame(const CanFrame& f, std::int64_t now_ns) {
     }
     // Heartbeats sent before the NMT start was processed are forgiven for one consumer time.
     const bool grace = now_ns - started_ns_ <= ms(config_.heartbeat_consumer_ms);
-    const bool bad =
-        supervising_ && h->state != NmtState::operational && (h->state == NmtState::boot_up || !grace);
+    // (Without a consumer time the node is not supervised: its NMT state is not judged either.)
+    const bool bad = supervising_ && config_.heartbeat_consumer_ms > 0 && h->state != NmtState::operational &&
+                     (h->state == NmtState::boot_up || !grace);
     if (bad && !nmt_bad_) {
       nmt_bad_ = true;
       char b[64];

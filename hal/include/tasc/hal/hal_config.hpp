@@ -38,6 +38,7 @@ struct DriveConfig {
   std::string coordinate;             // a joint: the task's robot coordinate it drives ("arm.q3")
   WheelSide wheel = WheelSide::none;  // a wheel: which side of the differential-drive cart
   int line = 0;                       // the line of its entry in the file (for later errors)
+  std::string field;                  // "drives[i]" with i its index in the file: error_prefix(field)
   int node_id = 0;
   double encoder_counts = 4096;  // encoder counts per motor revolution
   double gear_ratio = 1;         // motor revolutions per output revolution
