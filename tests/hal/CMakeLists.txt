@@ -17,6 +17,10 @@ tasc_cli_test(hal_hil_in_memory zero
   MATCH "PASS sdo configuration" "PASS sync period" "PASS controlword sequence wheel_right"
         "PASS bus off: reaction" "PASS tpdo delay node 5: enabled again after reset" "PASS tasc-canopen-hil: 0 failed"
   COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${hal_config} --in-memory --seconds 1)
+# The same with the RoSta sensor nodes on the bus (their frames and heartbeats beside the drives').
+tasc_cli_test(hal_hil_in_memory_with_sensor_nodes zero MATCH "PASS tasc-canopen-hil: 0 failed"
+  COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${PROJECT_SOURCE_DIR}/hal/config/rosta-sensors.yaml
+          --in-memory --seconds 1)
 tasc_cli_test(hal_simcart_bad_config nonzero
   MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
   COMMAND $<TARGET_FILE:tasc-simcart-static> --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/unknown_field.yaml)

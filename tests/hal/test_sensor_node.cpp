@@ -373,6 +373,52 @@ TEST(SensorNodeOnTheBus, OutOfRangeFrozenAndNanInjections) {
   EXPECT_NE(c.devices.command("value 20 nothing 1", c.clock.now), "");
 }
 
+// The shipped RoSta configuration: the F/T sensor and the laser over CAN reach the task's
+// measurement names (the camera is the DDS input's, bound where that source exists).
+TEST(SensorNodeOnTheBus, TheRostaConfigurationsCanMeasurements) {
+  const HalConfig config = load_hal_config(std::string(TASC_SOURCE_DIR) + "/hal/config/rosta-sensors.yaml");
+  ASSERT_EQ(config.measurements.size(), 8u);
+  InMemoryCanNetwork net(2);
+  SimulatedDriveSet devices(config, net.endpoint(1));
+  ASSERT_EQ(devices.sensor_count(), 2);
+  DriveSetClock clock(devices);
+  CanopenBackend hw(config, net.endpoint(0), clock);
+  devices.power_on(clock.now);
+  devices.sensor_by_name("ft")->set_provider([](std::int64_t, std::span<double> v) {
+    v[0] = -20.0;  // fz, N
+    v[1] = 0.125;  // tx, N m
+    v[2] = -0.25;  // ty
+  });
+  devices.sensor_by_name("laser")->set_value("range", 0.2);
+  std::vector<MeasurementBinding> can;
+  for (const auto& b : config.measurement_bindings())
+    if (b.sensor != "camera") can.push_back(b);
+  std::string e;
+  ASSERT_TRUE(hw.bind_measurements(can, e)) << e;
+  ASSERT_TRUE(hw.configure() && hw.activate()) << hw.fault().text();
+  const std::vector<double> v(config.drives.size(), 0.0);
+  const auto period = static_cast<std::int64_t>(config.canopen.sync_period_s * 1e9);
+  for (int k = 0; k < 10; ++k) {
+    clock.sleep_ns(period);
+    ASSERT_TRUE(hw.read(clock.now)) << hw.fault().text();
+    ASSERT_TRUE(hw.write(clock.now, v));
+  }
+  const auto m = [&](const char* name) { return hw.measurement(hw.measurement_index(name)); };
+  EXPECT_DOUBLE_EQ(m("a.force_z").value, -20.0);
+  EXPECT_DOUBLE_EQ(m("a.torque_x").value, 0.125);
+  EXPECT_DOUBLE_EQ(m("a.torque_y").value, -0.25);
+  EXPECT_NEAR(m("d.range").value, 0.2, 1e-6);
+  for (int i = 0; i < hw.measurement_count(); ++i)
+    EXPECT_TRUE(hw.measurement(i).valid) << hw.measurement_name(i);
+  // Without the camera source the full binding names what is missing.
+  CanopenBackend hw2(config, net.endpoint(0), clock);
+  EXPECT_FALSE(hw2.bind_measurements(config.measurement_bindings(), e));
+  EXPECT_NE(e.find("rosta-sensors.yaml:60:3: error: field 'measurements.b.u.sensor': unknown sensor 'camera' "
+                   "(known: ft, laser)"),
+            std::string::npos)
+      << e;
+}
+
 TEST(SensorNodeOnTheBus, ReadDoesNotAllocate) {
   Cell c("invalid");
   c.start();
