@@ -3,10 +3,12 @@
 tasc_test(test_canopen_protocol tasc::hal)
 tasc_test(test_cia402 tasc::hal)
 tasc_test(test_hal_config tasc::hal)
-tasc_test(test_canopen_master tasc::hal)
-tasc_test(test_hal_backends tasc::hal)
-tasc_test(test_frame_recorder tasc::hal)
-tasc_test(test_odometry_and_stop tasc::hal)
+tasc_test(test_canopen_master tasc::hal_simulated)
+tasc_test(test_hal_backends tasc::hal_simulated)
+tasc_test(test_frame_recorder tasc::hal_simulated)
+tasc_test(test_odometry_and_stop tasc::hal_simulated)
+tasc_test(test_measurements tasc::hal)
+tasc_test(test_sensor_node tasc::hal_simulated)
 tasc_test(test_closed_loop_hardware tasc::runtime tasc::task::rosta)
 
 set(hal_config ${PROJECT_SOURCE_DIR}/hal/config/socketcan.yaml)
@@ -15,6 +17,10 @@ tasc_cli_test(hal_hil_in_memory zero
   MATCH "PASS sdo configuration" "PASS sync period" "PASS controlword sequence wheel_right"
         "PASS bus off: reaction" "PASS tpdo delay node 5: enabled again after reset" "PASS tasc-canopen-hil: 0 failed"
   COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${hal_config} --in-memory --seconds 1)
+# The same with the RoSta sensor nodes on the bus (their frames and heartbeats beside the drives').
+tasc_cli_test(hal_hil_in_memory_with_sensor_nodes zero MATCH "PASS tasc-canopen-hil: 0 failed"
+  COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${PROJECT_SOURCE_DIR}/hal/config/rosta-sensors.yaml
+          --in-memory --seconds 1)
 tasc_cli_test(hal_simcart_bad_config nonzero
   MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
   COMMAND $<TARGET_FILE:tasc-simcart-static> --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/unknown_field.yaml)
@@ -55,5 +61,12 @@ if(TARGET tasc-static)
             $<TARGET_FILE:tasc-static>)
   set_tests_properties(hal.tasc_static_is_static PROPERTIES PASS_REGULAR_EXPRESSION "rosta")
 endif()
+
+# The production library carries no simulation: no simulated drive or sensor node, no frame
+# recorder (they are in tasc::hal_simulated).
+add_test(NAME hal.production_has_no_simulation
+  COMMAND bash -c "nm -C \"$0\" | grep -E 'SimulatedDrive|SimulatedSensorNode|FrameRecorder' && { echo \"simulation in $0\"; exit 1; }; nm -C \"$1\" | grep -q 'SimulatedSensorNode::on_sync' || { echo \"nm found nothing in $1\"; exit 1; }; echo clean"
+          $<TARGET_FILE:tasc_hal> $<TARGET_FILE:tasc_hal_simulated>)
+set_tests_properties(hal.production_has_no_simulation PROPERTIES PASS_REGULAR_EXPRESSION "^clean")
 
 add_subdirectory(fuzz)
