@@ -81,6 +81,7 @@ std::string topic_name(const NetworkSettings& s, const std::string& topic) {
 void set_qos(Qos& q, TopicQos kind, Role role) {
   switch (kind) {
     case TopicQos::state:
+    case TopicQos::measurement:
       dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
       dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, 1);

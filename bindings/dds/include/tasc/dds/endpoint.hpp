@@ -88,6 +88,7 @@ class Reader {
           "dds_get_subscription_matched_status(" + name_ + ")");
     return static_cast<int>(st.current_count);
   }
+  dds_entity_t get() const noexcept { return reader_.get(); }
 
  private:
   std::string name_;

@@ -34,6 +34,8 @@ std::string topic_name(const NetworkSettings& s, const std::string& topic);
 
 enum class TopicQos {
   state,        // best effort, volatile, keep last 1: the newest cycle is what counts
+  measurement,  // a sensor stream (rt/<ns>/measurements/<sensor>): as state, the newest frame
+                // is what counts; a lost one is superseded by the next, a late one is worth nothing
   state_all,    // the same, keep last 256: a reader that wants every cycle (monitor, tests)
   diagnostics,  // reliable, transient local, keep last 1: a late subscriber gets the picture
   command,      // reliable, volatile; writers keep the last kCommandHistory, readers keep all up to
