@@ -35,3 +35,12 @@ target_link_libraries(test_dds_commands PRIVATE GTest::gtest_main tasc::dds tasc
 tasc_warnings(test_dds_commands)
 gtest_discover_tests(test_dds_commands TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 180 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=152)
+
+# Measurements from another process (DdsMeasurementInput, DdsMeasurementPublisher): round trip,
+# rejections with their counters, latest wins and never torn, sample() allocation-free.
+add_executable(test_dds_measurement test_dds_measurement.cpp)
+target_link_libraries(test_dds_measurement PRIVATE GTest::gtest_main tasc_test_support tasc::dds)
+target_include_directories(test_dds_measurement PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+tasc_warnings(test_dds_measurement)
+gtest_discover_tests(test_dds_measurement TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 180 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=153)
