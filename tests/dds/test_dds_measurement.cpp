@@ -346,31 +346,33 @@ TEST(DdsMeasurement, TripleBufferLatestWins) {
 }
 
 TEST(DdsMeasurement, TripleBufferIsNeverTornAndNeverGoesBack) {
-  // One thread publishes values whose 64 words all equal a counter, as fast as it can; the
-  // reader checks every read until it has seen the writer's last one.
+  // One thread publishes values whose 64 words all equal a counter, as fast as it can, until
+  // the reader has seen kChanges distinct values; the reader checks every read.
   using V = std::array<std::uint64_t, 64>;
   dds::LatestValue<V> b;
-  constexpr std::uint64_t kLast = 2'000'000;
+  constexpr std::uint64_t kChanges = 20'000;
+  std::atomic<bool> stop{false};
   std::thread writer([&] {
-    for (std::uint64_t i = 1; i <= kLast; ++i) {
+    for (std::uint64_t i = 1; !stop.load(std::memory_order_relaxed); ++i) {
       b.back().fill(i);
       b.publish();
     }
   });
   std::uint64_t reads = 0, torn = 0, backwards = 0, changes = 0, last = 0;
-  for (;;) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (changes < kChanges && (reads % 1024 != 0 || std::chrono::steady_clock::now() < end)) {
     const V& v = b.read();
     ++reads;
     for (auto x : v) torn += x != v[0];
     if (v[0] < last) ++backwards;
     if (v[0] != last) ++changes;
     last = v[0];
-    if (last == kLast) break;
   }
+  stop = true;
   writer.join();
-  EXPECT_EQ(torn, 0u) << "of " << reads << " reads";
+  EXPECT_GE(changes, kChanges) << "in 60 s";
+  EXPECT_EQ(torn, 0u) << "words differing from their value's first word, in " << reads << " reads";
   EXPECT_EQ(backwards, 0u);
-  EXPECT_GE(changes, 1u);
   std::printf("[ info ] %llu reads, %llu distinct values seen\n", static_cast<unsigned long long>(reads),
               static_cast<unsigned long long>(changes));
 }
