@@ -44,3 +44,26 @@ target_include_directories(test_dds_measurement PRIVATE ${PROJECT_SOURCE_DIR}/te
 tasc_warnings(test_dds_measurement)
 gtest_discover_tests(test_dds_measurement TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 180 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=153)
+
+# RealtimeSanitizer (clang-19): the measurement input's sample() in the real-time context while
+# frames arrive over loopback. tests/dds/rtsan is a separate small project built by the test
+# dds.rtsan.build (tests/dds/rtsan/build.sh), which FAILS when clang-19 or its runtime is missing.
+set(dds_rtsan_dir ${CMAKE_CURRENT_BINARY_DIR}/rtsan)
+add_test(NAME dds.rtsan.build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rtsan/build.sh ${PROJECT_SOURCE_DIR} ${dds_rtsan_dir})
+set_tests_properties(dds.rtsan.build PROPERTIES FIXTURES_SETUP dds_rtsan TIMEOUT 600 LABELS dds)
+set(dds_rtsan_bin ${dds_rtsan_dir}/tasc-rtsan-dds-measurement)
+tasc_cli_test(rtsan_dds_measurement_clean zero
+  MATCH "DdsMeasurementInput::sample\\(\\) ran [0-9]+ times in RealtimeSanitizer's real-time context without a violation while 200 frames arrived"
+  COMMAND ${dds_rtsan_bin} --domain 154)
+# The check can fail: an allocation right after sample(), or a lock right before it, in the section aborts.
+tasc_cli_test(rtsan_dds_measurement_catches_allocation nonzero
+  MATCH "Real-time violation: intercepted call to real-time unsafe function `malloc` in real-time context"
+        "Stack trace" "in operator new" "rtsan_measurement_input.cpp"
+  COMMAND ${dds_rtsan_bin} --domain 154 --allocate-in-section)
+tasc_cli_test(rtsan_dds_measurement_catches_lock nonzero
+  MATCH "Real-time violation: intercepted call to real-time unsafe function `pthread_mutex_lock`"
+        "in std::mutex::lock" "rtsan_measurement_input.cpp"
+  COMMAND ${dds_rtsan_bin} --domain 154 --lock-in-section)
+set_tests_properties(cli.rtsan_dds_measurement_clean cli.rtsan_dds_measurement_catches_allocation
+                     cli.rtsan_dds_measurement_catches_lock
+                     PROPERTIES FIXTURES_REQUIRED dds_rtsan LABELS dds TIMEOUT 120)
