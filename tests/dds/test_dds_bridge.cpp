@@ -21,19 +21,15 @@
 #include <thread>
 #include <vector>
 
+#include "dds_test_network.hpp"
 #include "tasc_msgs.h"
 
 namespace {
 
 using namespace tasc;
 
-/// The test's own domain (CMake gives each test executable one) and a namespace of its own.
 dds::NetworkSettings network() {
-  dds::NetworkSettings n;
-  const char* d = std::getenv("TASC_TEST_DDS_DOMAIN");
-  n.domain_id = d ? std::atoi(d) : 150;
-  n.ns = "gtest" + std::to_string(getpid()) + "/tasc";
-  return n;
+  return test::dds_test_network("gtest", 150);
 }
 
 runtime::LoopLayout layout() {

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_test_network.hpp"
 #include "tasc_msgs.h"
 
 namespace {
@@ -30,11 +31,7 @@ using namespace tasc;
 using Rosta = tasks::rosta::Task;
 
 dds::NetworkSettings network(const std::string& tag) {
-  dds::NetworkSettings n;
-  const char* d = std::getenv("TASC_TEST_DDS_DOMAIN");
-  n.domain_id = d ? std::atoi(d) : 152;
-  n.ns = tag + std::to_string(getpid()) + "/tasc";
-  return n;
+  return test::dds_test_network(tag, 152);
 }
 
 struct Reply {

@@ -26,6 +26,7 @@
 #include <thread>
 #include <vector>
 
+#include "dds_test_network.hpp"
 #include "support/allocation_counter.hpp"
 #include "tasc_msgs.h"
 
@@ -37,11 +38,7 @@ using Sample = tasc_msgs_msg_dds__Measurement_;
 using Value = tasc_msgs_msg_dds__MeasurementValue_;
 
 dds::NetworkSettings network() {
-  dds::NetworkSettings n;
-  const char* d = std::getenv("TASC_TEST_DDS_DOMAIN");
-  n.domain_id = d ? std::atoi(d) : 153;
-  n.ns = "meas" + std::to_string(getpid()) + "/tasc";
-  return n;
+  return test::dds_test_network("meas", 153);
 }
 
 dds::MeasurementStream stream(std::vector<std::string> values, std::string sensor = "camera") {

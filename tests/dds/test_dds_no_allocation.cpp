@@ -18,6 +18,7 @@
 #include <new>
 #include <thread>
 
+#include "dds_test_network.hpp"
 #include "support/allocation_counter.hpp"
 #include "tasc_msgs.h"
 
@@ -52,9 +53,7 @@ struct CountingHooks {
 
 TEST(DdsNoAllocation, CyclesWithTelemetryAndCommandsDoNotTouchTheHeap) {
   tasc::dds::BridgeSettings bs;
-  const char* d = std::getenv("TASC_TEST_DDS_DOMAIN");
-  bs.network.domain_id = d ? std::atoi(d) : 151;
-  bs.network.ns = "alloc" + std::to_string(getpid()) + "/tasc";
+  bs.network = tasc::test::dds_test_network("alloc", 151);
   bs.commands = true;
   tasc::dds::DdsBridge bridge(bs);
 
