@@ -107,6 +107,7 @@ class DdsMeasurementInput final : public hal::MeasurementSource {
   std::unique_ptr<Impl> impl_;
 };
 
+/// One thread at a time publishes (it reuses its sample's storage).
 class DdsMeasurementPublisher {
  public:
   /// Creates the participant and the writer (discovery starts at once). Throws
