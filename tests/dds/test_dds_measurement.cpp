@@ -8,6 +8,7 @@
 // it again until the receiver's counters show it (generous bounds, 30-60 s), and asserts only on
 // counts and contents the test controls.
 #include <gtest/gtest.h>
+#include <tasc/dds/bridge.hpp>
 #include <tasc/dds/endpoint.hpp>
 #include <tasc/dds/latest_value.hpp>
 #include <tasc/dds/measurement.hpp>
@@ -315,6 +316,67 @@ TEST(DdsMeasurement, EachKindOfBadSampleIsRejectedAndCounted) {
   EXPECT_EQ(r[1].value, 0);
   EXPECT_GT(r[0].stamp_ns, good_stamp);
   EXPECT_EQ(in.stats().error, "");
+}
+
+TEST(DdsMeasurement, TheBridgeDiagnosticsCarryTheInputCounters) {
+  const auto s = stream({"u0"});
+  dds::DdsMeasurementInput in({s});
+  ASSERT_EQ(start(in), "");
+  dds::Participant p(s.network);
+  dds::Writer<Sample> w(p, tasc_msgs_msg_dds__Measurement__desc, in.topic(), dds::TopicQos::measurement);
+  std::uint64_t frame = 0;
+  auto write = [&](const char* name) {
+    Value v{const_cast<char*>(name), 1.0, true};
+    Sample x{};
+    x.source = const_cast<char*>("camera");
+    x.stamp_ns = realtime::monotonic_ns();
+    x.frame = ++frame;
+    x.values = {1, 1, &v, false};
+    w.write(x);
+  };
+  ASSERT_TRUE(send_until([&] { write("u0"); }, [&] { return in.stats().accepted >= 1; }));
+  ASSERT_TRUE(send_until([&] { write("w9"); },
+                         [&] { return in.stats().rejected_count(MeasurementRejection::unknown_name) >= 1; }));
+
+  dds::BridgeSettings bs;
+  bs.network = s.network;
+  bs.diagnostics_period = 0.05;
+  bs.measurement_inputs = {&in};
+  dds::DdsBridge bridge(bs);
+  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
+                                                    dds::topic_name(s.network, "diagnostics"),
+                                                    dds::TopicQos::diagnostics);
+  runtime::LoopLayout layout;
+  layout.task = "demo";
+  layout.rate = 1000;
+  bridge.begin(layout);
+  // A sample still on its way may be counted after any snapshot: the counts are compared with
+  // what the test sent (at least one each) and with each other (one snapshot), not with a copy.
+  bool seen = false;
+  for (int i = 0; i < 3000 && !seen; ++i) {  // 30 s
+    diag.wait(DDS_MSECS(10));
+    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
+      if (seen) return;
+      ASSERT_EQ(d.measurement_inputs._length, 1u);
+      const auto& m = d.measurement_inputs._buffer[0];
+      seen = true;
+      EXPECT_STREQ(m.sensor, "camera");
+      EXPECT_EQ(std::string(m.topic), in.topic());
+      EXPECT_GE(m.accepted, 1u);
+      EXPECT_GE(m.unknown_name, 1u);
+      EXPECT_EQ(m.rejected, m.unknown_name);
+      EXPECT_EQ(m.not_finite + m.stamp_future + m.stamp_older + m.wrong_source, 0u);
+      EXPECT_EQ(m.received, m.accepted + m.rejected);
+      EXPECT_GE(m.last_frame, 1u);
+      EXPECT_LE(m.received, frame) << "more received than the test sent";
+      EXPECT_GT(m.last_stamp_ns, 0);
+      EXPECT_NE(std::string(m.last_rejection).find("value 'w9' is not configured"), std::string::npos)
+          << m.last_rejection;
+    });
+  }
+  bridge.end({});
+  EXPECT_TRUE(seen) << "no diagnostics in 30 s";
+  EXPECT_EQ(bridge.error(), "");
 }
 
 // ----- latest wins, never torn -----------------------------------------------------------------

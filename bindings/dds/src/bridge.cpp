@@ -354,6 +354,21 @@ struct DdsBridge::Impl {
     view(d.parameters, parameters.data(), parameters.size());
     view(d.parameter_values, layout.parameter_values.data(), layout.parameter_values.size());
     d.finished = finished;
+    std::vector<MeasurementInputStats> input_stats;
+    std::vector<tasc_msgs_msg_dds__MeasurementInput_> inputs;
+    for (const DdsMeasurementInput* in : settings.measurement_inputs) input_stats.push_back(in->stats());
+    for (std::size_t k = 0; k < input_stats.size(); ++k) {
+      const DdsMeasurementInput& in = *settings.measurement_inputs[k];
+      const MeasurementInputStats& m = input_stats[k];
+      auto n = [&m](MeasurementRejection r) { return m.rejected_count(r); };
+      using R = MeasurementRejection;
+      inputs.push_back({const_cast<char*>(in.name().data()), const_cast<char*>(in.topic().c_str()),
+                        m.received, m.accepted, m.rejected_total(), n(R::wrong_source), n(R::too_many_values),
+                        n(R::unknown_name), n(R::duplicate_name), n(R::not_finite), n(R::stamp_missing),
+                        n(R::stamp_future), n(R::stamp_older), m.last_frame, m.last_stamp_ns,
+                        const_cast<char*>(m.last_rejection.c_str())});
+    }
+    view(d.measurement_inputs, inputs.data(), inputs.size());
     diag_writer.write(d);
     std::lock_guard lock(m);
     ++stats.diagnostics_published;
@@ -363,6 +378,8 @@ struct DdsBridge::Impl {
 
 DdsBridge::DdsBridge(const BridgeSettings& s) {
   if (!(s.diagnostics_period > 0)) throw std::invalid_argument("dds: the diagnostics period must be > 0");
+  for (const auto* in : s.measurement_inputs)
+    if (!in) throw std::invalid_argument("dds: measurement_inputs: a null input");
   impl_ = std::make_unique<Impl>(s);
 }
 

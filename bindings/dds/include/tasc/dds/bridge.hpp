@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "command_validation.hpp"
+#include "measurement.hpp"
 #include "participant.hpp"
 
 namespace tasc::dds {
@@ -26,6 +27,8 @@ struct BridgeSettings {
   CommandLimits limits;
   std::size_t ring_capacity = 1024;  // states between the logging thread and the publisher (~3.7 KB each)
   double diagnostics_period = 0.5;   // s between diagnostics (and on every change)
+  /// Measurement inputs whose counters go into the diagnostics (not owned: they outlive the bridge).
+  std::vector<const DdsMeasurementInput*> measurement_inputs;
 };
 
 struct BridgeStats {
