@@ -47,9 +47,10 @@ gtest_discover_tests(test_dds_measurement TEST_PREFIX "dds." DISCOVERY_TIMEOUT 3
 
 # RealtimeSanitizer (clang-19): the measurement input's sample() in the real-time context while
 # frames arrive over loopback. tests/dds/rtsan is a separate small project built by the test
-# dds.rtsan.build (tests/dds/rtsan/build.sh), which FAILS when clang-19 or its runtime is missing.
+# dds.rtsan.build (tests/support/rtsan-build.sh), which FAILS when clang-19 or its runtime is missing.
 set(dds_rtsan_dir ${CMAKE_CURRENT_BINARY_DIR}/rtsan)
-add_test(NAME dds.rtsan.build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rtsan/build.sh ${PROJECT_SOURCE_DIR} ${dds_rtsan_dir})
+add_test(NAME dds.rtsan.build COMMAND bash ${PROJECT_SOURCE_DIR}/tests/support/rtsan-build.sh
+         ${CMAKE_CURRENT_SOURCE_DIR}/rtsan ${dds_rtsan_dir} -DTASC_SOURCE_DIR=${PROJECT_SOURCE_DIR})
 set_tests_properties(dds.rtsan.build PROPERTIES FIXTURES_SETUP dds_rtsan TIMEOUT 600 LABELS dds)
 set(dds_rtsan_bin ${dds_rtsan_dir}/tasc-rtsan-dds-measurement)
 tasc_cli_test(rtsan_dds_measurement_clean zero

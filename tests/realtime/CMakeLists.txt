@@ -25,7 +25,7 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${lock_file})
 # tests/realtime/rtsan is a separate CMake project built with clang++-19 against the real
 # sources and the generated RoSta task. It is built with the main build (ExternalProject)
 # when clang-19 and its RealtimeSanitizer runtime are installed; the test realtime.rtsan.build
-# (re)builds it through build.sh in any case, and FAILS when clang-19 or the runtime is
+# (re)builds it through tests/support/rtsan-build.sh in any case, and FAILS when clang-19 or the runtime is
 # missing (scripts/setup-debian installs clang-19 libclang-rt-19-dev).
 set(rtsan_dir ${CMAKE_CURRENT_BINARY_DIR}/rtsan)
 set(rtsan_generated ${PROJECT_BINARY_DIR}/tasks/tasc_generated)
@@ -52,7 +52,8 @@ else()
 endif()
 
 add_test(NAME realtime.rtsan.build
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/rtsan/build.sh ${PROJECT_SOURCE_DIR} ${rtsan_generated} ${rtsan_dir})
+         COMMAND bash ${PROJECT_SOURCE_DIR}/tests/support/rtsan-build.sh ${CMAKE_CURRENT_SOURCE_DIR}/rtsan ${rtsan_dir}
+                 -DTASC_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DTASC_GENERATED_DIR=${rtsan_generated})
 set_tests_properties(realtime.rtsan.build PROPERTIES FIXTURES_SETUP rtsan TIMEOUT 600)
 set(rtsan_bin ${rtsan_dir}/tasc-rtsan-closed-loop)
 # The real cycle: 2000 cycles of the RoSta closed loop in the real-time context, no violation.

@@ -1,5 +1,5 @@
 # The RealtimeSanitizer build of the DDS measurement input's cycle side: a separate small
-# project, built with clang++-19 by the CTest test dds.rtsan.build (tests/dds/rtsan/build.sh),
+# project, built with clang++-19 by the CTest test dds.rtsan.build (tests/support/rtsan-build.sh),
 # because the main build uses g++ (as tests/realtime/rtsan for the closed loop). It compiles the
 # real DdsMeasurementInput and DdsMeasurementPublisher (bindings/dds) against Cyclone DDS and
 # links the RealtimeSanitizer runtime whole.

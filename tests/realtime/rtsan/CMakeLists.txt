@@ -1,5 +1,5 @@
 # The RealtimeSanitizer build of the `tasc run` closed loop: a separate small project, built
-# with clang++-19 by the CTest test realtime.rtsan.build (tests/realtime/rtsan/build.sh),
+# with clang++-19 by the CTest test realtime.rtsan.build (tests/support/rtsan-build.sh),
 # because the main build uses g++. It compiles the real cycle (ClosedLoop<rosta> in the
 # periodic runner, the simulated robot, the generated RoSta task code) with -DTASC_RTSAN, so
 # that every cycle's real-time section runs inside __rtsan_realtime_enter/exit, and links
