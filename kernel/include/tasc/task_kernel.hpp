@@ -1,12 +1,15 @@
 // One control cycle of the constraint-based task (the seed's Fig. 6), on a compiled task:
 //
-//   inputs chi_q (drives, cart pose) and z (sensors, each with validity), the period dt
-//   -> input guard (a period outside its range, non-finite or implausible values: fault)
+//   inputs chi_q (drives, cart pose) and z (sensors, each with validity, age and whether it
+//   is a new sample), the period dt
+//   -> input guard (a period outside its range, non-finite or implausible values, a
+//      non-finite or negative age: fault)
 //   -> chi_f resolution from the loop constraints (Newton, block diagonal L_f)
-//   -> reduced-order estimator update of the chi_u subset, then chi_f re-resolved
+//   -> reduced-order estimator update of the chi_u subset from the new samples, then chi_f
+//      re-resolved
 //   -> Jacobians at (chi_q, chi_f_hat, chi_u_hat), A and B of the task controller
 //   -> reference generator, ydot° = ydot_d + K_p (y_d - z), constraints of sensors that
-//      cannot see switched off
+//      cannot see (or whose reading is too old) switched off
 //   -> weighted damped least squares for the actuated velocities (eq. (15) for the cart)
 //   -> velocity / acceleration limits, NaN guard -> actuator commands.
 //
@@ -15,6 +18,14 @@
 // one, every command is zero until reset_faults(). A cycle that faults changes no state:
 // chi_f_hat, chi_u_hat and the estimator's covariance are committed only at the end of a
 // cycle without a fault, so reset_faults() always gives back a kernel that works.
+//
+// Measurement ages (docs/kernel.md): a reading captured `age` s before the cycle (a camera
+// image) is used as z_m + [z_model(now) - z_model(t_c)] - H_u (chi_u_hat(now) - chi_u_hat(t_c)),
+// t_c = now - age, with z_model(t_c) and chi_u_hat(t_c) from a fixed-size history of the
+// kernel's own model: only the robot's motion since the capture is added (a Smith
+// predictor). The estimator uses a reading only in the cycle it is new (`fresh`). A reading
+// older than max_measurement_age or than the history is not used that cycle (its
+// constraints drop out as with an occlusion); that is not a fault.
 #pragma once
 
 #include <array>
@@ -24,6 +35,7 @@
 
 #include "command_limiter.hpp"
 #include "feature_resolver.hpp"
+#include "model_history.hpp"
 #include "reduced_order_estimator.hpp"
 #include "reference_generator.hpp"
 #include "task_controller.hpp"
@@ -33,8 +45,8 @@ namespace tasc {
 /// Fault bits reported by a cycle.
 enum KernelFault : std::uint32_t {
   kFaultNone = 0,
-  kFaultNonFiniteInput = 1u << 0,          // NaN/Inf in chi_q or in a valid measurement
-  kFaultImplausibleMeasurement = 1u << 1,  // |z_i| above its plausibility limit
+  kFaultNonFiniteInput = 1u << 0,          // NaN/Inf in chi_q or in a valid measurement or its age
+  kFaultImplausibleMeasurement = 1u << 1,  // |z_i| above its plausibility limit, or a negative age
   kFaultResolution = 1u << 2,              // chi_f did not converge
   kFaultSingularLoop = 1u << 3,            // an L_f block is singular
   kFaultNonFiniteCommand = 1u << 4,        // the solve produced NaN/Inf
@@ -55,6 +67,15 @@ inline const char* fault_name(std::uint32_t bit) {
     default: return "unknown";
   }
 }
+
+namespace detail {
+template <std::size_t N>
+constexpr std::array<bool, N> all_true() {
+  std::array<bool, N> a{};
+  a.fill(true);
+  return a;
+}
+}  // namespace detail
 
 template <class Task>
 class TaskKernel {
@@ -90,12 +111,25 @@ class TaskKernel {
     std::array<int, nu> estimated{};  // chi_u indices, the first `estimated_count` used
     int estimated_count = 0;
     typename ReducedOrderEstimator<Task>::Settings estimator;
+    /// A valid measurement older than this (s) is not used in the cycle (its constraints
+    /// drop out as with an occlusion); not a fault.
+    double max_measurement_age = 0.2;
+    /// Cycles of the model history for measurements with an age (allocated at
+    /// construction). A valid measurement older than the history reaches is not used in the
+    /// cycle either. At 1 kHz, 256 cycles reach back 255 ms.
+    int history_length = 256;
   };
 
   struct Inputs {
     VectorQ q;
     VectorZ z;
     std::array<bool, nz> valid{};
+    /// s, >= 0: how old each reading is at this cycle's time (captured at the cycle's time
+    /// minus its age). 0: captured now (and no history is kept while every age is 0).
+    std::array<double, nz> age{};
+    /// true: a new sample this cycle; false: the last sample, held between the frames of a
+    /// slower sensor. The controller uses both, the estimator only new samples.
+    std::array<bool, nz> fresh = detail::all_true<nz>();
   };
 
   struct CycleReport {
@@ -106,10 +140,11 @@ class TaskKernel {
     ControllerSolveInfo solve;
     LimitInfo limits;
     int active_outputs = 0;
+    int stale = 0;  // valid measurements not used: older than max_measurement_age or the history
   };
 
   explicit TaskKernel(const Settings& s = {})
-      : settings_(s), resolver_(s.resolution), controller_(s.controller) {
+      : settings_(s), resolver_(s.resolution), controller_(s.controller), history_(s.history_length) {
     P_ = Task::default_parameters();
     u_hat_ = nominal_uncertainty();
     u_rate_.setZero();
@@ -121,13 +156,21 @@ class TaskKernel {
     configure_estimator();
     y_model_.setZero();
     z_model_.setZero();
+    z_now_.setZero();
+    z_used_.setZero();
+    z_scratch_.setZero();
+    z_at_.setZero();
+    u_at_.setZero();
+    du_.setZero();
+    d_.setZero();
   }
 
   // ----- set-up (not real-time) --------------------------------------------------------
   /// Resolves chi_f for the first time from `f_guess` (e.g. the nominal or directly
   /// computed features) and starts the references at `y_start`.
   /// The estimator starts afresh from its prior around the current chi_u estimate (the
-  /// nominal one unless set_uncertainty_estimate() gave another).
+  /// nominal one unless set_uncertainty_estimate() gave another). The model history starts
+  /// empty.
   bool start(const VectorQ& q, const VectorF& f_guess, const VectorY& y_start) {
     if (!std::isfinite(u_hat_.sum())) u_hat_ = nominal_uncertainty();
     u_prior_ = u_hat_;
@@ -137,6 +180,8 @@ class TaskKernel {
     if (ok) f_hat_ = f_start_ = f_work_;
     references_.reset(y_start);
     limiter_.reset();
+    history_.clear();
+    recording_ = false;
     return ok;
   }
   /// Clears the latched faults. A kernel whose estimate went astray (non-finite, or
@@ -187,6 +232,10 @@ class TaskKernel {
   const TaskController<Task>& controller() const { return controller_; }
   const ReducedOrderEstimator<Task>& estimator() const { return estimator_; }
   std::uint32_t latched_faults() const { return latched_; }
+  /// The kernel's time: the sum of the periods of the cycles that passed the period check.
+  double time() const { return time_; }
+  /// The model history (empty until a measurement with an age > 0 arrives after start()).
+  const ModelHistory<nz, nu>& history() const { return history_; }
 
   /// The task's robot-coordinate ranges widened by `margin` of their span on each side.
   static VectorQ robot_range(bool lower, double margin = 0.1) {
@@ -226,8 +275,9 @@ class TaskKernel {
     return true;
   }
 
-  /// The input guard: nothing of the cycle has run yet when it fails.
-  std::uint32_t guard(const Inputs& in, double dt) const {
+  /// The input guard: nothing of the cycle has run yet when it fails. `aged`: a valid
+  /// measurement has an age > 0; `held`: a valid measurement is not a new sample.
+  std::uint32_t guard(const Inputs& in, double dt, bool& aged, bool& held) const {
     if (!(dt > 0) || !std::isfinite(dt) || dt > settings_.max_period_ratio * settings_.nominal_period)
       return kFaultPeriod;
     for (int i = 0; i < nq; ++i) {
@@ -236,17 +286,72 @@ class TaskKernel {
         return kFaultImplausibleRobotState;
     }
     for (int i = 0; i < nz; ++i) {
-      if (!in.valid[static_cast<size_t>(i)]) continue;
-      if (!std::isfinite(in.z[i])) return kFaultNonFiniteInput;
-      if (std::abs(in.z[i]) > settings_.measurement_limit[i]) return kFaultImplausibleMeasurement;
+      const auto k = static_cast<size_t>(i);
+      if (!in.valid[k]) continue;
+      if (!std::isfinite(in.z[i]) || !std::isfinite(in.age[k])) return kFaultNonFiniteInput;
+      if (std::abs(in.z[i]) > settings_.measurement_limit[i] || in.age[k] < 0)
+        return kFaultImplausibleMeasurement;
+      if (in.age[k] > 0) aged = true;
+      if (!in.fresh[k]) held = true;
     }
     return kFaultNone;
   }
 
+  /// Which valid measurements with an age the cycle can use: not older than
+  /// max_measurement_age and within the history's reach. Counts the others in `stale`.
+  void select_aged(const Inputs& in, int& stale) {
+    for (int i = 0; i < nz; ++i) {
+      const auto k = static_cast<size_t>(i);
+      const double age = in.age[k];
+      usable_[k] =
+          in.valid[k] &&
+          (age == 0 || (age <= settings_.max_measurement_age && history_.reaches(time_ - age, time_)));
+      if (in.valid[k] && !usable_[k]) ++stale;
+    }
+  }
+
+  /// The delay-compensated value of measurement i (age > 0, usable): z_m + [z_model(now) -
+  /// z_model(t_c)] - H_u (u_now - u(t_c)), with H_u = -H_f L_f^-1 L_u, i.e. the reading moved
+  /// by the robot's own motion since its capture t_c = now - age, not by the change of the
+  /// chi_u estimate. `now_z`, `now_u`: the model at the current state. The lookup is cached
+  /// per age (a camera's features share one); invalidate with cached_age_ = -1 when `now`
+  /// changes. H_f is this cycle's (h_ready_), else computed here, only if chi_u_hat moved.
+  double compensated(const Inputs& in, int i, const VectorZ& now_z, const VectorU& now_u) {
+    const double age = in.age[static_cast<size_t>(i)];
+    if (age != cached_age_) {
+      const typename ModelHistory<nz, nu>::Entry now{time_, now_z, now_u};
+      history_.at(time_ - age, now, z_at_, u_at_);  // reaches: checked by select_aged()
+      du_ = now_u - u_at_;
+      moved_ = !du_.isZero(0);
+      if (moved_) d_.noalias() = controller_.Lf_inv_Lu() * du_;
+      cached_age_ = age;
+    }
+    double v = in.z[i] + (now_z[i] - z_at_[i]);
+    if (moved_) {
+      if (!h_ready_) {
+        Task::measurement_jacobians(P_, in.q, f_work_, z_scratch_, H_);
+        h_ready_ = true;
+      }
+      v += H_.df.row(i).dot(d_);
+    }
+    return v;
+  }
+
   std::uint32_t cycle(const Inputs& in, double dt, VectorA& command, CycleReport& r) {
     command.setZero();
-    // 1. Input guard.
-    if (const std::uint32_t bad = guard(in, dt)) return bad;
+    // 1. Input guard. The kernel's time advances with every period that passes its check.
+    bool aged = false, held = false;
+    if (const std::uint32_t bad = guard(in, dt, aged, held)) {
+      if (bad != kFaultPeriod) time_ += dt;
+      return bad;
+    }
+    time_ += dt;
+    // Measurements with an age: the history is kept from the first one on (until start()).
+    if (aged) {
+      recording_ = true;
+      select_aged(in, r.stale);
+    }
+    h_ready_ = false;
     // The cycle works on copies of chi_f_hat and chi_u_hat and on the estimator's pending
     // state; they are committed at the end of a cycle without a fault.
     estimator_.discard();
@@ -262,7 +367,20 @@ class TaskKernel {
     if (estimator_.size() > 0) {
       estimator_.predict(dt);
       Task::measurement_jacobians(P_, in.q, f_work_, z_model_, H_);
-      r.estimator = estimator_.update(in.z, in.valid, z_model_, H_.df, controller_.Lf_inv_Lu(), u_work_);
+      h_ready_ = true;
+      if (!aged && !held) {
+        r.estimator = estimator_.update(in.z, in.valid, z_model_, H_.df, controller_.Lf_inv_Lu(), u_work_);
+      } else {
+        // Only new samples, those with an age compensated to the current model state.
+        cached_age_ = -1;
+        for (int i = 0; i < nz; ++i) {
+          const auto k = static_cast<size_t>(i);
+          valid_used_[k] = in.valid[k] && in.fresh[k] && (!aged || usable_[k]);
+          z_used_[i] = valid_used_[k] && in.age[k] > 0 ? compensated(in, i, z_model_, u_work_) : in.z[i];
+        }
+        r.estimator =
+            estimator_.update(z_used_, valid_used_, z_model_, H_.df, controller_.Lf_inv_Lu(), u_work_);
+      }
       if (r.estimator.used > 0) {
         r.resolution = resolver_.resolve(P_, in.q, u_work_, f_work_);
         if (!r.resolution.converged) return kFaultResolution;
@@ -270,16 +388,29 @@ class TaskKernel {
         if (!controller_.factor_loops(J_)) return kFaultSingularLoop;
       }
     }
-    // 4. The controller's linearization at (chi_q, chi_f_hat, chi_u_hat).
+    // 4. The controller's linearization at (chi_q, chi_f_hat, chi_u_hat). With a history:
+    //    the model measurements at that state (unchanged since step 3 if the estimator ran
+    //    and used nothing).
     Task::output_jacobians(P_, in.q, f_work_, y_model_, F_);
     controller_.linearize(F_);
-    // 5. References and desired output rates; outputs without a valid measurement drop out.
+    if (recording_) {
+      if (estimator_.size() > 0 && r.estimator.used == 0)
+        z_now_ = z_model_;
+      else
+        Task::measurements(P_, in.q, f_work_, z_now_);
+      cached_age_ = -1;
+    }
+    // 5. References and desired output rates; outputs without a usable measurement drop
+    //    out; a measurement with an age is compensated for the robot's motion since.
     references_.advance(dt);
     const VectorY& yd = references_.position();
     for (int i = 0; i < ny; ++i) {
       const int m = Task::output_measurement[static_cast<size_t>(i)];
-      const bool seen = m < 0 || in.valid[static_cast<size_t>(m)];
-      const double y = m < 0 ? y_model_[i] : in.z[m];
+      const auto k = static_cast<size_t>(m < 0 ? 0 : m);
+      const bool seen = m < 0 || (in.valid[k] && (!aged || usable_[k]));
+      const double y = m < 0                           ? y_model_[i]
+                       : seen && aged && in.age[k] > 0 ? compensated(in, m, z_now_, u_work_)
+                                                       : in.z[m];
       active_[static_cast<size_t>(i)] = seen && settings_.output_weight[i] > 0;
       weight_[i] = active_[static_cast<size_t>(i)] ? settings_.output_weight[i] : 0.0;
       ydot_desired_[i] = seen ? references_.rate()[i] + settings_.gain[i] * (yd[i] - y) : 0.0;
@@ -301,6 +432,7 @@ class TaskKernel {
     f_hat_ = f_work_;
     u_hat_ = u_work_;
     estimator_.commit();
+    if (recording_) history_.push(time_, z_now_, u_work_);
     return kFaultNone;
   }
 
@@ -321,6 +453,17 @@ class TaskKernel {
   VectorZ z_model_;
   std::array<bool, ny> active_{};
   std::uint32_t latched_ = 0;
+  // Measurement ages.
+  ModelHistory<nz, nu> history_;
+  double time_ = 0;
+  bool recording_ = false;  // a measurement with an age arrived since start(): keep the history
+  bool h_ready_ = false;    // H_ is this cycle's
+  bool moved_ = false;      // chi_u_hat changed since the cached capture time
+  double cached_age_ = -1;
+  std::array<bool, nz> usable_{}, valid_used_{};
+  VectorZ z_now_, z_used_, z_scratch_, z_at_;
+  VectorU u_at_, du_;
+  typename Task::VectorL d_;  // L_f^-1 L_u (u_now - u(t_c))
 };
 
 }  // namespace tasc
