@@ -116,7 +116,7 @@ class TaskKernel {
     double max_measurement_age = 0.2;
     /// Cycles of the model history for measurements with an age (allocated at
     /// construction). A valid measurement older than the history reaches is not used in the
-    /// cycle either. At 1 kHz, 256 cycles reach back 255 ms.
+    /// cycle either. At 1 kHz, 256 cycles reach back 256 ms.
     int history_length = 256;
   };
 
