@@ -113,7 +113,9 @@ void move(VectorQ& q, const Kernel& k, const Kernel::VectorA& cmd, double dt) {
 // ----- ages 0 and every sample fresh: today's cycle, bit for bit ---------------------------
 // A closed RoSta loop with the estimator and a camera occlusion, the kernel's inputs set as
 // every caller set them before measurement ages existed. The numbers below were produced by
-// this same scenario on main at 06d62a9 (before ages), Release build of this repository.
+// this same scenario on main at 06d62a9 (before ages), in the Release build of this
+// repository (GCC 12, x86-64). A deliberate change of the cycle's numbers renews them: the
+// failure message lists the new ones.
 std::vector<double> fingerprint_run() {
   const World& w = world();
   Kernel k(World::settings(true));

@@ -5,6 +5,9 @@
 // Measurement Jacobian through the loop constraints: z = h(chi_q, chi_f), l(chi_q, chi_f,
 // chi_u) = 0  =>  dz/dchi_u = H_u = -H_f L_f^-1 L_u, restricted to the subset's columns.
 // After each update the caller re-resolves chi_f so that l(chi_q, chi_f, chi_u) = 0 holds.
+// The kernel passes only the measurements that are new samples this cycle, those captured
+// before the cycle compensated to the current state (docs/kernel.md, "Measurement ages"):
+// a reading held between the frames of a slower sensor is never used twice.
 //
 // Storage is fixed-capacity (at most nu states, nz measurements): the subset is chosen at
 // run time without any allocation.
