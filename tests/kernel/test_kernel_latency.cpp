@@ -178,8 +178,10 @@ TEST(KernelLatency, AgesZeroAndFreshAreTodaysCycleBitForBit) {
     listing += b;
   }
   ASSERT_EQ(got.size(), kFingerprint.size()) << listing;
+  int differ = 0, first = -1;
   for (size_t i = 0; i < got.size(); ++i)
-    EXPECT_EQ(got[i], kFingerprint[i]) << "value " << i << "\n" << listing;
+    if (got[i] != kFingerprint[i]) first = differ++ == 0 ? static_cast<int>(i) : first;
+  EXPECT_EQ(differ, 0) << "values differ, the first at " << first << "; the new values:\n" << listing;
 }
 
 // ----- the model history --------------------------------------------------------------------
