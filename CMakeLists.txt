@@ -26,6 +26,9 @@ find_package(CLI11 REQUIRED)
 add_subdirectory(kernel)
 add_subdirectory(hal)
 add_subdirectory(tasks)
+# The loop room: joins the kernel, the simulated world and the hardware (after tasks: its
+# generated registry lists every compiled task).
+add_subdirectory(kernel/loop)
 add_subdirectory(bindings)
 
 if(TASC_BUILD_TESTS)

@@ -1,4 +1,3 @@
-add_subdirectory(runtime)
 add_subdirectory(dds)
 add_subdirectory(cli)
 add_subdirectory(c)

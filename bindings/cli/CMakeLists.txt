@@ -1,5 +1,5 @@
 add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp)
-target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::runtime tasc::dds CLI11::CLI11)
+target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::loop tasc::dds CLI11::CLI11)
 
 # version.hpp (`tasc --version`): the project version and the source's git commit, written at
 # every build by version.cmake ("unknown" without git).
@@ -21,14 +21,14 @@ target_compile_definitions(tasc PRIVATE TASC_CLI_DDS=1
 tasc_warnings(tasc)
 
 # tasc-static: the same CLI fully static, for the HIL VM that has no shared libraries
-# (tests/hil: the RoSta loop over CAN). Built from the runtime's and hal's objects so that
+# (tests/hil: the RoSta loop over CAN). Built from the loop's and hal's objects so that
 # yaml-cpp comes in as its static archive.
 if(TASC_HAL_STATIC_TOOLS)
   add_executable(tasc-static main.cpp options.cpp task_commands.cpp run_command.cpp
-    $<TARGET_OBJECTS:tasc_runtime> $<TARGET_OBJECTS:tasc_hal_objects>)
+    $<TARGET_OBJECTS:tasc_loop> $<TARGET_OBJECTS:tasc_hal_objects>)
   add_dependencies(tasc-static tasc_cli_version)
   target_include_directories(tasc-static PRIVATE
-    $<TARGET_PROPERTY:tasc_runtime,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include
+    $<TARGET_PROPERTY:tasc_loop,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include
     ${tasc_version_dir})
   target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 ${TASC_YAML_CPP_STATIC})
   target_link_options(tasc-static PRIVATE -static)

@@ -24,12 +24,12 @@ namespace tasc::cli {
 
 namespace {
 
-// The ranges of the DDS options (the run's are runtime::limits).
-constexpr runtime::SettingRange kReferenceSpan{0, 1e6, true, "output tolerances"};
-constexpr runtime::SettingRange kDiagnosticsPeriod{0.001, 3600, false, "s"};
-constexpr runtime::SettingRange kTimeout{0, 1e6, false, "s"};  // 0: never
-constexpr runtime::SettingRange kSetTimeout{0, 1e6, true, "s"};
-constexpr runtime::SettingRange kRefresh{0, 3600, false, "s"};
+// The ranges of the DDS options (the run's are loop::limits).
+constexpr loop::SettingRange kReferenceSpan{0, 1e6, true, "output tolerances"};
+constexpr loop::SettingRange kDiagnosticsPeriod{0.001, 3600, false, "s"};
+constexpr loop::SettingRange kTimeout{0, 1e6, false, "s"};  // 0: never
+constexpr loop::SettingRange kSetTimeout{0, 1e6, true, "s"};
+constexpr loop::SettingRange kRefresh{0, 3600, false, "s"};
 constexpr long long kMaxCount = 10'000'000;  // --latency keeps one time stamp per state
 
 void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
@@ -217,7 +217,7 @@ int monitor(const MonitorOptions& o) {
     char line[256];
     std::snprintf(line, sizeof line, "task %s  cycle %llu  t %.3f s  mode %s  faults %u/%u\n",
                   names.task.c_str(), static_cast<unsigned long long>(s.cycle), s.t,
-                  runtime::to_string(static_cast<runtime::LoopMode>(s.mode)), s.kernel_faults,
+                  loop::to_string(static_cast<loop::LoopMode>(s.mode)), s.kernel_faults,
                   s.runner_faults);
     out << line;
     std::snprintf(
@@ -402,7 +402,7 @@ void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
       ->transform(number(kReferenceSpan))
       ->capture_default_str();
   run.add_option("--dds-gain-max", o.bridge.limits.gain_max, "largest commanded K_p, 1/s")
-      ->transform(number(runtime::limits::gain))
+      ->transform(number(loop::limits::gain))
       ->capture_default_str();
   run.add_option("--dds-diagnostics-period", o.bridge.diagnostics_period,
                  "seconds between diagnostics samples (also sent on every change)")

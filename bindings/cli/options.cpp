@@ -22,7 +22,7 @@ std::string in_quotes(const std::string& s) {
 }
 
 /// "" or the error of one number of `range` given as `text` (for NAME=VALUE: in `whole`).
-std::string number_error(const std::string& text, const runtime::SettingRange& range,
+std::string number_error(const std::string& text, const loop::SettingRange& range,
                          const std::string& whole) {
   const std::optional<double> v = parse_double(text);
   const std::string in = whole == text ? "" : " in " + in_quotes(whole);
@@ -52,7 +52,7 @@ std::optional<long long> parse_integer(const std::string& text) {
   return v;
 }
 
-CLI::Validator number(const runtime::SettingRange& range) {
+CLI::Validator number(const loop::SettingRange& range) {
   return CLI::Validator(
       [range](std::string& s) {
         const std::string e = number_error(s, range, s);
@@ -91,7 +91,7 @@ CLI::Validator unsigned_integer() {
 
 namespace {
 /// NAME=VALUE; VALUE within `range`, or any number at all without one.
-CLI::Validator named(std::optional<runtime::SettingRange> range) {
+CLI::Validator named(std::optional<loop::SettingRange> range) {
   return CLI::Validator(
       [range](std::string& s) {
         const auto eq = s.find('=');
@@ -108,7 +108,7 @@ CLI::Validator named(std::optional<runtime::SettingRange> range) {
 }
 }  // namespace
 
-CLI::Validator named_number(const runtime::SettingRange& range) {
+CLI::Validator named_number(const loop::SettingRange& range) {
   return named(range);
 }
 
@@ -116,7 +116,7 @@ CLI::Validator named_any_number() {
   return named(std::nullopt);
 }
 
-CLI::Validator named_interval(const runtime::SettingRange& range) {
+CLI::Validator named_interval(const loop::SettingRange& range) {
   return CLI::Validator(
       [range](std::string& s) {
         const auto a = s.find(':');
@@ -143,13 +143,13 @@ std::pair<std::string, double> split_named(const std::string& text) {
   return {text.substr(0, eq), *v};
 }
 
-runtime::Blackout split_interval(const std::string& text) {
+loop::Blackout split_interval(const std::string& text) {
   const auto a = text.find(':'), c = text.rfind(':');
   const std::optional<double> from = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
                               to = a == c ? std::nullopt : parse_double(text.substr(c + 1));
   if (a == std::string::npos || !from || !to)
     throw std::invalid_argument("expected NAME:FROM:TO, got '" + text + "'");
-  runtime::Blackout b;
+  loop::Blackout b;
   b.measurements.push_back(text.substr(0, a));
   b.from = *from;
   b.to = *to;

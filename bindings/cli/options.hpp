@@ -3,11 +3,11 @@
 // finite, in range), name the range and its unit in --help, and on error give
 // "--option: must be ..., got 'text'". A validator rewrites the text it accepted into a
 // canonical form, so CLI11's own conversion afterwards reads exactly the checked value.
-// The ranges of `tasc run` are runtime::limits (simulation.hpp), shared with
-// runtime::validate() for the library's callers.
+// The ranges of `tasc run` are loop::limits (simulation.hpp), shared with
+// loop::validate() for the library's callers.
 #pragma once
 
-#include <tasc/runtime/simulation.hpp>
+#include <tasc/loop/simulation.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -24,21 +24,21 @@ std::optional<double> parse_double(const std::string& text);
 std::optional<long long> parse_integer(const std::string& text);
 
 /// A finite number within `range`.
-CLI::Validator number(const runtime::SettingRange& range);
+CLI::Validator number(const loop::SettingRange& range);
 /// A decimal integer in [lo, hi] (`unit` for the message and --help).
 CLI::Validator integer(long long lo, long long hi, const char* unit = "");
 /// A non-empty decimal unsigned 64-bit integer (a seed).
 CLI::Validator unsigned_integer();
 /// NAME=VALUE with a non-empty NAME and VALUE a number within `range`.
-CLI::Validator named_number(const runtime::SettingRange& range);
+CLI::Validator named_number(const loop::SettingRange& range);
 /// NAME=VALUE with VALUE any number, also inf and nan (`tasc set`: the run checks the values).
 CLI::Validator named_any_number();
 /// NAME:FROM:TO, FROM and TO in `range`, FROM <= TO.
-CLI::Validator named_interval(const runtime::SettingRange& range);
+CLI::Validator named_interval(const loop::SettingRange& range);
 
 /// Splits NAME=VALUE that passed named_number / named_any_number.
 std::pair<std::string, double> split_named(const std::string& text);
 /// Splits NAME:FROM:TO that passed named_interval.
-runtime::Blackout split_interval(const std::string& text);
+loop::Blackout split_interval(const std::string& text);
 
 }  // namespace tasc::cli

@@ -6,7 +6,7 @@
 #include "dds_commands.hpp"
 #endif
 
-#include <tasc/runtime/simulation.hpp>
+#include <tasc/loop/simulation.hpp>
 #include <tasc/task.hpp>
 
 #include <cstdio>
@@ -41,7 +41,7 @@ std::string plot_script() {
 }
 
 struct RunOptions {
-  runtime::RunSettings settings;
+  loop::RunSettings settings;
   std::string out = "out/run";
   bool json = false;
   bool plots = true;
@@ -66,7 +66,7 @@ int run(RunOptions& o) {
       o.overrun == "immediate" ? realtime::OverrunPolicy::immediate : realtime::OverrunPolicy::skip;
   o.settings.rt.cpu = o.cpu;
   o.settings.rt.lock_memory = !o.no_mlock;
-  runtime::validate(o.settings, runtime::SettingNames::options);  // the checks across options
+  loop::validate(o.settings, loop::SettingNames::options);  // the checks across options
   if (!o.json) {
     std::printf("tasc run: task %s, %.0f Hz, %.1f s simulated %s, disturbance %.4g, seed %llu\n",
                 o.settings.task.c_str(), o.settings.rate, o.settings.seconds,
@@ -79,7 +79,7 @@ int run(RunOptions& o) {
   const auto bridge = make_dds_bridge(o.dds);
   o.settings.telemetry = bridge.get();
 #endif
-  runtime::RunResult r = runtime::run_simulation(o.settings);
+  loop::RunResult r = loop::run_simulation(o.settings);
 #if TASC_CLI_DDS
   const std::string dds_line = bridge ? dds_summary(*bridge, o.dds) : "";
 #else
@@ -87,7 +87,7 @@ int run(RunOptions& o) {
 #endif
   std::filesystem::create_directories(o.out);
   const std::string csv = (std::filesystem::path(o.out) / "run.csv").string();
-  runtime::write_csv(r, csv);
+  loop::write_csv(r, csv);
   std::string plot_status = "plots skipped (--no-plots)";
   if (o.plots) {
     const std::string script = plot_script();
@@ -103,11 +103,11 @@ int run(RunOptions& o) {
     }
   }
   if (o.json) {
-    std::printf("%s\n", runtime::summary_json(r).c_str());
+    std::printf("%s\n", loop::summary_json(r).c_str());
   } else {
-    std::printf("%s", runtime::summary_text(r).c_str());
+    std::printf("%s", loop::summary_text(r).c_str());
     std::printf("time series: %s (%zu rows)\n%s\n", csv.c_str(), r.rows(), plot_status.c_str());
-    std::printf("%s", runtime::timing_text(r).c_str());
+    std::printf("%s", loop::timing_text(r).c_str());
   }
   std::fprintf(o.json ? stderr : stdout, "%s", dds_line.c_str());
   return r.converged ? 0 : 1;
@@ -119,7 +119,7 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
       "run", "run a task's closed loop on the built-in simulated robot (or --hal hardware)");
-  namespace lim = runtime::limits;
+  namespace lim = loop::limits;
   cmd->add_option("--task", o->settings.task, "compiled task")->capture_default_str();
   cmd->add_option("--seconds", o->settings.seconds,
                   "simulated time, s (--seconds x --rate at most 1e9 cycles)")

@@ -76,7 +76,7 @@ void info(const std::string& name) {
 
 constexpr double kCheckTolerance = 1e-6;
 constexpr long long kMaxCheckPoints = 1'000'000;
-constexpr runtime::SettingRange kToleranceRange{0, 1, true, ""};
+constexpr loop::SettingRange kToleranceRange{0, 1, true, ""};
 
 int check(const std::string& name, int points, std::uint64_t seed, bool json) {
   const TaskModel& task = find_task(name);

@@ -10,7 +10,7 @@ set(TASC_PYTHON_PACKAGE_DIR "${PROJECT_BINARY_DIR}/python" CACHE INTERNAL "build
 pybind11_add_module(tasc_python MODULE NO_EXTRAS src/module.cpp)
 set_target_properties(tasc_python PROPERTIES OUTPUT_NAME _tasc
                                              LIBRARY_OUTPUT_DIRECTORY "${TASC_PYTHON_PACKAGE_DIR}/tasc")
-target_link_libraries(tasc_python PRIVATE tasc::embed tasc::runtime)
+target_link_libraries(tasc_python PRIVATE tasc::embed tasc::loop)
 target_compile_definitions(tasc_python PRIVATE TASC_VERSION="${PROJECT_VERSION}")
 tasc_warnings(tasc_python)
 

@@ -36,8 +36,8 @@ dds::NetworkSettings network() {
   return n;
 }
 
-runtime::LoopLayout layout() {
-  runtime::LoopLayout l;
+loop::LoopLayout layout() {
+  loop::LoopLayout l;
   l.task = "demo";
   l.rate = 1000;
   l.outputs = {"a.force_z", "b.u"};
@@ -59,8 +59,8 @@ runtime::LoopLayout layout() {
   return l;
 }
 
-runtime::LoopState state(std::uint64_t k) {
-  runtime::LoopState s;
+loop::LoopState state(std::uint64_t k) {
+  loop::LoopState s;
   s.timing.cycle = k;
   s.timing.period = k;
   s.t = static_cast<double>(k) * 1e-3;
@@ -196,7 +196,7 @@ TEST(CommandValidation, AcceptsAWholeCommandAsFixedSizeChanges) {
   ASSERT_TRUE(v.accepted) << v.reason;
   EXPECT_EQ(v.command.mode, 2);
   ASSERT_EQ(v.command.count, 4);
-  EXPECT_EQ(v.command.changes[0].kind, runtime::LoopChange::reference);
+  EXPECT_EQ(v.command.changes[0].kind, loop::LoopChange::reference);
   EXPECT_EQ(v.command.changes[3].index, 3) << "a parameter change carries its index into P";
 }
 

@@ -11,7 +11,7 @@
 #include <unistd.h>
 #include <tasc/dds/bridge.hpp>
 #include <tasc/dds/endpoint.hpp>
-#include <tasc/runtime/closed_loop.hpp>
+#include <tasc/loop/closed_loop.hpp>
 
 #include <rosta/rosta.hpp>
 
@@ -118,7 +118,7 @@ struct Loop {
     s.telemetry = &bridge;
     thread = std::thread([this] {
       try {
-        runtime::ClosedLoop<Rosta> loop(s);
+        loop::ClosedLoop<Rosta> loop(s);
         result = loop.run();
       } catch (const std::exception& e) {
         error = e.what();
@@ -126,8 +126,8 @@ struct Loop {
     });
   }
   void join() { thread.join(); }
-  runtime::RunSettings s;
-  runtime::RunResult result;
+  loop::RunSettings s;
+  loop::RunResult result;
   std::string error;
   std::thread thread;
 };
@@ -217,7 +217,7 @@ TEST(DdsCommands, AParameterOutsideAFiniteRangeNeverReachesTheLoop) {
 }
 
 // The task's model, asked directly: the start state of RoSta.
-std::unique_ptr<runtime::ParameterModelCheck<Rosta>> rosta_check(std::vector<double>& values,
+std::unique_ptr<loop::ParameterModelCheck<Rosta>> rosta_check(std::vector<double>& values,
                                                                  std::vector<std::string>& names) {
   using Kernel = TaskKernel<Rosta>;
   const auto& info = Rosta::info();
@@ -236,7 +236,7 @@ std::unique_ptr<runtime::ParameterModelCheck<Rosta>> rosta_check(std::vector<dou
       names.emplace_back(p.name);
     }
   auto check =
-      std::make_unique<runtime::ParameterModelCheck<Rosta>>(Kernel::Settings{}, std::vector<int>{}, index);
+      std::make_unique<loop::ParameterModelCheck<Rosta>>(Kernel::Settings{}, std::vector<int>{}, index);
   check->set_start(q, f, u);
   return check;
 }
@@ -246,7 +246,7 @@ TEST(DdsCommands, TheTaskModelRejectsParametersThatWouldFaultTheNextCycle) {
   std::vector<std::string> names;
   {
     // Before the kernel has started (the telemetry starts first) nothing can be judged.
-    runtime::ParameterModelCheck<Rosta> early(TaskKernel<Rosta>::Settings{}, {}, {});
+    loop::ParameterModelCheck<Rosta> early(TaskKernel<Rosta>::Settings{}, {}, {});
     EXPECT_EQ(early.check({}, nullptr), "the loop has not started yet");
   }
   auto check = rosta_check(values, names);
@@ -275,7 +275,7 @@ TEST(DdsCommands, TheBridgeAsksTheModelBeforeTheLoop) {
   std::vector<double> values;
   std::vector<std::string> names;
   auto check = rosta_check(values, names);
-  runtime::LoopLayout l;
+  loop::LoopLayout l;
   l.task = "rosta";
   l.rate = 1000;
   l.outputs = {"a.force_z"};

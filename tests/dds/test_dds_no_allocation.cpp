@@ -8,7 +8,7 @@
 #include <unistd.h>
 #include <tasc/dds/bridge.hpp>
 #include <tasc/dds/endpoint.hpp>
-#include <tasc/runtime/closed_loop.hpp>
+#include <tasc/loop/closed_loop.hpp>
 
 #include <rosta/rosta.hpp>
 
@@ -58,7 +58,7 @@ TEST(DdsNoAllocation, CyclesWithTelemetryAndCommandsDoNotTouchTheHeap) {
   bs.commands = true;
   tasc::dds::DdsBridge bridge(bs);
 
-  tasc::runtime::RunSettings s;
+  tasc::loop::RunSettings s;
   s.realtime = true;
   s.rate = 2000;
   s.seconds = 60;  // an upper bound: the sender ends the run with mode stop when it is done
@@ -119,7 +119,7 @@ TEST(DdsNoAllocation, CyclesWithTelemetryAndCommandsDoNotTouchTheHeap) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   });
-  tasc::runtime::ClosedLoop<Rosta> loop(s);
+  tasc::loop::ClosedLoop<Rosta> loop(s);
   const auto r = loop.run_realtime<CountingHooks>();
   sender.join();
 

@@ -7,7 +7,7 @@ tasc_test(test_canopen_master tasc::hal)
 tasc_test(test_hal_backends tasc::hal)
 tasc_test(test_frame_recorder tasc::hal)
 tasc_test(test_odometry_and_stop tasc::hal)
-tasc_test(test_closed_loop_hardware tasc::runtime tasc::task::rosta)
+tasc_test(test_closed_loop_hardware tasc::loop tasc::task::rosta)
 
 set(hal_config ${PROJECT_SOURCE_DIR}/hal/config/socketcan.yaml)
 # The static HIL client (what the VM runs) against in-process drives: every check passes.

@@ -2,7 +2,7 @@
 // from a hal configuration file give the same run, and the watchdog's zero command from
 // the monitor thread reaches the hardware (its stop request) while a read hangs.
 #include <gtest/gtest.h>
-#include <tasc/runtime/closed_loop.hpp>
+#include <tasc/loop/closed_loop.hpp>
 
 #include <rosta/rosta.hpp>
 
@@ -14,17 +14,17 @@
 
 namespace {
 
-using tasc::runtime::RobotLayout;
-using tasc::runtime::RunResult;
-using tasc::runtime::RunSettings;
+using tasc::loop::RobotLayout;
+using tasc::loop::RunResult;
+using tasc::loop::RunSettings;
 using Rosta = tasc::tasks::rosta::Task;
 
 TEST(ClosedLoopHardware, SimFromAHalFileIsTheBuiltInSim) {
   RunSettings s;
   s.seconds = 5;  // converged after ~3 s
-  const RunResult builtin = tasc::runtime::run_simulation(s);
+  const RunResult builtin = tasc::loop::run_simulation(s);
   s.hal_config = std::string(TASC_SOURCE_DIR) + "/hal/config/sim.yaml";
-  const RunResult file = tasc::runtime::run_simulation(s);
+  const RunResult file = tasc::loop::run_simulation(s);
   EXPECT_EQ(builtin.hardware.backend, "sim");
   EXPECT_EQ(file.hardware.config, s.hal_config);
   ASSERT_EQ(file.outputs.size(), builtin.outputs.size());
@@ -72,7 +72,7 @@ TEST(ClosedLoopHardware, WatchdogZeroIsTheHardwaresStopRequest) {
   s.realtime = true;
   s.rt.warn = false;
   s.watchdog_deadline = 0.05;
-  const RunResult r = tasc::runtime::ClosedLoop<Rosta>(s, &open_hanging).run();
+  const RunResult r = tasc::loop::ClosedLoop<Rosta>(s, &open_hanging).run();
   EXPECT_GE(HangingSim::reads.load(), 300);
   EXPECT_TRUE(r.realtime.report.faults & tasc::realtime::kFaultReadDeadline) << r.realtime.report.faults;
   EXPECT_FALSE(r.converged);
@@ -132,7 +132,7 @@ TEST(ClosedLoopHardware, NoGapInTheWritesAcrossTheHandoverToTheLoop) {
   s.log_rate = 10;
   s.realtime = true;
   s.rt.warn = false;
-  const RunResult r = tasc::runtime::ClosedLoop<Rosta>(s, &open_bus_like).run();
+  const RunResult r = tasc::loop::ClosedLoop<Rosta>(s, &open_bus_like).run();
   const auto& w = BusLikeSim::writes;
   ASSERT_GE(w.size(), 8u);  // start-phase zero writes (not fresh), then the loop's
   const std::int64_t period = 100'000'000;
@@ -148,7 +148,7 @@ TEST(ClosedLoopHardware, NoGapInTheWritesAcrossTheHandoverToTheLoop) {
 TEST(ClosedLoopHardware, HalConfigWithoutLoaderSupportIsAnError) {
   RunSettings s;
   s.hal_config = "robot.yaml";
-  EXPECT_THROW(tasc::runtime::ClosedLoop<Rosta>{s}, std::invalid_argument);
+  EXPECT_THROW(tasc::loop::ClosedLoop<Rosta>{s}, std::invalid_argument);
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // The simulated RoSta closed loop (the seed's Fig. 4 and Fig. 5), end to end through
-// tasc::runtime::run_simulation: the same code path as `tasc run`.
+// tasc::loop::run_simulation: the same code path as `tasc run`.
 #include <gtest/gtest.h>
-#include <tasc/runtime/simulation.hpp>
+#include <tasc/loop/simulation.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -10,10 +10,10 @@
 
 namespace {
 
-using tasc::runtime::RunResult;
-using tasc::runtime::RunSettings;
+using tasc::loop::RunResult;
+using tasc::loop::RunSettings;
 
-const tasc::runtime::OutputSummary& output(const RunResult& r, const std::string& name) {
+const tasc::loop::OutputSummary& output(const RunResult& r, const std::string& name) {
   for (const auto& o : r.outputs)
     if (o.name == name) return o;
   throw std::invalid_argument("no output " + name);
@@ -30,7 +30,7 @@ constexpr double kCartHeadingTolerance = 0.05;   // rad
 TEST(ClosedLoop, RostaConvergesFromAwayWithDisturbances) {
   RunSettings s;  // defaults: RoSta, 1 kHz, disturbance 5 mm / 5 mrad on all 30 chi_u, start offset
   s.seconds = 12;
-  const RunResult r = tasc::runtime::run_simulation(s);
+  const RunResult r = tasc::loop::run_simulation(s);
   ASSERT_EQ(r.outputs.size(), 11u);
   EXPECT_EQ(r.faults, 0u);
   for (const auto& [name, tol] : kTolerance) {
@@ -57,7 +57,7 @@ TEST(ClosedLoop, SecondTaskConvergesToo) {
   RunSettings s;
   s.task = "tripod_laser";
   s.seconds = 8;
-  const RunResult r = tasc::runtime::run_simulation(s);
+  const RunResult r = tasc::loop::run_simulation(s);
   EXPECT_EQ(r.faults, 0u);
   for (const auto& o : r.outputs) EXPECT_TRUE(o.converged) << o.name << " error " << o.error;
   EXPECT_TRUE(r.converged);
@@ -77,8 +77,8 @@ TEST(ClosedLoop, EstimatorFindsTheWorkpieceAndConvergesFaster) {
   with.estimate = {"workpiece"};
   RunSettings without = displaced_workpiece();
   without.estimate = {"none"};
-  const RunResult a = tasc::runtime::run_simulation(with);
-  const RunResult b = tasc::runtime::run_simulation(without);
+  const RunResult a = tasc::loop::run_simulation(with);
+  const RunResult b = tasc::loop::run_simulation(without);
   ASSERT_TRUE(a.converged);
   ASSERT_TRUE(b.converged);
   // chi_uI converges to the true value; `tasc task observability rosta` finds all six
@@ -108,7 +108,7 @@ TEST(ClosedLoop, CameraOcclusionMidRun) {
   RunSettings s;
   s.seconds = 12;
   s.blackouts.push_back({{"b", "c"}, 1.0, 4.0});  // both holes lost from 1 s to 4 s
-  const RunResult r = tasc::runtime::run_simulation(s);
+  const RunResult r = tasc::loop::run_simulation(s);
   EXPECT_EQ(r.faults, 0u) << "losing the camera is not a fault";
   size_t during = 0, after_visible = 0;
   for (size_t row = 0; row < r.rows(); ++row) {
@@ -136,25 +136,25 @@ TEST(ClosedLoop, CameraOcclusionMidRun) {
 TEST(ClosedLoop, BadSettingsAreClearErrors) {
   RunSettings s;
   s.task = "nosuchtask";
-  EXPECT_THROW(tasc::runtime::run_simulation(s), std::invalid_argument);
+  EXPECT_THROW(tasc::loop::run_simulation(s), std::invalid_argument);
   s = RunSettings{};
   s.estimate = {"nosuchgroup"};
   try {
-    tasc::runtime::run_simulation(s);
+    tasc::loop::run_simulation(s);
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("nosuchgroup"), std::string::npos) << e.what();
   }
   s = RunSettings{};
   s.rate = 0;
-  EXPECT_THROW(tasc::runtime::run_simulation(s), std::invalid_argument);
+  EXPECT_THROW(tasc::loop::run_simulation(s), std::invalid_argument);
 }
 
 /// The message of validate(s, names), or "valid".
 std::string invalid(const RunSettings& s,
-                    tasc::runtime::SettingNames names = tasc::runtime::SettingNames::fields) {
+                    tasc::loop::SettingNames names = tasc::loop::SettingNames::fields) {
   try {
-    tasc::runtime::validate(s, names);
+    tasc::loop::validate(s, names);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
@@ -220,7 +220,7 @@ TEST(ClosedLoop, EveryNumericSettingIsValidated) {
   // `tasc run` names its options.
   RunSettings s;
   s.seconds = 1e9;
-  EXPECT_EQ(invalid(s, tasc::runtime::SettingNames::options),
+  EXPECT_EQ(invalid(s, tasc::loop::SettingNames::options),
             "run: --seconds: must be a finite number in (0, 1e+06] s, got 1e+09");
 }
 
@@ -231,7 +231,7 @@ TEST(ClosedLoop, RunSimulationValidatesItsSettings) {
   s.seconds = 0.01;
   s.noise = std::numeric_limits<double>::quiet_NaN();
   try {
-    tasc::runtime::run_simulation(s);
+    tasc::loop::run_simulation(s);
     ADD_FAILURE() << "no error";
   } catch (const std::invalid_argument& e) {
     EXPECT_STREQ(e.what(), "run: noise: must be a finite number in [0, 100] output tolerances, got nan");

@@ -62,7 +62,7 @@ def test_run_settings():
         tasc.run("rosta", seconds=1, estimate=["bogus"])
     with pytest.raises(ValueError, match=r"run: seconds: must be a finite number in \(0, 1e\+06\] s, got 0"):
         tasc.run("rosta", seconds=0)
-    # The library's checks (runtime::validate), named by setting and value, as for `tasc run`.
+    # The library's checks (loop::validate), named by setting and value, as for `tasc run`.
     with pytest.raises(ValueError, match=r"run: seconds: must be a finite number in \(0, 1e\+06\] s, got 1e\+09"):
         tasc.run("rosta", seconds=1e9)
     with pytest.raises(ValueError, match=r"run: gains a.force_z: must be a finite number in \[0, 10000\] 1/s, got -1"):

@@ -5,8 +5,8 @@ tasc_test(test_spsc_ring tasc::kernel)
 tasc_test(test_timing_stats tasc::kernel)
 tasc_test(test_periodic_runner tasc::kernel)
 tasc_test(test_watchdog tasc::kernel)
-tasc_test(test_realtime_closed_loop tasc::runtime)
-tasc_test(test_realtime_no_allocation tasc::runtime tasc::task::rosta)
+tasc_test(test_realtime_closed_loop tasc::loop)
+tasc_test(test_realtime_no_allocation tasc::loop tasc::task::rosta)
 
 # The tests that run real-time loops (SCHED_FIFO threads pinned to the same CPU) run one at
 # a time: RESOURCE_LOCK realtime_timing, set on the discovered GoogleTest cases by an include

@@ -3,15 +3,15 @@
 // time series through the ring on the logging thread, and reports the timing statistics and
 // the ring's drops when the logging thread cannot keep up.
 #include <gtest/gtest.h>
-#include <tasc/runtime/simulation.hpp>
+#include <tasc/loop/simulation.hpp>
 
 #include <cmath>
 #include <string>
 
 namespace {
 
-using tasc::runtime::RunResult;
-using tasc::runtime::RunSettings;
+using tasc::loop::RunResult;
+using tasc::loop::RunSettings;
 
 RunSettings base(double seconds) {
   RunSettings s;
@@ -22,10 +22,10 @@ RunSettings base(double seconds) {
 
 TEST(RealtimeClosedLoop, ConvergesOnTheRealTimeScheduleAndLogsThroughTheRing) {
   RunSettings fast_s = base(4);
-  const RunResult fast = tasc::runtime::run_simulation(fast_s);
+  const RunResult fast = tasc::loop::run_simulation(fast_s);
   RunSettings rt_s = base(4);
   rt_s.realtime = true;
-  const RunResult rt = tasc::runtime::run_simulation(rt_s);
+  const RunResult rt = tasc::loop::run_simulation(rt_s);
 
   EXPECT_FALSE(fast.realtime.enabled);
   ASSERT_TRUE(rt.realtime.enabled);
@@ -65,15 +65,15 @@ TEST(RealtimeClosedLoop, ConvergesOnTheRealTimeScheduleAndLogsThroughTheRing) {
     EXPECT_TRUE(rt.outputs[i].converged) << rt.outputs[i].name;
     EXPECT_NEAR(rt.outputs[i].final, fast.outputs[i].final, rt.outputs[i].tolerance) << rt.outputs[i].name;
   }
-  const std::string text = tasc::runtime::timing_text(rt);
+  const std::string text = tasc::loop::timing_text(rt);
   EXPECT_NE(text.find("wake-up latency"), std::string::npos) << text;
   EXPECT_NE(text.find("compute time"), std::string::npos);
   EXPECT_NE(text.find("overrun policy skip"), std::string::npos);
-  EXPECT_NE(tasc::runtime::timing_text(fast).find("--fast"), std::string::npos);
-  const std::string json = tasc::runtime::summary_json(rt);
+  EXPECT_NE(tasc::loop::timing_text(fast).find("--fast"), std::string::npos);
+  const std::string json = tasc::loop::summary_json(rt);
   EXPECT_NE(json.find("\"mode\": \"realtime\""), std::string::npos);
   EXPECT_NE(json.find("\"p999\": "), std::string::npos);
-  EXPECT_NE(tasc::runtime::summary_json(fast).find("\"realtime\": null"), std::string::npos);
+  EXPECT_NE(tasc::loop::summary_json(fast).find("\"realtime\": null"), std::string::npos);
 }
 
 TEST(RealtimeClosedLoop, RingDropsAreCountedWhenTheLoggerCannotKeepUp) {
@@ -82,14 +82,14 @@ TEST(RealtimeClosedLoop, RingDropsAreCountedWhenTheLoggerCannotKeepUp) {
   s.realtime = true;
   s.rate = 5000;
   s.ring_capacity = 2;
-  const RunResult r = tasc::runtime::run_simulation(s);
+  const RunResult r = tasc::loop::run_simulation(s);
   const auto& p = r.realtime.report;
   EXPECT_EQ(p.ring_capacity, 2u);
   EXPECT_GT(p.ring_dropped, 0u);
   EXPECT_EQ(p.ring_pushed + p.ring_dropped, p.cycles);  // every record either handed over or counted
   EXPECT_LE(r.realtime.rows_from_ring, p.ring_pushed);
   EXPECT_EQ(r.faults, 0u);  // the cycle itself did not care
-  EXPECT_NE(tasc::runtime::timing_text(r).find(std::to_string(p.ring_dropped) + " dropped"),
+  EXPECT_NE(tasc::loop::timing_text(r).find(std::to_string(p.ring_dropped) + " dropped"),
             std::string::npos);
 }
 
@@ -97,7 +97,7 @@ TEST(RealtimeClosedLoop, ImmediatePolicyRunsEveryPeriod) {
   RunSettings s = base(0.5);
   s.realtime = true;
   s.overrun = tasc::realtime::OverrunPolicy::immediate;
-  const RunResult r = tasc::runtime::run_simulation(s);
+  const RunResult r = tasc::loop::run_simulation(s);
   EXPECT_EQ(r.realtime.report.policy, tasc::realtime::OverrunPolicy::immediate);
   EXPECT_EQ(r.realtime.report.missed_periods, 0u);
   EXPECT_EQ(r.realtime.report.cycles, 501u);
@@ -107,7 +107,7 @@ TEST(RealtimeClosedLoop, BadWatchdogDeadlineIsAClearError) {
   RunSettings s = base(1);
   s.realtime = true;
   s.watchdog_deadline = -1;
-  EXPECT_THROW(tasc::runtime::run_simulation(s), std::invalid_argument);
+  EXPECT_THROW(tasc::loop::run_simulation(s), std::invalid_argument);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@
 // section. Any malloc / calloc / realloc / free / new / delete there fails the test. A second
 // run with one deliberate allocation in the section proves that the counter sees it.
 #include <gtest/gtest.h>
-#include <tasc/runtime/closed_loop.hpp>
+#include <tasc/loop/closed_loop.hpp>
 
 #include <rosta/rosta.hpp>
 
@@ -17,9 +17,9 @@
 
 namespace {
 
-using tasc::runtime::ClosedLoop;
-using tasc::runtime::RunResult;
-using tasc::runtime::RunSettings;
+using tasc::loop::ClosedLoop;
+using tasc::loop::RunResult;
+using tasc::loop::RunSettings;
 using tasc::test::AllocationGuard;
 using Rosta = tasc::tasks::rosta::Task;
 

@@ -16,7 +16,7 @@ namespace tasc::dds {
 
 namespace {
 
-using runtime::kMaxTelemetrySize;
+using loop::kMaxTelemetrySize;
 /// Commands validated and on their way into the loop at most (the command ring and the ring
 /// of acknowledgements have this capacity); one more is rejected as "queue full".
 constexpr std::size_t kCommandQueue = 16;
@@ -57,8 +57,8 @@ struct DdsBridge::Impl {
         diag_writer(participant, tasc_msgs_msg_dds__Diagnostics__desc, topic_name(s.network, "diagnostics"),
                     TopicQos::diagnostics) {
     if (s.commands) {
-      command_ring = std::make_unique<realtime::SpscRing<runtime::LoopCommand>>(kCommandQueue);
-      applied_ring = std::make_unique<realtime::SpscRing<runtime::LoopCommandApplied>>(kCommandQueue);
+      command_ring = std::make_unique<realtime::SpscRing<loop::LoopCommand>>(kCommandQueue);
+      applied_ring = std::make_unique<realtime::SpscRing<loop::LoopCommandApplied>>(kCommandQueue);
       command_reader = std::make_unique<Reader<tasc_msgs_msg_dds__Command_>>(
           participant, tasc_msgs_msg_dds__Command__desc, topic_name(s.network, "command"), TopicQos::command);
       reply_writer = std::make_unique<Writer<tasc_msgs_msg_dds__CommandReply_>>(
@@ -69,21 +69,21 @@ struct DdsBridge::Impl {
 
   BridgeSettings settings;
   Participant participant;
-  realtime::SpscRing<runtime::LoopState> ring;
+  realtime::SpscRing<loop::LoopState> ring;
   Writer<tasc_msgs_msg_dds__State_> state_writer;
   Writer<sensor_msgs_msg_dds__JointState_> joint_writer;
   Writer<tasc_msgs_msg_dds__Diagnostics_> diag_writer;
-  std::unique_ptr<realtime::SpscRing<runtime::LoopCommand>> command_ring;
-  std::unique_ptr<realtime::SpscRing<runtime::LoopCommandApplied>> applied_ring;
+  std::unique_ptr<realtime::SpscRing<loop::LoopCommand>> command_ring;
+  std::unique_ptr<realtime::SpscRing<loop::LoopCommandApplied>> applied_ring;
   std::unique_ptr<Reader<tasc_msgs_msg_dds__Command_>> command_reader;
   std::unique_ptr<Writer<tasc_msgs_msg_dds__CommandReply_>> reply_writer;
 
   // ----- publisher thread's own ----------------------------------------------------------------
-  runtime::LoopLayout layout;
+  loop::LoopLayout layout;
   std::vector<char*> robot_names;
   std::array<double, kMaxTelemetrySize> q{}, command{}, y{}, y_d{}, f_hat{}, u_hat{};
   std::array<bool, kMaxTelemetrySize> valid{};
-  runtime::LoopState last;
+  loop::LoopState last;
   bool any_state = false;
   std::uint32_t kernel_faults = 0;  // all so far
   std::int64_t latency_max = 0, compute_max = 0;
@@ -94,11 +94,11 @@ struct DdsBridge::Impl {
   struct Pending {
     std::string client;
     std::uint64_t id = 0;
-    runtime::LoopCommand command;
+    loop::LoopCommand command;
   };
   std::map<std::uint64_t, Pending> pending;  // by token
   std::uint64_t next_token = 1;
-  runtime::LoopMode mode = runtime::LoopMode::run;
+  loop::LoopMode mode = loop::LoopMode::run;
 
   std::thread thread;
   std::atomic<bool> stop{false}, running{false};
@@ -128,7 +128,7 @@ struct DdsBridge::Impl {
   /// One pass; true if there was anything to do.
   bool cycle() {
     bool busy = false;
-    while (const runtime::LoopState* s = ring.front()) {
+    while (const loop::LoopState* s = ring.front()) {
       publish_state(*s);
       ring.release();
       busy = true;
@@ -143,7 +143,7 @@ struct DdsBridge::Impl {
     return busy;
   }
 
-  void publish_state(const runtime::LoopState& s) {
+  void publish_state(const loop::LoopState& s) {
     tasc_msgs_msg_dds__State_ m{};
     m.cycle = s.timing.cycle;
     m.period = s.timing.period;
@@ -256,7 +256,7 @@ struct DdsBridge::Impl {
       }
       pending[v.command.token] = Pending{t.client, t.id, v.command};
     }
-    while (const runtime::LoopCommandApplied* a = applied_ring->front()) {
+    while (const loop::LoopCommandApplied* a = applied_ring->front()) {
       busy = true;
       const auto it = pending.find(a->token);
       if (it != pending.end()) {
@@ -278,22 +278,22 @@ struct DdsBridge::Impl {
   }
 
   /// The settings as they are now in the loop ("latest settings" of the diagnostics).
-  void remember(const runtime::LoopCommand& c) {
+  void remember(const loop::LoopCommand& c) {
     for (int k = 0; k < c.count; ++k) {
-      const runtime::LoopChange& ch = c.changes[static_cast<size_t>(k)];
+      const loop::LoopChange& ch = c.changes[static_cast<size_t>(k)];
       const auto i = static_cast<size_t>(ch.index);
       switch (ch.kind) {
-        case runtime::LoopChange::reference: layout.targets[i] = ch.value; break;
-        case runtime::LoopChange::reference_rate: layout.target_rates[i] = ch.value; break;
-        case runtime::LoopChange::gain: layout.gains[i] = ch.value; break;
-        case runtime::LoopChange::weight: layout.weights[i] = ch.value; break;
-        case runtime::LoopChange::parameter:
+        case loop::LoopChange::reference: layout.targets[i] = ch.value; break;
+        case loop::LoopChange::reference_rate: layout.target_rates[i] = ch.value; break;
+        case loop::LoopChange::gain: layout.gains[i] = ch.value; break;
+        case loop::LoopChange::weight: layout.weights[i] = ch.value; break;
+        case loop::LoopChange::parameter:
           for (size_t p = 0; p < layout.parameter_index.size(); ++p)
             if (layout.parameter_index[p] == ch.index) layout.parameter_values[p] = ch.value;
           break;
       }
     }
-    if (c.mode != 0) mode = static_cast<runtime::LoopMode>(c.mode);
+    if (c.mode != 0) mode = static_cast<loop::LoopMode>(c.mode);
   }
 
   void publish_diagnostics() {
@@ -316,8 +316,8 @@ struct DdsBridge::Impl {
       faults.push_back({const_cast<char*>(fault_nodes[i].c_str()), fault_codes[i],
                         const_cast<char*>(fault_texts[i].c_str())});
     const std::string drive_state = (kernel_faults || last.timing.faults)         ? "zero (fault)"
-                                    : mode == runtime::LoopMode::hold             ? "zero (hold)"
-                                    : mode == runtime::LoopMode::stop || finished ? "zero (stop)"
+                                    : mode == loop::LoopMode::hold             ? "zero (hold)"
+                                    : mode == loop::LoopMode::stop || finished ? "zero (stop)"
                                                                                   : "enabled";
     std::vector<tasc_msgs_msg_dds__DriveState_> drives;
     for (const auto& a : layout.actuators)
@@ -373,7 +373,7 @@ DdsBridge::~DdsBridge() {
   }
 }
 
-void DdsBridge::begin(const runtime::LoopLayout& layout) {
+void DdsBridge::begin(const loop::LoopLayout& layout) {
   Impl& i = *impl_;
   if (i.thread.joinable()) throw std::logic_error("dds: the bridge serves one run");
   for (const auto* v :
@@ -385,7 +385,7 @@ void DdsBridge::begin(const runtime::LoopLayout& layout) {
   i.thread = std::thread([&i] { i.run(); });
 }
 
-void DdsBridge::state(const runtime::LoopState& s) {
+void DdsBridge::state(const loop::LoopState& s) {
   (void)impl_->ring.try_push(s);
 }
 
@@ -416,10 +416,10 @@ void DdsBridge::end(const realtime::RunnerReport& report) {
   }
 }
 
-realtime::SpscRing<runtime::LoopCommand>* DdsBridge::commands() noexcept {
+realtime::SpscRing<loop::LoopCommand>* DdsBridge::commands() noexcept {
   return impl_->command_ring.get();
 }
-realtime::SpscRing<runtime::LoopCommandApplied>* DdsBridge::applied() noexcept {
+realtime::SpscRing<loop::LoopCommandApplied>* DdsBridge::applied() noexcept {
   return impl_->applied_ring.get();
 }
 

@@ -46,22 +46,22 @@ ParameterRange parameter_range(double task_min, double task_max, double default_
   return r;
 }
 
-void apply_parameters(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
+void apply_parameters(const loop::LoopCommand& c, const loop::LoopLayout& layout,
                       std::vector<double>& values) {
   for (int k = 0; k < c.count; ++k) {
-    const runtime::LoopChange& ch = c.changes[static_cast<size_t>(k)];
-    if (ch.kind != runtime::LoopChange::parameter) continue;
+    const loop::LoopChange& ch = c.changes[static_cast<size_t>(k)];
+    if (ch.kind != loop::LoopChange::parameter) continue;
     for (size_t p = 0; p < layout.parameter_index.size() && p < values.size(); ++p)
       if (layout.parameter_index[p] == ch.index) values[p] = ch.value;
   }
 }
 
-std::string check_model(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
-                        std::vector<double> values, const runtime::LoopState* latest) {
+std::string check_model(const loop::LoopCommand& c, const loop::LoopLayout& layout,
+                        std::vector<double> values, const loop::LoopState* latest) {
   std::string what;
   for (int k = 0; k < c.count; ++k) {
-    const runtime::LoopChange& ch = c.changes[static_cast<size_t>(k)];
-    if (ch.kind != runtime::LoopChange::parameter) continue;
+    const loop::LoopChange& ch = c.changes[static_cast<size_t>(k)];
+    if (ch.kind != loop::LoopChange::parameter) continue;
     for (size_t p = 0; p < layout.parameter_index.size(); ++p)
       if (layout.parameter_index[p] == ch.index)
         what += std::string(what.empty() ? "" : ", ") + "'" + layout.parameters[p] + "' = " + num(ch.value);
@@ -73,24 +73,24 @@ std::string check_model(const runtime::LoopCommand& c, const runtime::LoopLayout
   return std::string(kWouldFault) + ": parameter " + what + ": " + why;
 }
 
-Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, const CommandLimits& limits) {
+Validation validate(const CommandRequest& c, const loop::LoopLayout& layout, const CommandLimits& limits) {
   Validation v;
-  runtime::LoopCommand& out = v.command;
+  loop::LoopCommand& out = v.command;
   try {
-    if (c.mode > static_cast<std::uint8_t>(runtime::LoopMode::stop))
+    if (c.mode > static_cast<std::uint8_t>(loop::LoopMode::stop))
       reject(kMalformed,
              "mode " + std::to_string(c.mode) + " is not 0 (unchanged), 1 (run), 2 (hold) or 3 (stop)");
     const size_t total = c.references.size() + c.reference_rates.size() + c.gains.size() + c.weights.size() +
                          c.parameters.size();
     if (total == 0 && c.mode == 0) reject(kMalformed, "the command changes nothing");
-    if (total > static_cast<size_t>(runtime::kMaxCommandChanges))
+    if (total > static_cast<size_t>(loop::kMaxCommandChanges))
       reject(kMalformed,
-             std::to_string(total) + " changes, at most " + std::to_string(runtime::kMaxCommandChanges));
+             std::to_string(total) + " changes, at most " + std::to_string(loop::kMaxCommandChanges));
     out.mode = c.mode;
 
-    const auto each = [&](const NamedValues& values, const char* field, runtime::LoopChange::Kind kind) {
+    const auto each = [&](const NamedValues& values, const char* field, loop::LoopChange::Kind kind) {
       std::set<std::string> seen;
-      const bool parameter = kind == runtime::LoopChange::parameter;
+      const bool parameter = kind == loop::LoopChange::parameter;
       for (const auto& [name, value] : values) {
         const std::string where = std::string(field) + " '" + name + "'";
         if (name.empty()) reject(kMalformed, std::string(field) + ": an empty name");
@@ -99,11 +99,11 @@ Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, 
         if (i < 0)
           reject(kUnknownName, where + ": no " + (parameter ? "tunable parameter" : "output") + " of task " +
                                    layout.task + " has that name");
-        const bool rate_inf = kind == runtime::LoopChange::reference_rate && value == INFINITY;
+        const bool rate_inf = kind == loop::LoopChange::reference_rate && value == INFINITY;
         if (!std::isfinite(value) && !rate_inf) reject(kNonFinite, where + " = " + num(value));
         const auto k = static_cast<size_t>(i);
         switch (kind) {
-          case runtime::LoopChange::reference: {
+          case loop::LoopChange::reference: {
             const double span = limits.reference_span * layout.tolerances[k];
             if (std::abs(value - layout.targets[k]) > span)
               reject(kOutOfLimits, where + " = " + num(value) + " is outside " +
@@ -112,20 +112,20 @@ Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, 
                                        " (start target +- " + num(limits.reference_span) + " tolerances)");
             break;
           }
-          case runtime::LoopChange::reference_rate:
+          case loop::LoopChange::reference_rate:
             if (!(value > 0)) reject(kOutOfLimits, where + " = " + num(value) + " must be > 0 (inf: step)");
             break;
-          case runtime::LoopChange::gain:
+          case loop::LoopChange::gain:
             if (value < 0 || value > limits.gain_max)
               reject(kOutOfLimits,
                      where + " = " + num(value) + " is outside 0 .. " + num(limits.gain_max) + " 1/s");
             break;
-          case runtime::LoopChange::weight:
+          case loop::LoopChange::weight:
             if (value < 0 || value > limits.weight_max)
               reject(kOutOfLimits, where + " = " + num(value) + " is outside 0 .. " + num(limits.weight_max) +
                                        " (0 switches the constraint off)");
             break;
-          case runtime::LoopChange::parameter: {
+          case loop::LoopChange::parameter: {
             const double def = k < layout.parameter_default.size() ? layout.parameter_default[k] : 0.0;
             const ParameterRange r = parameter_range(layout.parameter_min[k], layout.parameter_max[k], def);
             if (value < r.min || value > r.max) {
@@ -142,17 +142,17 @@ Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, 
             break;
           }
         }
-        runtime::LoopChange& ch = out.changes[static_cast<size_t>(out.count++)];
+        loop::LoopChange& ch = out.changes[static_cast<size_t>(out.count++)];
         ch.kind = kind;
         ch.index = parameter ? layout.parameter_index[k] : i;
         ch.value = value;
       }
     };
-    each(c.references, "reference", runtime::LoopChange::reference);
-    each(c.reference_rates, "reference rate", runtime::LoopChange::reference_rate);
-    each(c.gains, "gain", runtime::LoopChange::gain);
-    each(c.weights, "weight", runtime::LoopChange::weight);
-    each(c.parameters, "parameter", runtime::LoopChange::parameter);
+    each(c.references, "reference", loop::LoopChange::reference);
+    each(c.reference_rates, "reference rate", loop::LoopChange::reference_rate);
+    each(c.gains, "gain", loop::LoopChange::gain);
+    each(c.weights, "weight", loop::LoopChange::weight);
+    each(c.parameters, "parameter", loop::LoopChange::parameter);
     v.accepted = true;
   } catch (const Rejected& r) {
     v = Validation{};

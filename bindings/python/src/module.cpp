@@ -7,7 +7,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 #include <tasc/embed/dynamic_task.hpp>
-#include <tasc/runtime/simulation.hpp>
+#include <tasc/loop/simulation.hpp>
 #include <tasc/task_kernel.hpp>
 
 #include <cmath>
@@ -426,7 +426,7 @@ class PyCell {
 };
 
 // ----- the closed loop of `tasc run` ----------------------------------------------------------------
-py::dict result_dict(const tasc::runtime::RunResult& r) {
+py::dict result_dict(const tasc::loop::RunResult& r) {
   py::dict d;
   d["task"] = r.task;
   d["converged"] = r.converged;
@@ -463,8 +463,8 @@ py::dict result_dict(const tasc::runtime::RunResult& r) {
   py::array_t<double> data({rows, cols});
   std::copy(r.data.begin(), r.data.end(), data.mutable_data());
   d["data"] = data;
-  d["json"] = tasc::runtime::summary_json(r);
-  d["text"] = tasc::runtime::summary_text(r);
+  d["json"] = tasc::loop::summary_json(r);
+  d["text"] = tasc::loop::summary_text(r);
   return d;
 }
 
@@ -473,7 +473,7 @@ py::dict run(const std::string& task, double seconds, double rate, double log_ra
              const std::map<std::string, double>& teach, const std::map<std::string, double>& gains,
              const std::map<std::string, double>& uncertainty, const std::vector<double>& start_offset,
              const std::vector<std::tuple<std::vector<std::string>, double, double>>& blackouts) {
-  tasc::runtime::RunSettings s;
+  tasc::loop::RunSettings s;
   s.task = task;
   s.seconds = seconds;
   s.rate = rate;
@@ -493,10 +493,10 @@ py::dict run(const std::string& task, double seconds, double rate, double log_ra
   for (double v : {seconds, rate, log_rate, disturbance, noise})
     if (!std::isfinite(v)) throw py::value_error("run: settings must be finite numbers");
   s.realtime = false;  // simulated time as fast as possible (`tasc run --fast`)
-  tasc::runtime::RunResult r;
+  tasc::loop::RunResult r;
   {
     py::gil_scoped_release release;
-    r = tasc::runtime::run_simulation(s);
+    r = tasc::loop::run_simulation(s);
   }
   return result_dict(r);
 }

@@ -10,7 +10,7 @@ find_package(tasc 0.1 REQUIRED)
 
 tasc_add_task(press press.yaml)
 add_executable(press_run press_run.cpp)
-target_link_libraries(press_run PRIVATE tasc::task::press tasc::runtime)
+target_link_libraries(press_run PRIVATE tasc::task::press tasc::loop)
 
 add_executable(embed_c "${TASC_EXAMPLE_C}")
 target_link_libraries(embed_c PRIVATE tasc::c)

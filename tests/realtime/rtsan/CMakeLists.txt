@@ -42,7 +42,7 @@ include(TascWarnings)
 
 add_executable(tasc-rtsan-closed-loop
   rtsan_closed_loop.cpp
-  "${TASC_SOURCE_DIR}/bindings/runtime/src/simulation.cpp"
+  "${TASC_SOURCE_DIR}/kernel/loop/src/simulation.cpp"
   "${TASC_SOURCE_DIR}/hal/src/simulated_robot.cpp"
   "${TASC_SOURCE_DIR}/hal/src/wheel_odometry.cpp"
   "${TASC_SOURCE_DIR}/hal/src/hardware.cpp"
@@ -52,7 +52,7 @@ add_executable(tasc-rtsan-closed-loop
 target_include_directories(tasc-rtsan-closed-loop PRIVATE
   "${TASC_SOURCE_DIR}/kernel/include"
   "${TASC_SOURCE_DIR}/hal/include"
-  "${TASC_SOURCE_DIR}/bindings/runtime/include"
+  "${TASC_SOURCE_DIR}/kernel/loop/include"
   "${TASC_GENERATED_DIR}")
 target_compile_definitions(tasc-rtsan-closed-loop PRIVATE TASC_RTSAN)
 target_compile_options(tasc-rtsan-closed-loop PRIVATE -fno-omit-frame-pointer)

@@ -12,7 +12,7 @@
 //                                              right after it was entered: must abort
 // The two injections sit at the two ends of the section, so their detection shows that the
 // whole section between them is checked.
-#include <tasc/runtime/closed_loop.hpp>
+#include <tasc/loop/closed_loop.hpp>
 
 #include <rosta/rosta.hpp>
 
@@ -49,7 +49,7 @@ struct InjectingHooks {
 }  // namespace
 
 int main(int argc, char** argv) {
-  tasc::runtime::RunSettings s;  // RoSta, 1 kHz, as `tasc run`
+  tasc::loop::RunSettings s;  // RoSta, 1 kHz, as `tasc run`
   s.realtime = true;
   s.seconds = 2;
   for (int i = 1; i < argc; ++i) {
@@ -66,8 +66,8 @@ int main(int argc, char** argv) {
     }
   }
   try {
-    tasc::runtime::ClosedLoop<tasc::tasks::rosta::Task> loop(s);
-    const tasc::runtime::RunResult r =
+    tasc::loop::ClosedLoop<tasc::tasks::rosta::Task> loop(s);
+    const tasc::loop::RunResult r =
         g_inject == Inject::none ? loop.run_realtime() : loop.run_realtime<InjectingHooks>();
     const auto& p = r.realtime.report;
     std::printf(

@@ -86,7 +86,7 @@ class KernelInstance {
   virtual std::uint32_t latched_faults() const noexcept = 0;
 };
 
-/// Settings of the simulated cell (the same meaning as in runtime::RunSettings).
+/// Settings of the simulated cell (the same meaning as in loop::RunSettings).
 struct CellOptions {
   double disturbance = 0.005;
   std::uint64_t seed = 1;

@@ -1,4 +1,4 @@
-// The DDS face of a running loop (runtime::LoopTelemetry): publishes every cycle's state,
+// The DDS face of a running loop (loop::LoopTelemetry): publishes every cycle's state,
 // the low-rate diagnostics and a sensor_msgs/JointState view; reads commands when enabled.
 //
 // Threads: state() runs on the loop's logging thread and only copies into this bridge's
@@ -8,7 +8,7 @@
 // replies once the cycle reports them applied. Nothing here runs on the real-time thread.
 #pragma once
 
-#include <tasc/runtime/telemetry.hpp>
+#include <tasc/loop/telemetry.hpp>
 
 #include <atomic>
 #include <memory>
@@ -33,7 +33,7 @@ struct BridgeStats {
   std::uint64_t diagnostics_published = 0, commands_accepted = 0, commands_rejected = 0;
 };
 
-class DdsBridge final : public runtime::LoopTelemetry {
+class DdsBridge final : public loop::LoopTelemetry {
  public:
   /// Creates the participant and every endpoint (discovery starts before the run).
   explicit DdsBridge(const BridgeSettings& s);
@@ -41,11 +41,11 @@ class DdsBridge final : public runtime::LoopTelemetry {
   DdsBridge(const DdsBridge&) = delete;
   DdsBridge& operator=(const DdsBridge&) = delete;
 
-  void begin(const runtime::LoopLayout& layout) override;
-  void state(const runtime::LoopState& s) override;
+  void begin(const loop::LoopLayout& layout) override;
+  void state(const loop::LoopState& s) override;
   void end(const realtime::RunnerReport& report) override;
-  realtime::SpscRing<runtime::LoopCommand>* commands() noexcept override;
-  realtime::SpscRing<runtime::LoopCommandApplied>* applied() noexcept override;
+  realtime::SpscRing<loop::LoopCommand>* commands() noexcept override;
+  realtime::SpscRing<loop::LoopCommandApplied>* applied() noexcept override;
 
   /// Counters (after end(), final).
   BridgeStats stats() const;

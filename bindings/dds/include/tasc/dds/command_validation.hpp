@@ -1,9 +1,9 @@
 // Commands from outside, checked before they reach the loop: known names, finite values,
 // configured limits, a well-formed whole. A rejected command changes nothing; an accepted
-// one becomes a fixed-size runtime::LoopCommand applied at one cycle boundary.
+// one becomes a fixed-size loop::LoopCommand applied at one cycle boundary.
 #pragma once
 
-#include <tasc/runtime/telemetry.hpp>
+#include <tasc/loop/telemetry.hpp>
 
 #include <cstdint>
 #include <string>
@@ -16,7 +16,7 @@ using NamedValues = std::vector<std::pair<std::string, double>>;
 
 /// A command as sent (rt/tasc/command, or `tasc set`).
 struct CommandRequest {
-  std::uint8_t mode = 0;        // 0: unchanged, else runtime::LoopMode
+  std::uint8_t mode = 0;        // 0: unchanged, else loop::LoopMode
   NamedValues references;       // output -> y_d target
   NamedValues reference_rates;  // output -> max |ydot_d| (> 0; +inf: step)
   NamedValues gains;            // output -> K_p
@@ -57,20 +57,20 @@ ParameterRange parameter_range(double task_min, double task_max, double default_
 struct Validation {
   bool accepted = false;
   std::string reason;  // "<class>: <what>" when rejected
-  runtime::LoopCommand command;
+  loop::LoopCommand command;
 };
 
-Validation validate(const CommandRequest& c, const runtime::LoopLayout& layout, const CommandLimits& limits);
+Validation validate(const CommandRequest& c, const loop::LoopLayout& layout, const CommandLimits& limits);
 
 /// The model check of a validated command that changes tunable parameters
 /// (layout.model_check; nothing to check otherwise): `values` are the tunable parameters as the
 /// loop will have them just before `c` (in layout.parameters order), `latest` the newest state.
 /// "" if the next cycle would run, else the reason ("would fault: parameter 'x' = v: ...").
-std::string check_model(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
-                        std::vector<double> values, const runtime::LoopState* latest);
+std::string check_model(const loop::LoopCommand& c, const loop::LoopLayout& layout,
+                        std::vector<double> values, const loop::LoopState* latest);
 
 /// `values` (layout.parameters order) with the parameter changes of `c` applied.
-void apply_parameters(const runtime::LoopCommand& c, const runtime::LoopLayout& layout,
+void apply_parameters(const loop::LoopCommand& c, const loop::LoopLayout& layout,
                       std::vector<double>& values);
 
 }  // namespace tasc::dds

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace tasc::runtime {
+namespace tasc::loop {
 
 /// Every vector of a published state fits in this many entries (rosta: 24 features).
 inline constexpr int kMaxTelemetrySize = 64;
@@ -112,4 +112,4 @@ class LoopTelemetry {
   virtual realtime::SpscRing<LoopCommandApplied>* applied() noexcept { return nullptr; }
 };
 
-}  // namespace tasc::runtime
+}  // namespace tasc::loop

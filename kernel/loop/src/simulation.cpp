@@ -1,4 +1,4 @@
-#include <tasc/runtime/simulation.hpp>
+#include <tasc/loop/simulation.hpp>
 #include <tasc/task.hpp>
 
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace tasc::runtime {
+namespace tasc::loop {
 
 namespace {
 std::string g(double v) {
@@ -349,4 +349,4 @@ std::string summary_text(const RunResult& r) {
   return o.str();
 }
 
-}  // namespace tasc::runtime
+}  // namespace tasc::loop

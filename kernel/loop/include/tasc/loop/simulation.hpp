@@ -14,7 +14,7 @@
 #pragma once
 
 #include <tasc/realtime/periodic_runner.hpp>
-#include <tasc/runtime/telemetry.hpp>
+#include <tasc/loop/telemetry.hpp>
 
 #include <array>
 #include <cstdint>
@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-namespace tasc::runtime {
+namespace tasc::loop {
 
 struct Blackout {
   std::vector<std::string> measurements;  // names, or a prefix such as "b" for b.u and b.v
@@ -160,4 +160,4 @@ std::string summary_text(const RunResult& r);
 /// overruns, missed periods, ring drops, watchdog.
 std::string timing_text(const RunResult& r);
 
-}  // namespace tasc::runtime
+}  // namespace tasc::loop

@@ -46,7 +46,7 @@
 #include "simulation.hpp"
 #include "telemetry.hpp"
 
-namespace tasc::runtime {
+namespace tasc::loop {
 
 /// The compiled task's model asked about a change of tunable parameters before it reaches
 /// the loop (CommandModelCheck; the telemetry's thread, not real-time): from the latest
@@ -1019,4 +1019,4 @@ class ClosedLoop {
   std::array<double, kMaxColumns> row_{};
 };
 
-}  // namespace tasc::runtime
+}  // namespace tasc::loop

@@ -1,13 +1,13 @@
 #include <tasc/hal/canopen_backend.hpp>
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/sim_backend.hpp>
-#include <tasc/runtime/hardware_setup.hpp>
+#include <tasc/loop/hardware_setup.hpp>
 
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
 
-namespace tasc::runtime {
+namespace tasc::loop {
 
 std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& l) {
   return std::make_unique<hal::SimBackend>(hal::SimulatedRobotConfig{
@@ -57,4 +57,4 @@ std::unique_ptr<hal::RobotHardware> open_hardware(const RunSettings& s, const Ro
   return hal::make_hardware(c);
 }
 
-}  // namespace tasc::runtime
+}  // namespace tasc::loop

@@ -10,7 +10,7 @@
 
 #include "simulation.hpp"
 
-namespace tasc::runtime {
+namespace tasc::loop {
 
 /// What the task's robot is made of (from the compiled task).
 struct RobotLayout {
@@ -30,4 +30,4 @@ std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& layout
 /// cannot be opened.
 std::unique_ptr<hal::RobotHardware> open_hardware(const RunSettings& settings, const RobotLayout& layout);
 
-}  // namespace tasc::runtime
+}  // namespace tasc::loop
