@@ -22,9 +22,12 @@ include(TascWarnings)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
 
 add_subdirectory(kernel)
 add_subdirectory(hal)
+# The simulated world room: the kernel's math and hal's interfaces, nothing of the loop.
+add_subdirectory(kernel/sim)
 add_subdirectory(tasks)
 # The loop room: joins the kernel, the simulated world and the hardware (after tasks: its
 # generated registry lists every compiled task).

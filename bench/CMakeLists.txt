@@ -3,8 +3,8 @@ find_package(benchmark REQUIRED)
 
 # tasc-bench-task: exact Jacobians of the compiled RoSta task against its values and
 # against central finite differences of its own value code; prints the two ratios.
-add_executable(tasc-bench-task bench_task_jacobians.cpp heap_counter.cpp)
-target_link_libraries(tasc-bench-task PRIVATE tasc::task::rosta benchmark::benchmark)
+add_executable(tasc-bench-task bench_task_jacobians.cpp)
+target_link_libraries(tasc-bench-task PRIVATE tasc::task::rosta tasc::allocation_counter tasc::json benchmark::benchmark)
 tasc_warnings(tasc-bench-task)
 
 # tasc-bench-kernel: the RoSta kernel cycle (TaskKernel::step) and its stages against a
@@ -13,8 +13,9 @@ tasc_warnings(tasc-bench-task)
 # defines only variables (orocos_kdl_LIBRARIES = orocos-kdl, headers in /usr/include/kdl);
 # without it the KDL case is left out.
 find_package(orocos_kdl QUIET)
-add_executable(tasc-bench-kernel bench_kernel_cycle.cpp alloc_counter.cpp)
-target_link_libraries(tasc-bench-kernel PRIVATE tasc::task::rosta tasc::kernel benchmark::benchmark)
+add_executable(tasc-bench-kernel bench_kernel_cycle.cpp)
+target_link_libraries(tasc-bench-kernel PRIVATE tasc::task::rosta tasc::kernel tasc::sim tasc::allocation_counter
+                      tasc::json benchmark::benchmark)
 if(orocos_kdl_FOUND)
   target_sources(tasc-bench-kernel PRIVATE kdl_cycle.cpp)
   target_include_directories(tasc-bench-kernel SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS})
@@ -31,7 +32,7 @@ tasc_warnings(tasc-bench-kernel)
 # runner (kernel/include/tasc/realtime/periodic_runner.hpp, part of tasc::kernel) when the
 # tree has it, else its own clock_nanosleep loop.
 add_executable(tasc-bench-latency bench_latency.cpp)
-target_link_libraries(tasc-bench-latency PRIVATE tasc::task::rosta tasc::kernel benchmark::benchmark)
+target_link_libraries(tasc-bench-latency PRIVATE tasc::task::rosta tasc::kernel tasc::sim tasc::json benchmark::benchmark)
 if(EXISTS "${PROJECT_SOURCE_DIR}/kernel/include/tasc/realtime/periodic_runner.hpp"
    AND EXISTS "${PROJECT_SOURCE_DIR}/kernel/src/realtime/rt_setup.cpp")
   target_compile_definitions(tasc-bench-latency PRIVATE TASC_BENCH_HAVE_RUNNER=1)

@@ -26,12 +26,13 @@
 // See bench/README.md for what each case measures and the latest numbers.
 #include <benchmark/benchmark.h>
 
-#include "alloc_counter.hpp"
 #include "bench_support.hpp"
 #include "cycle_timing.hpp"
 #include "dynamic_kernel.hpp"
 #include "fd_task.hpp"
 #include "rosta_scene.hpp"
+
+#include <tasc/realtime/allocation_counter.hpp>
 #if TASC_BENCH_HAVE_KDL
 #include "kdl_cycle.hpp"
 #endif
@@ -379,9 +380,9 @@ RostaKernel::Settings unlimited(bool estimate) {
 template <class StepFunction>
 double allocations_per_cycle(const RostaPath& path, StepFunction step, bool& ok) {
   for (int k = 0; k < kPathPoints; ++k) ok = step(path.inputs[static_cast<std::size_t>(k)]) && ok;
-  AllocationScope scope;
+  tasc::realtime::AllocationGuard guard;
   for (int k = 0; k < kPathPoints; ++k) ok = step(path.inputs[static_cast<std::size_t>(k)]) && ok;
-  return static_cast<double>(scope.allocations()) / kPathPoints;
+  return static_cast<double>(guard.allocations()) / kPathPoints;
 }
 
 SelfCheck self_check() {

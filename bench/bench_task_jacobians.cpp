@@ -18,8 +18,8 @@
 
 #include <rosta/rosta.hpp>
 
+#include <tasc/realtime/allocation_counter.hpp>
 #include "bench_support.hpp"
-#include "heap_counter.hpp"
 
 #include <algorithm>
 #include <array>
@@ -319,18 +319,18 @@ SelfCheck self_check() {
   Task::FeatureBlocks Lf;
   for (auto& b : Lf) b.setZero();
   Task::VectorF f = s.base.f;
-  const std::uint64_t before = tasc::bench::heap_allocations();
+  tasc::realtime::AllocationGuard guard;  // this thread's heap traffic from here on
   values(s.P, s.base, v);
   values_and_jacobians(s.P, s.base, e);
   finite_differences(s.P, s.base, d);
   Task::feature_jacobians(s.P, s.base.q, s.base.f, s.base.u, l, Lf);
   const bool ok = Task::features_direct(s.P, s.base.q, s.base.u, f);
-  c.allocations = tasc::bench::heap_allocations() - before;
+  c.allocations = static_cast<std::uint64_t>(guard.allocations());
   {  // positive control: the counter does see allocations
     int* p = new int(1);
     benchmark::DoNotOptimize(p);
     delete p;
-    c.heap_guard_works = tasc::bench::heap_allocations() - before > c.allocations;
+    c.heap_guard_works = static_cast<std::uint64_t>(guard.allocations()) > c.allocations;
   }
   c.direct_ok = c.direct_ok && ok;
 

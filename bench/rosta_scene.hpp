@@ -11,17 +11,19 @@
 // 0.1 rad/s at 1 kHz, with the defaults): the chi_f warm start is one cycle old and
 // Newton iterates as it does in operation. The path is periodic, so cycling through it
 // never jumps. The measurements are what the simulated sensors read at each point in the
-// true world (noise-free), with their validity.
+// true world (noise-free), with their validity. The world is the one simulated world
+// (tasc::sim::SimulatedWorld) with no random disturbance and the displacement below as
+// its named chi_u offsets.
 #pragma once
 
 #include <rosta/rosta.hpp>
-#include <tasc/simulated_sensors.hpp>
+#include <tasc/sim/world.hpp>
 #include <tasc/task_kernel.hpp>
-#include <tasc/teaching.hpp>
 
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace tasc::bench {
@@ -62,24 +64,27 @@ struct RostaPath {
   }
 };
 
+/// The benchmarks' world: the workpiece displaced by a few mm / mrad (named offsets of
+/// chi_uI), no random disturbance, the robot at the taught pose (the path moves it).
+inline sim::WorldSettings rosta_path_world() {
+  sim::WorldSettings w;
+  w.disturbance = 0;
+  const double displacement[6] = {0.003, -0.002, 0.002, 0.002, -0.0015, 0.001};  // yaw pitch roll x y z
+  for (int i = 0; i < 6; ++i)
+    w.uncertainty[std::string(Rosta::info().uncertainty[static_cast<std::size_t>(i)].name)] = displacement[i];
+  w.start_offset.assign(Rosta::nq, 0.0);
+  w.context = "bench";
+  return w;
+}
+
 inline RostaPath make_rosta_path(int n = 256, double amplitude = 4e-3) {
   RostaPath s;
-  s.u_true = s.u_nominal;
-  const double displacement[6] = {0.003, -0.002, 0.002, 0.002, -0.0015, 0.001};  // yaw pitch roll x y z
-  for (int i = 0; i < 6; ++i) s.u_true[i] += displacement[i];
+  sim::SimulatedWorld<Rosta> world(rosta_path_world());
+  s.u_true = world.true_uncertainty();
+  s.q_taught = world.taught().q;
+  s.teach_iterations = world.taught().iterations;
+  s.targets = world.targets();
 
-  Rosta::VectorQ q0;
-  for (int i = 0; i < Rosta::nq; ++i) q0[i] = Rosta::info().robot[static_cast<std::size_t>(i)].nominal;
-  Eigen::Matrix<double, 6, 1> fa = Eigen::Matrix<double, 6, 1>::Zero();
-  fa[5] = -0.005;  // foot pressed 5 mm: -10 N
-  const auto taught = teach<Rosta>(s.P, q0, s.u_true, 0, fa, {0, 1, 2, 3, 4, 5});
-  if (!taught.ok) throw std::runtime_error("teaching the RoSta pose failed");
-  s.q_taught = taught.q;
-  s.teach_iterations = taught.iterations;
-  for (int i = 0; i < Rosta::ny; ++i)
-    s.targets[i] = taught.z[Rosta::output_measurement[static_cast<std::size_t>(i)]];
-
-  SimulatedSensors<Rosta> sensors(s.P, s.u_true, Rosta::VectorZ::Zero(), 1);
   FeatureResolver<Rosta> resolver;
   Rosta::VectorF f = Rosta::VectorF::Zero();
   s.inputs.resize(static_cast<std::size_t>(n));
@@ -90,7 +95,7 @@ inline RostaPath make_rosta_path(int n = 256, double amplitude = 4e-3) {
     in.q = s.q_taught;
     for (int i = 0; i < 6; ++i) in.q[i] += amplitude * std::sin(phase + 1.1 * i);
     for (int i = 6; i < 9; ++i) in.q[i] += 0.25 * amplitude * std::sin(phase + 0.7 * i);
-    if (!sensors.measure(in.q, in.z, in.valid)) throw std::runtime_error("no true features on the path");
+    if (!world.measure_now(in.q, in.z, in.valid)) throw std::runtime_error("no true features on the path");
     int valid = 0;
     for (bool v : in.valid) valid += v ? 1 : 0;
     s.min_valid = std::min(s.min_valid, valid);

@@ -5,7 +5,7 @@
 #   tasc_add_task(mytask mytask.yaml)                 # its own task, compiled by tasc-taskc
 #   target_link_libraries(app PRIVATE tasc::task::mytask tasc::kernel)
 #
-# Installed targets (namespace tasc::): kernel, hal, tasks, loop, embed, c,
+# Installed targets (namespace tasc::): kernel, hal, tasks, sim, loop, embed, c,
 # task::<shipped task>, and the executables taskc, tasc, simcart.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -24,7 +24,7 @@ foreach(t IN LISTS tasc_all_tasks)
   endif()
 endforeach()
 
-set(tasc_export_libs tasc_kernel tasc_hal tasc_tasks tasc_loop tasc_embed tasc_c)
+set(tasc_export_libs tasc_kernel tasc_hal tasc_tasks tasc_json tasc_sim tasc_loop tasc_embed tasc_c)
 foreach(t IN LISTS tasc_shipped_tasks)
   list(APPEND tasc_export_libs tasc_task_${t})
   set_target_properties(tasc_task_${t} PROPERTIES EXPORT_NAME task::${t})
@@ -32,7 +32,7 @@ foreach(t IN LISTS tasc_shipped_tasks)
                "$<INSTALL_INTERFACE:${tasc_generated_include}>")
   install(FILES "${PROJECT_BINARY_DIR}/tasks/tasc_generated/${t}/${t}.hpp" DESTINATION "${tasc_generated_include}/${t}")
 endforeach()
-foreach(lib kernel hal tasks loop embed c)
+foreach(lib kernel hal tasks json sim loop embed c)
   set_target_properties(tasc_${lib} PROPERTIES EXPORT_NAME ${lib})
   set_property(TARGET tasc_${lib} APPEND PROPERTY INTERFACE_INCLUDE_DIRECTORIES
                "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>")
@@ -49,7 +49,7 @@ install(TARGETS ${tasc_export_libs} tasc-taskc tasc tasc-simcart
 install(TARGETS tasc-c-example RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # Headers: the kernel, hal, the loop, the C API and the run-time face.
-foreach(dir kernel/include hal/include kernel/loop/include bindings/c/include)
+foreach(dir kernel/include hal/include kernel/json/include kernel/sim/include kernel/loop/include bindings/c/include)
   install(DIRECTORY "${PROJECT_SOURCE_DIR}/${dir}/" DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
           FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
 endforeach()

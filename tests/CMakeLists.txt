@@ -3,14 +3,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# Reusable test support: the heap-allocation counter (replaces the global allocation
-# functions of every executable it is linked into) and header-only task helpers.
-add_library(tasc_test_support STATIC support/allocation_counter.cpp)
-target_include_directories(tasc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tasc_test_support PUBLIC tasc::kernel)
-# The replacement malloc must not be turned back into a call of itself by the optimiser.
-target_compile_options(tasc_test_support PRIVATE -fno-builtin)
-tasc_warnings(tasc_test_support)
+# Reusable test support: the heap-allocation counter (tasc::allocation_counter, the one in
+# kernel/realtime's room: it replaces the global allocation functions of every executable
+# it is linked into) and header-only task helpers.
+add_library(tasc_test_support INTERFACE)
+target_include_directories(tasc_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tasc_test_support INTERFACE tasc::kernel tasc::allocation_counter)
 
 # The good task files are compiled like the shipped tasks (tasc::task::minimal, ::bare).
 tasc_add_task(minimal task_files/good/minimal.yaml)
@@ -92,6 +90,11 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/kernel/CMakeLists.txt)
   add_subdirectory(kernel)
 endif()
 add_subdirectory(hal)
+# The rooms of the simulated world and of the loop.
+add_subdirectory(sim)
+add_subdirectory(loop)
+# The include rule of the rooms (docs/architecture.md), enforced.
+add_subdirectory(architecture)
 # The task compiler under libFuzzer (clang-19), like tests/hal/fuzz.
 add_subdirectory(fuzz_taskc)
 add_subdirectory(realtime)

@@ -30,7 +30,7 @@ void eigen_assert_failed(const char* condition, const char* file, int line) {
 #include <thread>
 #include <vector>
 
-#include "support/allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 #include "support/task_test_util.hpp"
 
 #ifndef EIGEN_RUNTIME_NO_MALLOC
@@ -39,9 +39,9 @@ void eigen_assert_failed(const char* condition, const char* file, int line) {
 
 namespace {
 
-using tasc::test::AllocationCounts;
-using tasc::test::AllocationGuard;
-using tasc::test::do_not_optimize;
+using tasc::realtime::AllocationCounts;
+using tasc::realtime::AllocationGuard;
+using tasc::realtime::do_not_optimize;
 
 // ----- the counter itself ------------------------------------------------------------------
 
@@ -121,7 +121,7 @@ TEST(AllocationCounter, SeesEveryOperatorNewVariant) {
 }
 
 TEST(AllocationCounter, CountsOnlyInsideTheGuardAndOnlyItsThread) {
-  EXPECT_FALSE(tasc::test::counting_allocations());
+  EXPECT_FALSE(tasc::realtime::counting_allocations());
 
   std::atomic<int> stage{0};
   long worker_count = -1;
@@ -140,7 +140,7 @@ TEST(AllocationCounter, CountsOnlyInsideTheGuardAndOnlyItsThread) {
   AllocationCounts main_counts;
   {
     AllocationGuard guard;
-    EXPECT_TRUE(tasc::test::counting_allocations());
+    EXPECT_TRUE(tasc::realtime::counting_allocations());
     stage.store(1);
     while (stage.load() != 2) std::this_thread::yield();
     main_counts = guard.counts();
@@ -153,15 +153,15 @@ TEST(AllocationCounter, CountsOnlyInsideTheGuardAndOnlyItsThread) {
     }
     EXPECT_EQ(guard.allocations(), main_counts.allocations + 1) << "the outer guard sees the nested one's";
     {
-      tasc::test::AllocationPause pause;
-      EXPECT_FALSE(tasc::test::counting_allocations());
+      tasc::realtime::AllocationPause pause;
+      EXPECT_FALSE(tasc::realtime::counting_allocations());
       std::vector<int> paused(10);
       do_not_optimize(paused.data());
     }
     EXPECT_EQ(guard.allocations(), main_counts.allocations + 1) << "nothing counted while paused";
   }
   worker.join();
-  EXPECT_FALSE(tasc::test::counting_allocations());
+  EXPECT_FALSE(tasc::realtime::counting_allocations());
   EXPECT_EQ(main_counts.allocations, 0) << "another thread's allocations leaked into this thread's count";
   EXPECT_GT(worker_count, 0);
 }

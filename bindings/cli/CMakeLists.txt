@@ -1,5 +1,5 @@
 add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp)
-target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::loop tasc::dds CLI11::CLI11)
+target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::loop tasc::dds tasc::json CLI11::CLI11)
 
 # version.hpp (`tasc --version`): the project version and the source's git commit, written at
 # every build by version.cmake ("unknown" without git).
@@ -28,7 +28,8 @@ if(TASC_HAL_STATIC_TOOLS)
     $<TARGET_OBJECTS:tasc_loop> $<TARGET_OBJECTS:tasc_hal_objects>)
   add_dependencies(tasc-static tasc_cli_version)
   target_include_directories(tasc-static PRIVATE
-    $<TARGET_PROPERTY:tasc_loop,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/hal/include
+    $<TARGET_PROPERTY:tasc_loop,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/kernel/sim/include ${PROJECT_SOURCE_DIR}/kernel/json/include
+    ${PROJECT_SOURCE_DIR}/hal/include
     ${tasc_version_dir})
   target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 ${TASC_YAML_CPP_STATIC})
   target_link_options(tasc-static PRIVATE -static)

@@ -3,6 +3,8 @@
 #include "options.hpp"
 
 #include <tasc/jacobian_check.hpp>
+#include <tasc/json.hpp>
+#include <tasc/names.hpp>
 #include <tasc/task_model.hpp>
 
 #include <cmath>
@@ -15,67 +17,6 @@ namespace tasc::cli {
 
 namespace {
 
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      out += '\\', out += c;
-    else if (c == '\n')
-      out += "\\n";
-    else
-      out += c;
-  }
-  return out + "\"";
-}
-
-void print_group(const char* title, std::span<const CoordinateInfo> coords,
-                 std::span<const CoordinateGroupInfo> groups) {
-  std::printf("%s coordinates (%zu):\n", title, coords.size());
-  for (const auto& g : groups) {
-    std::printf("  %-22s [%2d..%2d]  ", g.name, g.offset, g.offset + g.size - 1);
-    for (int i = 0; i < g.size; ++i) {
-      const auto& c = coords[static_cast<size_t>(g.offset + i)];
-      std::printf("%s%s", i ? ", " : "", c.name + std::string(g.name).size() + 1);
-      if (c.nominal != 0) std::printf("=%.6g", c.nominal);
-    }
-    std::printf("\n");
-  }
-}
-
-void info(const std::string& name) {
-  const TaskModel& task = find_task(name);
-  const TaskInfo& t = task.info();
-  std::printf("task %s: %s\nsource: %s\n\n", t.name, t.description, t.source_file);
-  std::printf("sizes: chi_q %d, chi_f %d, chi_u %d, l %d (%zu loops), y %d, z %d, tunable parameters %d\n\n",
-              task.nq(), task.nf(), task.nu(), task.nl(), t.loops.size(), task.ny(), task.nz(), task.np());
-  print_group("robot", t.robot, t.robot_groups);
-  print_group("feature", t.feature, t.feature_groups);
-  print_group("uncertainty", t.uncertainty, t.uncertainty_groups);
-  std::printf("\nparameters (%zu):\n", t.parameters.size());
-  for (const auto& p : t.parameters)
-    std::printf("  %-22s %12.6g %-8s %s\n", p.name, p.value, p.unit, p.tunable ? "tunable" : "constant");
-  std::printf("\nloops (%zu):\n", t.loops.size());
-  for (const auto& l : t.loops) {
-    std::printf("  %s: rows %d..%d, feature group '%s' (chi_f %d..%d), direct resolution: %s\n", l.name,
-                l.row, l.row + 5, l.feature_group, l.feature_offset, l.feature_offset + 5,
-                l.direct ? "yes" : "no");
-    std::istringstream chain(l.chain);
-    for (std::string hop; std::getline(chain, hop);) std::printf("      %s\n", hop.c_str());
-  }
-  std::printf("\noutputs y (%zu):\n", t.outputs.size());
-  for (size_t i = 0; i < t.outputs.size(); ++i)
-    std::printf("  y%-3zu %-16s = %s\n", i + 1, t.outputs[i].name, t.outputs[i].expression);
-  std::printf("\nmeasurements z (%zu):\n", t.measurements.size());
-  for (size_t i = 0; i < t.measurements.size(); ++i)
-    std::printf("  z%-3zu %-16s = %s\n", i + 1, t.measurements[i].name, t.measurements[i].expression);
-  if (t.drive.present)
-    std::printf("\ndifferential drive (eq. (15)): x_r = %s, y_r = %s, psi_r = %s, R = %s, B = %s\n",
-                t.robot[static_cast<size_t>(t.drive.x)].name, t.robot[static_cast<size_t>(t.drive.y)].name,
-                t.robot[static_cast<size_t>(t.drive.psi)].name, t.drive.radius_param, t.drive.track_param);
-}
-
-constexpr double kCheckTolerance = 1e-6;
-constexpr long long kMaxCheckPoints = 1'000'000;
 constexpr loop::SettingRange kToleranceRange{0, 1, true, ""};
 
 int check(const std::string& name, int points, std::uint64_t seed, bool json) {
@@ -86,15 +27,16 @@ int check(const std::string& name, int points, std::uint64_t seed, bool json) {
   JacobianCheckReport r = check_jacobians(task, s);
   bool ok = r.max_rel_error <= kCheckTolerance;
   if (json) {
-    std::printf(
-        "{\"task\": %s, \"points\": %d, \"seed\": %llu, \"tolerance\": %.1e, \"max_rel_error\": %.3e, "
-        "\"ok\": %s, \"blocks\": {",
-        json_string(r.task).c_str(), r.points, static_cast<unsigned long long>(seed), kCheckTolerance,
-        r.max_rel_error, ok ? "true" : "false");
-    for (size_t i = 0; i < r.blocks.size(); ++i)
-      std::printf("%s%s: %.3e", i ? ", " : "", json_string(r.blocks[i].block).c_str(),
-                  r.blocks[i].max_rel_error);
-    std::printf("}}\n");
+    json::Json blocks = json::Json::object();
+    for (const auto& b : r.blocks) blocks[b.block] = b.max_rel_error;
+    const json::Json o{{"task", r.task},
+                       {"points", r.points},
+                       {"seed", seed},
+                       {"tolerance", kCheckTolerance},
+                       {"max_rel_error", r.max_rel_error},
+                       {"ok", ok},
+                       {"blocks", blocks}};
+    std::printf("%s\n", json::line(o).c_str());
   } else {
     std::printf("task %s: exact Jacobians against central finite differences at %d random configurations\n",
                 r.task.c_str(), r.points);
@@ -108,32 +50,7 @@ int check(const std::string& name, int points, std::uint64_t seed, bool json) {
 
 /// Indices of chi_u named by group or coordinate names ("all" for every coordinate).
 std::vector<int> uncertainty_subset(const TaskInfo& t, const std::vector<std::string>& names) {
-  std::vector<int> subset;
-  for (const auto& n : names) {
-    bool found = false;
-    if (n == "all") {
-      for (size_t i = 0; i < t.uncertainty.size(); ++i) subset.push_back(static_cast<int>(i));
-      found = true;
-    }
-    for (const auto& g : t.uncertainty_groups)
-      if (n == g.name) {
-        for (int j = 0; j < g.size; ++j) subset.push_back(g.offset + j);
-        found = true;
-      }
-    for (size_t i = 0; i < t.uncertainty.size() && !found; ++i)
-      if (n == t.uncertainty[i].name) {
-        subset.push_back(static_cast<int>(i));
-        found = true;
-      }
-    if (!found) {
-      std::string known;
-      for (const auto& g : t.uncertainty_groups) known += std::string(known.empty() ? "" : ", ") + g.name;
-      throw std::invalid_argument("--subset names '" + n +
-                                  "', which is no uncertainty group or coordinate of task '" + t.name +
-                                  "' (groups: " + known + ")");
-    }
-  }
-  return subset;
+  return names::uncertainty_subset(t, names, "--subset");
 }
 
 int observability(const std::string& name, const std::vector<std::string>& names, double tolerance,

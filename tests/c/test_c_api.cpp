@@ -2,7 +2,7 @@
 // allocation in tasc_kernel_step over thousands of cycles of the simulated cell.
 #include <gtest/gtest.h>
 #include <tasc/tasc.h>
-#include <support/allocation_counter.hpp>
+#include <tasc/realtime/allocation_counter.hpp>
 
 #include <cmath>
 #include <limits>
@@ -212,12 +212,12 @@ TEST(CApi, StepDoesNotAllocate) {
     tasc_cycle_report r;
     for (int k = 0; k < 100; ++k) ASSERT_EQ(l.cycle(&r), 0) << tasc_last_error();  // warm up
     long bad = 0;
-    tasc::test::AllocationCounts n;
+    tasc::realtime::AllocationCounts n;
     {
-      tasc::test::AllocationGuard guard;
+      tasc::realtime::AllocationGuard guard;
       for (int k = 0; k < 5000; ++k) {
         bad += tasc_sim_read(l.sim, l.q.data(), l.z.data(), l.valid.data()) != TASC_OK;
-        tasc::test::AllocationGuard step_only;
+        tasc::realtime::AllocationGuard step_only;
         bad +=
             tasc_kernel_step(l.k, l.q.data(), l.z.data(), l.valid.data(), 1e-3, l.cmd.data(), &r) != TASC_OK;
         n.allocations += step_only.counts().allocations;
@@ -237,7 +237,7 @@ TEST(CApi, AllocationCounterSeesCreate) {
   long n = 0;
   tasc_kernel* k = nullptr;
   {
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     tasc_kernel_create("rosta", nullptr, &k);
     n = guard.allocations();
   }

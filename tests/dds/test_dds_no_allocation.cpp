@@ -18,12 +18,12 @@
 #include <new>
 #include <thread>
 
-#include "support/allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 #include "tasc_msgs.h"
 
 namespace {
 
-using tasc::test::AllocationGuard;
+using tasc::realtime::AllocationGuard;
 using Rosta = tasc::tasks::rosta::Task;
 
 constexpr std::uint64_t kWarmup = 200;

@@ -2,9 +2,9 @@
 // SDO configuration, bring-up, cyclic motion, every fault reaction within one cycle of
 // detection, the explicit reset, NaN commands, and no allocation in the cycle.
 #include <gtest/gtest.h>
-#include <support/allocation_counter.hpp>
 #include <tasc/hal/canopen/master.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
+#include <tasc/realtime/allocation_counter.hpp>
 
 #include <cmath>
 #include <limits>
@@ -384,9 +384,9 @@ TEST_F(MasterTest, TheCycleDoesNotAllocate) {
   bring_up();
   move();
   tap.sent.reserve(tap.sent.size() + 100000);
-  tasc::test::AllocationCounts n;
+  tasc::realtime::AllocationCounts n;
   {
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     for (int k = 0; k < 200; ++k) {
       now += period;
       master.read(now);

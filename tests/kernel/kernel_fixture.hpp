@@ -1,11 +1,14 @@
-// A RoSta kernel at a realistic operating point, shared by the kernel tests.
+// A RoSta kernel at a realistic operating point, shared by the kernel tests: the one
+// simulated world (tasc::sim::SimulatedWorld) without a disturbance (the true chi_u is the
+// nominal one), the pressed, aligned pose taught there (a.z = -5 mm: -10 N) and a start
+// `offset` rad away from it on every arm joint (alternating signs), noise-free.
 #pragma once
 
 #include <rosta/rosta.hpp>
-#include <tasc/simulated_sensors.hpp>
+#include <tasc/sim/world.hpp>
 #include <tasc/task_kernel.hpp>
-#include <tasc/teaching.hpp>
 
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -14,7 +17,18 @@ namespace tasc::test {
 using Rosta = tasc::tasks::rosta::Task;
 using RostaKernel = TaskKernel<Rosta>;
 
+/// The kernel tests' world: no disturbance, the arm `offset` away from the taught pose.
+inline sim::WorldSettings rosta_scene_world(double offset) {
+  sim::WorldSettings w;
+  w.disturbance = 0;
+  w.start_offset.assign(Rosta::nq, 0.0);
+  for (int i = 0; i < 6; ++i) w.start_offset[static_cast<size_t>(i)] = offset * (i % 2 ? -1 : 1);
+  w.context = "kernel test";
+  return w;
+}
+
 struct RostaScene {
+  std::shared_ptr<sim::SimulatedWorld<Rosta>> world;
   Rosta::VectorP P = Rosta::default_parameters();
   Rosta::VectorU u = RostaKernel::nominal_uncertainty();
   Rosta::VectorQ q_taught, q;
@@ -22,23 +36,19 @@ struct RostaScene {
   RostaKernel::Inputs in;
 
   /// Teaches the pressed, aligned pose (a.z = -5 mm: -10 N) and starts `offset` away from it.
-  explicit RostaScene(double offset = 0.02) {
-    Rosta::VectorQ q0;
-    for (int i = 0; i < Rosta::nq; ++i) q0[i] = Rosta::info().robot[static_cast<size_t>(i)].nominal;
-    Eigen::Matrix<double, 6, 1> fa = Eigen::Matrix<double, 6, 1>::Zero();
-    fa[5] = -0.005;
-    const auto t = teach<Rosta>(P, q0, u, 0, fa, {0, 1, 2, 3, 4, 5});
-    if (!t.ok) throw std::runtime_error("teaching failed");
-    q_taught = t.q;
-    for (int i = 0; i < Rosta::ny; ++i) targets[i] = t.z[Rosta::output_measurement[static_cast<size_t>(i)]];
-    q = q_taught;
-    for (int i = 0; i < 6; ++i) q[i] += offset * (i % 2 ? -1 : 1);
+  explicit RostaScene(double offset = 0.02)
+      : world(std::make_shared<sim::SimulatedWorld<Rosta>>(rosta_scene_world(offset))) {
+    P = world->parameters();
+    u = world->true_uncertainty();
+    q_taught = world->taught().q;
+    targets = world->targets();
+    q = world->start();
     measure();
   }
 
+  /// What the sensors read at q (the world's, noise-free).
   void measure() {
-    SimulatedSensors<Rosta> sensors(P, u, Rosta::VectorZ::Zero(), 1);
-    if (!sensors.measure(q, in.z, in.valid)) throw std::runtime_error("no true features");
+    if (!world->measure_now(q, in.z, in.valid)) throw std::runtime_error("no true features");
     in.q = q;
   }
 

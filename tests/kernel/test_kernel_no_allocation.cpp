@@ -3,13 +3,14 @@
 // allocation functions and by Eigen's own no-malloc check.
 #include <gtest/gtest.h>
 
+#include <tasc/realtime/allocation_counter.hpp>
 #include "kernel_fixture.hpp"
-#include "support/allocation_counter.hpp"
 
 namespace {
 
 using namespace tasc;
 using namespace tasc::test;
+using tasc::realtime::AllocationGuard;
 
 TEST(KernelNoAllocation, FullCycleWithEstimator) {
   RostaScene scene(0.05);

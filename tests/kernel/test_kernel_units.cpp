@@ -79,7 +79,7 @@ TEST(ReducedOrderEstimator, ConvergesToAConstantWorkpieceDisplacementAtAFixedPos
   Rosta::VectorU u_true = scene.u;
   const double shift[6] = {0.01, -0.008, 0.006, 0.004, -0.003, 0.002};
   for (int k = 0; k < 6; ++k) u_true[k] += shift[k];
-  SimulatedSensors<Rosta> sensors(scene.P, u_true, Rosta::VectorZ::Zero(), 1);
+  sim::SimulatedSensors<Rosta> sensors(scene.P, u_true, Rosta::VectorZ::Zero(), 1);
   RostaKernel::Inputs in;
   in.q = scene.q;
   ASSERT_TRUE(sensors.measure(scene.q, in.z, in.valid));

@@ -89,8 +89,7 @@ TEST(RealtimeClosedLoop, RingDropsAreCountedWhenTheLoggerCannotKeepUp) {
   EXPECT_EQ(p.ring_pushed + p.ring_dropped, p.cycles);  // every record either handed over or counted
   EXPECT_LE(r.realtime.rows_from_ring, p.ring_pushed);
   EXPECT_EQ(r.faults, 0u);  // the cycle itself did not care
-  EXPECT_NE(tasc::loop::timing_text(r).find(std::to_string(p.ring_dropped) + " dropped"),
-            std::string::npos);
+  EXPECT_NE(tasc::loop::timing_text(r).find(std::to_string(p.ring_dropped) + " dropped"), std::string::npos);
 }
 
 TEST(RealtimeClosedLoop, ImmediatePolicyRunsEveryPeriod) {

@@ -13,14 +13,14 @@
 #include <cstdio>
 #include <new>
 
-#include "support/allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 
 namespace {
 
 using tasc::loop::ClosedLoop;
 using tasc::loop::RunResult;
 using tasc::loop::RunSettings;
-using tasc::test::AllocationGuard;
+using tasc::realtime::AllocationGuard;
 using Rosta = tasc::tasks::rosta::Task;
 
 constexpr std::uint64_t kWarmup = 200;

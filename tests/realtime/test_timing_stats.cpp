@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "support/allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 
 namespace {
 
@@ -89,7 +89,7 @@ TEST(TimingHistogram, RecordingDoesNotAllocate) {
   auto h = std::make_unique<TimingHistogram>();
   long allocations = 0;
   {
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     for (std::int64_t i = 0; i < 100'000; ++i) h->record(i * 7919 % 3'000'000);
     allocations = guard.allocations() + guard.deallocations();
   }

@@ -3,6 +3,7 @@
 // per-thread message; the cycle calls are noexcept and format messages without allocating.
 #include <tasc/tasc.h>
 #include <tasc/embed/dynamic_task.hpp>
+#include <tasc/names.hpp>
 #include <tasc/task_kernel.hpp>
 
 #include <cmath>
@@ -235,8 +236,10 @@ tasc_status tasc_kernel_index(const tasc_kernel* k, tasc_name_kind kind, const c
   static const char* const kinds[] = {"robot coordinate", "feature coordinate", "uncertainty coordinate",
                                       "output",           "measurement",        "tunable parameter"};
   const int ki = static_cast<int>(kind);
-  return fail(TASC_ERROR_UNKNOWN_NAME, "task '%s' has no %s named '%s'", task_of(k),
-              ki >= 0 && ki < 6 ? kinds[ki] : "entry", name);
+  const char* what = ki >= 0 && ki < 6 ? kinds[ki] : "entry";
+  return guarded([&] {
+    return fail(TASC_ERROR_UNKNOWN_NAME, "%s", tasc::names::no_such(task_of(k), what, name).c_str());
+  });
 }
 
 tasc_status tasc_kernel_output_info(const tasc_kernel* k, int output, tasc_output_info* info) {

@@ -1,4 +1,5 @@
 #include <tasc/dds/command_validation.hpp>
+#include <tasc/names.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -25,9 +26,7 @@ std::string num(double v) {
 }
 
 int index_of(const std::vector<std::string>& names, const std::string& name) {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<int>(i);
-  return -1;
+  return names::index_of(names, name);
 }
 
 }  // namespace

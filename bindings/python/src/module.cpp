@@ -8,6 +8,7 @@
 #include <pybind11/stl.h>
 #include <tasc/embed/dynamic_task.hpp>
 #include <tasc/loop/simulation.hpp>
+#include <tasc/names.hpp>
 #include <tasc/task_kernel.hpp>
 
 #include <cmath>
@@ -104,12 +105,7 @@ std::vector<std::string> names_of(const Span& s) {
 
 int index_of(const std::vector<std::string>& names, const std::string& name, const char* what,
              const std::string& task) {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<int>(i);
-  std::string known;
-  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
-  throw py::value_error("task '" + task + "' has no " + what + " named '" + name + "' (known: " + known +
-                        ")");
+  return tasc::names::find(names, name, task, what);  // std::invalid_argument: ValueError
 }
 
 // ----- Task: names, sizes, parameters, evaluation, resolution, controller ---------------------

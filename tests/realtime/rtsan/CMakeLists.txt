@@ -52,6 +52,8 @@ add_executable(tasc-rtsan-closed-loop
 target_include_directories(tasc-rtsan-closed-loop PRIVATE
   "${TASC_SOURCE_DIR}/kernel/include"
   "${TASC_SOURCE_DIR}/hal/include"
+  "${TASC_SOURCE_DIR}/kernel/sim/include"
+  "${TASC_SOURCE_DIR}/kernel/json/include"
   "${TASC_SOURCE_DIR}/kernel/loop/include"
   "${TASC_GENERATED_DIR}")
 target_compile_definitions(tasc-rtsan-closed-loop PRIVATE TASC_RTSAN)

@@ -2,11 +2,12 @@
 // the generated registry (bindings/c/CMakeLists.txt) once per compiled task.
 #pragma once
 
-#include <tasc/differential_drive.hpp>
 #include <tasc/hal/sim_backend.hpp>
-#include <tasc/simulated_sensors.hpp>
+#include <tasc/loop/kernel_defaults.hpp>
+#include <tasc/names.hpp>
+#include <tasc/sim/world.hpp>
+#include <tasc/sim/world_source.hpp>
 #include <tasc/task_kernel.hpp>
-#include <tasc/teaching.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -18,33 +19,11 @@
 
 namespace tasc::embed {
 
-/// chi_u indices named by `names` (groups or coordinates; "default": the first group; "none").
+/// chi_u indices named by `names` (names::uncertainty_subset), sorted; a coordinate named
+/// twice is an error.
 template <class Task>
 std::vector<int> estimated_indices(const std::vector<std::string>& names) {
-  const auto& info = Task::info();
-  std::vector<int> subset;
-  for (const auto& e : names) {
-    if (e == "none" || e.empty()) continue;
-    const std::string name =
-        e == "default" ? std::string(info.uncertainty_groups.empty() ? "" : info.uncertainty_groups[0].name)
-                       : e;
-    if (name.empty()) continue;
-    bool found = false;
-    for (const auto& g : info.uncertainty_groups)
-      if (name == g.name) {
-        for (int j = 0; j < g.size; ++j) subset.push_back(g.offset + j);
-        found = true;
-      }
-    for (size_t j = 0; j < info.uncertainty.size() && !found; ++j)
-      if (name == info.uncertainty[j].name) {
-        subset.push_back(static_cast<int>(j));
-        found = true;
-      }
-    if (!found)
-      throw std::invalid_argument("estimate names '" + name +
-                                  "', which is no uncertainty group or coordinate of task '" + info.name +
-                                  "'");
-  }
+  std::vector<int> subset = names::uncertainty_subset(Task::info(), names, "estimate");
   std::sort(subset.begin(), subset.end());
   if (std::adjacent_find(subset.begin(), subset.end()) != subset.end())
     throw std::invalid_argument("estimate names an uncertainty coordinate twice");
@@ -59,33 +38,18 @@ class CompiledKernelInstance final : public KernelInstance {
                        np = Task::np, kNa = Task::na;
 
   CompiledKernelInstance(const TaskModel& model, const KernelOptions& o) : model_(model) {
-    const auto& info = Task::info();
-    typename Kernel::Settings ks;
-    if (!(o.gain >= 0) || !std::isfinite(o.gain))
-      throw std::invalid_argument("kernel: the gain must be >= 0");
-    ks.gain.setConstant(o.gain);
-    for (double v :
-         {o.max_joint_velocity, o.max_joint_acceleration, o.max_wheel_velocity, o.max_wheel_acceleration})
-      if (!(v > 0) || !std::isfinite(v))
-        throw std::invalid_argument("kernel: velocity and acceleration limits must be > 0");
-    for (int j = 0; j < kNa; ++j) {
-      const bool wheel = Task::has_differential_drive && j >= kNa - 2;
-      ks.max_velocity[j] = wheel ? o.max_wheel_velocity : o.max_joint_velocity;
-      ks.max_acceleration[j] = wheel ? o.max_wheel_acceleration : o.max_joint_acceleration;
-    }
+    loop::KernelDefaults d;
+    d.gain = o.gain;
+    d.max_joint_velocity = o.max_joint_velocity;
+    d.max_joint_acceleration = o.max_joint_acceleration;
+    d.max_wheel_velocity = o.max_wheel_velocity;
+    d.max_wheel_acceleration = o.max_wheel_acceleration;
     subset_ = estimated_indices<Task>(o.estimate);
-    ks.estimate = !subset_.empty();
-    ks.estimated_count = static_cast<int>(subset_.size());
-    for (size_t k = 0; k < subset_.size(); ++k) ks.estimated[k] = subset_[k];
-    if (!(o.estimator_initial_std > 0) || !(o.measurement_std > 0))
-      throw std::invalid_argument("kernel: estimator standard deviations must be > 0");
-    ks.estimator.initial_std = o.estimator_initial_std;
-    if (!(o.period > 0) || !(o.period <= 1))
-      throw std::invalid_argument("kernel: the period must be in (0, 1] s, got " + std::to_string(o.period));
-    ks.nominal_period = o.period;
-    for (int i = 0; i < nz; ++i)
-      ks.estimator.measurement_std[i] =
-          o.measurement_std * info.measurements[static_cast<size_t>(i)].tolerance;
+    d.estimated = subset_;
+    d.estimator_initial_std = o.estimator_initial_std;
+    d.measurement_std = o.measurement_std;
+    d.period = o.period;
+    const typename Kernel::Settings ks = loop::kernel_settings<Task>(d);
     kernel_ = std::make_unique<Kernel>(ks);
     in_.q.setZero();
     in_.z.setZero();
@@ -170,42 +134,23 @@ class CompiledSimulatedCell final : public SimulatedCell {
   using VectorU = typename Task::VectorU;
   using VectorZ = typename Task::VectorZ;
 
+  /// The cell's world: the one simulated world (as `tasc run`'s, without named offsets,
+  /// teach values, start offset, blackouts or sensor timing), errors beginning "cell: ".
+  static sim::WorldSettings world_settings(const CellOptions& o) {
+    sim::WorldSettings w;
+    w.disturbance = o.disturbance;
+    w.seed = o.seed;
+    w.noise = o.noise;
+    w.context = "cell";
+    return w;
+  }
+
   CompiledSimulatedCell(const TaskModel& model, const CellOptions& o)
-      : model_(model), backend_(robot_config()) {
-    const auto& info = Task::info();
-    if (!(o.disturbance >= 0) || !(o.noise >= 0))
-      throw std::invalid_argument("cell: disturbance and noise must be >= 0");
-    // The true world: nominal chi_u plus U(-d, d) per coordinate (the same draw as `tasc run`).
-    u_true_ = TaskKernel<Task>::nominal_uncertainty();
-    std::mt19937_64 rng(o.seed);
-    std::uniform_real_distribution<double> unit(-1.0, 1.0);
-    for (int i = 0; i < nu; ++i) u_true_[i] += o.disturbance * unit(rng);
-    // Teaching in the true world: the first loop's features at a.z = -5 mm, the rest 0.
-    VectorQ q_nominal = model.nominal_robot();
-    Eigen::Matrix<double, 6, 1> teach_f = Eigen::Matrix<double, 6, 1>::Zero();
-    teach_f[5] = -0.005;
-    for (int j = 0; j < nq; ++j)
-      if (!TaskController<Task>::is_cart_coordinate(j)) free_.push_back(j);
-    const TeachingResult<Task> taught = tasc::teach<Task>(P_, q_nominal, u_true_, 0, teach_f, free_);
-    if (!taught.ok) throw std::runtime_error("cell: teaching failed (the desired pose is not reachable)");
-    for (int i = 0; i < ny; ++i) {
-      const int m = Task::output_measurement[static_cast<size_t>(i)];
-      targets_[i] = m >= 0 ? taught.z[m] : 0.0;
-    }
-    // The start, away from the goal (as `tasc run`).
-    VectorQ q_start = taught.q;
-    const double arm[6] = {0.06, -0.08, 0.1, 0.05, -0.08, 0.1};
-    int a = 0;
-    for (int i = 0; i < nq; ++i)
-      if (!TaskController<Task>::is_cart_coordinate(i)) q_start[i] += arm[a++ % 6];
-    if constexpr (Task::has_differential_drive) {
-      q_start[Task::drive_x] += 0.15;
-      q_start[Task::drive_y] += 0.1;
-      q_start[Task::drive_psi] += 0.1;
-    }
-    VectorZ noise_std;
-    for (int i = 0; i < nz; ++i) noise_std[i] = o.noise * info.measurements[static_cast<size_t>(i)].tolerance;
-    sensors_ = std::make_unique<SimulatedSensors<Task>>(P_, u_true_, noise_std, o.seed + 1);
+      : model_(model), world_(world_settings(o)), backend_(robot_config()) {
+    u_true_ = world_.true_uncertainty();
+    targets_ = world_.targets();
+    free_ = world_.free();
+    const VectorQ q_start = world_.start();
     // The hardware start of `tasc run` (ClosedLoop::World::start_hardware) on the sim
     // backend: the joints put at the start, the wheels at 0, the odometry at the start pose.
     if (!backend_.configure() || !backend_.activate() || !backend_.read(now_ns_))
@@ -230,18 +175,10 @@ class CompiledSimulatedCell final : public SimulatedCell {
 
   bool read(double* q, double* z, unsigned char* valid) noexcept override {
     if (!backend_.read(now_ns_)) return false;
-    VectorQ qv = VectorQ::Zero();
-    for (size_t k = 0; k < free_.size(); ++k) qv[free_[k]] = backend_.drive(static_cast<int>(k)).position;
-    if constexpr (Task::has_differential_drive) {
-      const auto c = backend_.cart_pose();
-      const auto r = cart_coordinates_from_world_pose(c.x, c.y, c.heading);
-      qv[Task::drive_x] = r[0];
-      qv[Task::drive_y] = r[1];
-      qv[Task::drive_psi] = r[2];
-    }
+    const VectorQ qv = sim::chi_q_from_hardware<Task>(backend_, free_);
     VectorZ zv;
     std::array<bool, nz> ok{};
-    if (!sensors_->measure(qv, zv, ok)) return false;
+    if (!world_.measure_now(qv, zv, ok)) return false;
     Eigen::Map<VectorQ>{q} = qv;
     Eigen::Map<VectorZ>{z} = zv;
     for (int i = 0; i < nz; ++i) valid[i] = ok[static_cast<size_t>(i)] ? 1 : 0;
@@ -275,12 +212,11 @@ class CompiledSimulatedCell final : public SimulatedCell {
   }
 
   const TaskModel& model_;
-  typename Task::VectorP P_ = Task::default_parameters();
+  sim::SimulatedWorld<Task> world_;
   VectorU u_true_;
   typename Task::VectorY targets_;
   std::vector<int> free_;
   hal::SimBackend backend_;
-  std::unique_ptr<SimulatedSensors<Task>> sensors_;
   std::array<double, hal::kMaxDrives> drive_cmd_{};
   std::int64_t now_ns_ = 0;
 };

@@ -13,8 +13,9 @@
 //     series goes through the runner's lock-free ring to a non-real-time logging thread.
 #pragma once
 
-#include <tasc/realtime/periodic_runner.hpp>
+#include <tasc/loop/settings.hpp>
 #include <tasc/loop/telemetry.hpp>
+#include <tasc/realtime/periodic_runner.hpp>
 
 #include <array>
 #include <cstdint>
@@ -23,83 +24,6 @@
 #include <vector>
 
 namespace tasc::loop {
-
-struct Blackout {
-  std::vector<std::string> measurements;  // names, or a prefix such as "b" for b.u and b.v
-  double from = 0, to = 0;                // seconds
-};
-
-struct RunSettings {
-  std::string task = "rosta";
-  double seconds = 20;
-  double rate = 1000;                         // Hz, kernel and simulation
-  double log_rate = 100;                      // Hz, rows in the time series
-  double progress_interval = 0;               // s of simulated time between progress lines on stderr; 0: none
-  double disturbance = 0.005;                 // true chi_u = nominal + U(-d, d) per coordinate (m, rad)
-  std::map<std::string, double> uncertainty;  // true chi_u offsets by name, replacing the random ones
-  std::uint64_t seed = 1;
-  std::vector<std::string> estimate{
-      "default"};                       // chi_u groups or coordinates; "default": the first group; "none"
-  double noise = 0;                     // measurement noise, in units of each output's tolerance (std)
-  std::map<std::string, double> teach;  // feature coordinates of the taught pose (default a.z = -0.005)
-  std::map<std::string, double> gains;  // K_p per output name (default 2)
-  std::vector<double> start_offset;     // added to the taught chi_q (default: a fixed offset)
-  std::vector<Blackout> blackouts;      // sensors that cannot see for a while
-  std::string hal_config;               // hal configuration file (YAML); empty: the built-in sim backend
-
-  // ----- pacing -------------------------------------------------------------------------------
-  bool realtime = false;  // true: paced in real time by the periodic runner (see above)
-  realtime::OverrunPolicy overrun = realtime::OverrunPolicy::skip;
-  double watchdog_deadline = 0.05;   // s: a HAL read or write longer than this stops the drives; 0: off
-  std::size_t ring_capacity = 4096;  // records from the cycle to the logging thread
-  realtime::RealtimeSettings rt;     // SCHED_FIFO priority, CPU, memory lock, prefault
-
-  // ----- outside the loop (real-time runs only) ---------------------------------------------
-  LoopTelemetry* telemetry = nullptr;  // state out, commands in (the DDS bridge); not owned
-};
-
-/// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
-/// One home for the ranges of RunSettings (validate() below) and of the `tasc run` options.
-struct SettingRange {
-  double lo = 0, hi = 0;
-  bool lo_open = false;
-  const char* unit = "";
-  bool contains(double v) const;
-  /// "(0, 1e+06] s"
-  std::string text() const;
-  /// "" if v is within, else "must be a finite number in (0, 1e+06] s, got inf".
-  std::string check(double v) const;
-};
-
-namespace limits {
-inline constexpr SettingRange seconds{0, 1e6, true, "s"};                 // RunSettings::seconds
-inline constexpr SettingRange rate{1, 1e5, false, "Hz"};                  // rate
-inline constexpr SettingRange log_rate{0, 1e5, true, "Hz"};               // log_rate (and <= rate)
-inline constexpr SettingRange progress{0, 1e6, false, "s"};               // progress_interval (0: none)
-inline constexpr SettingRange disturbance{0, 0.5, false, "m or rad"};     // disturbance
-inline constexpr SettingRange uncertainty{-0.5, 0.5, false, "m or rad"};  // uncertainty offsets
-inline constexpr SettingRange noise{0, 100, false, "output tolerances"};  // noise
-inline constexpr SettingRange gain{0, 1e4, false, "1/s"};                 // gains
-inline constexpr SettingRange watchdog{0, 10, false, "s"};                // watchdog_deadline (0: off)
-inline constexpr SettingRange blackout{0, 1e6, false, "s"};               // Blackout::from, to
-inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
-// Teach values: within the feature coordinate's range (TaskInfo; default +-1e3 m or rad).
-inline constexpr double max_cycles = 1e9;    // seconds * rate
-inline constexpr double max_rows = 250'000;  // seconds * log_rate: rows of the time series in memory
-inline constexpr std::size_t min_ring_capacity = 2, max_ring_capacity = std::size_t{1} << 24;
-inline constexpr int max_priority = 99, max_cpu = 4095;
-}  // namespace limits
-
-/// How validate() names a setting in its messages: by its RunSettings field ("seconds",
-/// what Python and C callers set) or by its `tasc run` option ("--seconds").
-enum class SettingNames { fields, options };
-
-/// Checks every numeric setting against `limits`: finite, in range, log_rate <= rate, and the
-/// products that size the run (seconds * rate cycles) and its time series (seconds * log_rate
-/// rows); teach values against the range of their feature coordinate. Throws
-/// std::invalid_argument naming the setting and its value. run_simulation() calls it first
-/// (names in teach, gains, uncertainty, blackouts and estimate are checked by the loop).
-void validate(const RunSettings& settings, SettingNames names = SettingNames::fields);
 
 /// The timing of a real-time run (RunSettings::realtime).
 struct RealtimeRunSummary {

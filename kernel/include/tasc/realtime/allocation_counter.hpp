@@ -1,6 +1,7 @@
-// Heap-allocation counter for tests (and later for the kernel-cycle tests).
+// The heap-allocation counter: the proof that a real-time path does not allocate, for the
+// tests and the benchmarks (library tasc::allocation_counter, kernel/src/realtime).
 //
-// Linking tasc_test_support into a test executable replaces the global operator new /
+// Linking tasc::allocation_counter into an executable replaces the global operator new /
 // new[] / delete / delete[] (every variant: plain, nothrow, sized, aligned) and the C
 // allocator entry points malloc / calloc / realloc / free (plus aligned_alloc,
 // posix_memalign, memalign), forwarding to glibc's __libc_* functions. Calls are counted
@@ -8,7 +9,7 @@
 // bookkeeping outside the guarded scope and other threads never show up.
 //
 //   {
-//     tasc::test::AllocationGuard guard;
+//     tasc::realtime::AllocationGuard guard;
 //     code_that_must_not_allocate();
 //     const auto n = guard.counts();     // read before leaving the scope
 //   }
@@ -20,7 +21,7 @@
 
 #include <cstddef>
 
-namespace tasc::test {
+namespace tasc::realtime {
 
 struct AllocationCounts {
   long allocations = 0;    // operator new*, malloc, calloc, realloc, aligned allocations
@@ -71,4 +72,4 @@ inline void clobber_memory() {
   asm volatile("" : : : "memory");
 }
 
-}  // namespace tasc::test
+}  // namespace tasc::realtime

@@ -12,7 +12,7 @@
 #include <cmath>
 #include <vector>
 
-namespace tasc {
+namespace tasc::sim {
 
 template <class Task>
 struct TeachingResult {
@@ -62,4 +62,4 @@ TeachingResult<Task> teach(const typename Task::VectorP& P, const typename Task:
   return r;
 }
 
-}  // namespace tasc
+}  // namespace tasc::sim

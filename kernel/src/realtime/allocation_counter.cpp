@@ -2,7 +2,7 @@
 // Everything forwards to glibc's own allocator (__libc_malloc and friends), so memory
 // obtained through any entry point can be released through any other, exactly as with
 // the functions replaced here.
-#include "allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 
 #include <new>
 
@@ -14,7 +14,7 @@ void* __libc_memalign(std::size_t alignment, std::size_t size);
 void __libc_free(void* ptr);
 }
 
-namespace tasc::test {
+namespace tasc::realtime {
 namespace {
 
 // Constant-initialised and trivially destructible: safe to touch from inside malloc at any
@@ -90,11 +90,11 @@ bool counting_allocations() noexcept {
   return t_state.depth > 0;
 }
 
-}  // namespace tasc::test
+}  // namespace tasc::realtime
 
-using tasc::test::aligned_new_impl;
-using tasc::test::delete_impl;
-using tasc::test::new_impl;
+using tasc::realtime::aligned_new_impl;
+using tasc::realtime::delete_impl;
+using tasc::realtime::new_impl;
 
 // ----- operator new / delete, every replaceable signature -------------------------------
 
@@ -183,37 +183,37 @@ void operator delete[](void* ptr, std::size_t, std::align_val_t) noexcept {
 extern "C" {
 
 void* malloc(std::size_t size) noexcept {
-  tasc::test::note_allocation(size);
+  tasc::realtime::note_allocation(size);
   return __libc_malloc(size);
 }
 
 void* calloc(std::size_t count, std::size_t size) noexcept {
-  tasc::test::note_allocation(count * size);
+  tasc::realtime::note_allocation(count * size);
   return __libc_calloc(count, size);
 }
 
 void* realloc(void* ptr, std::size_t size) noexcept {
-  tasc::test::note_allocation(size);
+  tasc::realtime::note_allocation(size);
   return __libc_realloc(ptr, size);
 }
 
 void free(void* ptr) noexcept {
-  tasc::test::note_deallocation(ptr);
+  tasc::realtime::note_deallocation(ptr);
   __libc_free(ptr);
 }
 
 void* memalign(std::size_t alignment, std::size_t size) noexcept {
-  tasc::test::note_allocation(size);
+  tasc::realtime::note_allocation(size);
   return __libc_memalign(alignment, size);
 }
 
 void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  tasc::test::note_allocation(size);
+  tasc::realtime::note_allocation(size);
   return __libc_memalign(alignment, size);
 }
 
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
-  tasc::test::note_allocation(size);
+  tasc::realtime::note_allocation(size);
   if (alignment < sizeof(void*) || (alignment & (alignment - 1)) != 0) return 22;  // EINVAL
   void* p = __libc_memalign(alignment, size);
   if (p == nullptr) return 12;  // ENOMEM

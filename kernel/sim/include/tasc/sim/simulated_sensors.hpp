@@ -10,9 +10,9 @@
 #include <cstdint>
 #include <random>
 
-#include "feature_resolver.hpp"
+#include <tasc/feature_resolver.hpp>
 
-namespace tasc {
+namespace tasc::sim {
 
 template <class Task>
 class SimulatedSensors {
@@ -62,4 +62,4 @@ class SimulatedSensors {
   FeatureResolver<Task> resolver_;
 };
 
-}  // namespace tasc
+}  // namespace tasc::sim

@@ -1,0 +1,132 @@
+// The loop's one job here: hardware bring-up. Open the hardware (the built-in sim backend or
+// the one a hal configuration names), configure and activate it, bring the robot to the start
+// pose (a simulation is put there, real drives are moved there), cycle until every drive
+// reads fresh, start the cart's odometry at the start pose; hand the bus over to the loop's
+// first period without a gap; stop it after the last cycle. Not real-time.
+#pragma once
+
+#include <tasc/differential_drive.hpp>
+#include <tasc/hal/sim_backend.hpp>
+#include <tasc/loop/core.hpp>
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace tasc::loop {
+
+template <class Task>
+RobotLayout LoopCore<Task>::layout() {
+  RobotLayout rl;
+  rl.task = Task::info().name;
+  for (int j = 0; j < nq; ++j)
+    if (!TaskController<Task>::is_cart_coordinate(j)) ++rl.joints;
+  rl.cart = Task::has_differential_drive;
+  if constexpr (Task::has_differential_drive) {
+    const VectorP P = Task::default_parameters();
+    rl.wheel_radius = Task::wheel_radius(P);
+    rl.track = Task::track(P);
+  }
+  return rl;
+}
+
+/// Opens, configures and activates the hardware and brings it to the start pose: a
+/// simulation is put there, real drives are moved there (a joint-space move at half
+/// the kernel's velocity limits). The cart's odometry starts at the start pose.
+template <class Task>
+void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
+                                    const typename Kernel::Settings& ks) {
+  const RobotLayout rl = layout();
+  // Without a loader only the built-in simulation (and no yaml or bus code is linked).
+  hw = open ? open(s, rl)
+            : std::make_unique<hal::SimBackend>(hal::SimulatedRobotConfig{
+                  .joints = rl.joints, .cart = rl.cart, .wheel_radius = rl.wheel_radius, .track = rl.track});
+  result.hardware.config = s.hal_config;
+  monotonic = hw->needs_monotonic_time();
+  result.hardware.backend = monotonic ? "socketcan" : "sim";
+  const int nd = hw->drive_count();
+  if (nd != na)
+    throw std::invalid_argument("run: the hardware has " + std::to_string(nd) + " drives, the task " +
+                                std::to_string(na) + " commands");
+  if (!hw->configure() || !hw->activate())  // each stops the drives itself on a failure
+    throw std::runtime_error("run: the hardware did not start: " + hw->fault().text());
+  const std::int64_t t0 = monotonic ? clock.now_ns() : 0;
+  const std::int64_t period = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
+  const std::vector<double> zero(static_cast<size_t>(nd), 0.0);
+  // A failure in the start phase: this cycle's write (quick stop once in error) first.
+  const auto fail = [&](std::int64_t now, const std::string& what) {
+    hw->write(now, zero);
+    throw std::runtime_error(what);
+  };
+  last_write_ns = t0;  // activate() cycled until now
+  if (!hw->read(t0)) fail(t0, "run: hardware: " + hw->fault().text());
+  std::vector<double> target(static_cast<size_t>(nd), 0.0);
+  const std::vector<int>& free = world->free();
+  for (size_t k = 0; k < free.size(); ++k) target[k] = q_start[free[k]];
+  if (!hw->set_initial_positions(target)) {
+    for (int j = static_cast<int>(free.size()); j < nd; ++j)  // the wheels stay where they are
+      target[static_cast<size_t>(j)] = hw->drive(j).position;
+    hal::MoveSettings m;
+    m.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
+    for (int j = 0; j < nd; ++j) m.max_velocity[static_cast<size_t>(j)] = 0.5 * ks.max_velocity[j];
+    std::string error;
+    if (!hal::move_drives_to(*hw, clock, target, m, error, &last_write_ns))
+      throw std::runtime_error("run: moving to the start pose: " + error);  // it wrote zero / quick stop
+    result.hardware.start_move_seconds = static_cast<double>(clock.now_ns() - t0) * 1e-9;
+  }
+  // A bus answers each SYNC a little later: cycle (zero) until a fresh reading of every
+  // drive, on the period's schedule (a bus: every cycle writes, SYNC and heartbeat go on).
+  for (int k = 0;; ++k) {
+    now_ns = 0;
+    if (monotonic)  // the schedule's time, as the loop's; missed periods skipped, no burst
+      clock.sleep_until_ns(now_ns = hal::skip_missed_periods(last_write_ns + period, clock.now_ns(), period));
+    if (!hw->read(now_ns)) fail(now_ns, "run: hardware: " + hw->fault().text());
+    bool fresh = true;
+    for (int j = 0; j < nd; ++j) fresh = fresh && hw->drive(j).valid;
+    if (fresh && !monotonic) break;
+    if (!fresh && k == 50) fail(now_ns, "run: the hardware gave no valid drive positions in 50 periods");
+    hw->write(now_ns, zero);
+    last_write_ns = now_ns;
+    if (fresh) break;
+    if (!monotonic) clock.sleep_ns(period);
+  }
+  if constexpr (Task::has_differential_drive) {
+    const auto wp = world_pose_from_cart_coordinates(q_start[Task::drive_x], q_start[Task::drive_y],
+                                                     q_start[Task::drive_psi]);
+    if (!hw->set_cart_pose(wp[0], wp[1], wp[2], now_ns))
+      throw std::runtime_error("run: the hardware has no valid wheel positions for the cart's odometry");
+  }
+}
+
+/// Right before the loop's first cycle (run_realtime): its time on CLOCK_MONOTONIC, one
+/// period after the start phase's last write; 0 (one period from now) without a bus. If
+/// the set-up after that write (the kernel's start) took longer than a period, one more
+/// zero cycle goes out now, so that the bus never falls silent for more than a period
+/// plus the kernel's start.
+template <class Task>
+std::int64_t LoopCore<Task>::hand_over() {
+  if (!monotonic) return 0;
+  const std::int64_t period = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
+  if (const std::int64_t now = clock.now_ns(); now >= last_write_ns + period) {
+    std::fill(drive_cmd.begin(), drive_cmd.end(), 0.0);
+    const bool ok = hw->read(now);
+    hw->write(now, drive_cmd);  // zero, or quick stop after a fault
+    last_write_ns = now;
+    if (!ok) throw std::runtime_error("run: hardware: " + hw->fault().text());
+  }
+  return last_write_ns + period;
+}
+
+/// After the last cycle (not real-time): the drives stopped (safe_stop: for a bus quick
+/// stop, disable voltage, heartbeat consumers off and the configured NMT state, after a
+/// fault too), the last readings kept.
+template <class Task>
+void LoopCore<Task>::stop_hardware() {
+  for (int i = 0; i < hw->drive_count(); ++i)
+    result.hardware.drive_positions.push_back(hw->drive(i).position);
+  if (hw->fault().active) result.hardware.fault = hw->fault().text();
+  hw->safe_stop();
+}
+
+}  // namespace tasc::loop

@@ -1,0 +1,144 @@
+// The loop's one job here: the state its jobs share, LoopCore<Task>, declared in one place.
+// Each job defines its members in its own header:
+//
+//   kernel_defaults.hpp  the kernel's settings for the run
+//   bring_up.hpp         hardware bring-up: start_hardware(), hand_over(), stop_hardware()
+//   phases.hpp           the cycle's phases: read(), control(), write()
+//   progress.hpp         progress lines on stderr
+//   rows.hpp             the time series and the summary: columns, row(), finish()
+//   commands.hpp         telemetry and commands: apply(), loop_layout(), publish()
+//   logger.hpp           the logging thread: consume()
+//   closed_loop.hpp      composes them: build(), run_fast(), run_realtime()
+//
+// The simulated world (true chi_u, teaching, start, sensors) is tasc::sim::SimulatedWorld.
+#pragma once
+
+#include <tasc/hal/hardware.hpp>
+#include <tasc/loop/hardware_setup.hpp>
+#include <tasc/loop/model_check.hpp>
+#include <tasc/loop/simulation.hpp>
+#include <tasc/loop/telemetry.hpp>
+#include <tasc/realtime/periodic_runner.hpp>
+#include <tasc/sim/world.hpp>
+#include <tasc/task_kernel.hpp>
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+namespace tasc::loop {
+
+template <class Task>
+struct LoopCore {
+  using Kernel = TaskKernel<Task>;
+  using VectorP = typename Task::VectorP;
+  using VectorQ = typename Task::VectorQ;
+  using VectorF = typename Task::VectorF;
+  using VectorU = typename Task::VectorU;
+  using VectorY = typename Task::VectorY;
+  using VectorZ = typename Task::VectorZ;
+  using VectorA = typename Kernel::VectorA;
+  static constexpr int nq = Task::nq, nu = Task::nu, ny = Task::ny, nz = Task::nz, na = Task::na;
+  /// Columns of the time series at most: t, (y, y_ref, valid) per output, chi_q, commands,
+  /// estimated chi_u, faults.
+  static constexpr int kMaxColumns = 2 + 3 * ny + nq + na + nu;
+  /// The longest stall of the loop the kernel integrates over (s); a longer one is a fault.
+  static constexpr double kMaxStallSeconds = 1.0;
+  /// Opens the hardware for the run; nullptr: only the built-in sim backend.
+  using OpenHardware = std::unique_ptr<hal::RobotHardware> (*)(const RunSettings&, const RobotLayout&);
+  using Values = std::array<double, kMaxColumns>;
+
+  /// The runner's record of a cycle (run_realtime: through its ring to the logging thread).
+  struct Row {
+    std::uint64_t period = 0;
+    Values values{};
+    VectorF f_hat = VectorF::Zero();  // telemetry only
+    LoopMode mode = LoopMode::run;
+  };
+
+  /// before_hardware: called once the kernel and the logging are set up, right before the
+  /// hardware starts (run_realtime: the runner's set-up). A failure after the hardware
+  /// started stops it (safe_stop) before the exception leaves (closed_loop.hpp).
+  LoopCore(const RunSettings& settings, OpenHardware open,
+           const std::function<void(LoopCore&)>& before_hardware = {});
+
+  // ----- the run, the world and the kernel --------------------------------------------------
+  const RunSettings& s;
+  VectorP P = Task::default_parameters();
+  VectorU u_nominal = Kernel::nominal_uncertainty();
+  std::unique_ptr<sim::SimulatedWorld<Task>> world;
+  std::vector<int> subset;  // the estimated chi_u
+  VectorY targets;
+  std::unique_ptr<Kernel> kernel;
+  bool started = false;  // the kernel has started (the construction is complete)
+  typename Kernel::Inputs in;
+  sim::Readings<Task> readings;  // this cycle's sensor readings, with their capture stamps
+  VectorA cmd = VectorA::Zero();
+  VectorQ q;
+  typename Task::VectorL l;
+  double dt = 0;
+  int cycles = 0, decimation = 1, columns = 0;
+  RunResult result;
+
+  // ----- bring_up.hpp -----------------------------------------------------------------------
+  std::unique_ptr<hal::RobotHardware> hw;
+  hal::MonotonicClock clock;
+  bool monotonic = false;          // the hardware runs on CLOCK_MONOTONIC (a bus), else on simulated time
+  bool hw_ok = true;               // the last hardware read succeeded
+  std::int64_t now_ns = 0;         // the time of this cycle's read, for its write
+  std::int64_t last_write_ns = 0;  // the start phase's last hardware write (CLOCK_MONOTONIC; a bus)
+  std::vector<double> drive_cmd;
+  static RobotLayout layout();
+  /// The hardware's time of the simulated time t (the sim backend advances by differences).
+  static std::int64_t sim_time_ns(double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
+  void start_hardware(OpenHardware open, const VectorQ& q_start, const typename Kernel::Settings& ks);
+  std::int64_t hand_over();
+  void stop_hardware();
+
+  // ----- phases.hpp -------------------------------------------------------------------------
+  std::vector<double> last_outside;
+  std::vector<bool> ever_inside;
+  std::uint32_t last_faults = 0;
+  bool read(double t, std::int64_t now);
+  void control(double t, double step_dt);
+  bool write(bool zero);
+
+  // ----- progress.hpp -----------------------------------------------------------------------
+  double next_progress = 0, printed_t = -1;
+  bool progress_tty = ::isatty(2) == 1;
+  bool progress_due(double t) const;
+  void progress(const Values& v, long long overruns, bool last);
+
+  // ----- rows.hpp ---------------------------------------------------------------------------
+  static void column_names(RunResult& r, const std::vector<int>& subset);
+  void row(double t, Values& out) const;
+  void finish();
+  void explain_commanded_references();
+
+  // ----- commands.hpp -----------------------------------------------------------------------
+  LoopMode mode = LoopMode::run;
+  VectorY target_rates = VectorY::Constant(std::numeric_limits<double>::infinity());
+  // References changed by command: when last (s of simulated time, -1: never) and the
+  // target before the first change (for the summary's explanation, finish()).
+  std::array<double, ny> reference_commanded_at = filled(-1.0);
+  VectorY reference_before = VectorY::Zero();
+  static std::array<double, ny> filled(double v) {
+    std::array<double, ny> a{};
+    a.fill(v);
+    return a;
+  }
+  mutable std::shared_ptr<ParameterModelCheck<Task>> model_check;  // the telemetry's, if any (loop_layout())
+  void apply(const LoopCommand& c, double t);
+  LoopLayout loop_layout() const;
+
+ private:
+  void build(OpenHardware open, const std::function<void(LoopCore&)>& before_hardware);
+};
+
+}  // namespace tasc::loop

@@ -1,0 +1,60 @@
+// The loop's one job here: the phases of one cycle, the same for a simulation and a bus.
+//   read     RobotHardware::read(now) (a simulation integrates the time since the last
+//            cycle), then chi_q from the drives and the cart pose, and the simulated world's
+//            sensor readings there (blackouts, sensor timing)
+//   control  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping
+//   write    RobotHardware::write(now, commands) (zero after a runner fault or unless running)
+// Real-time: no allocation, lock or blocking.
+#pragma once
+
+#include <tasc/loop/core.hpp>
+#include <tasc/sim/world_source.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace tasc::loop {
+
+/// The hardware takes in its feedback up to `now` (a simulation integrates its last
+/// command up to it), then drives and sensors are read at time t. False if the
+/// hardware read failed (hw_ok) or the true features cannot be computed.
+template <class Task>
+bool LoopCore<Task>::read(double t, std::int64_t now) {
+  now_ns = now;
+  hw_ok = hw->read(now);
+  q = sim::chi_q_from_hardware<Task>(*hw, world->free());
+  if (!world->measure(q, t, now, readings)) return false;  // blackouts and sensor timing applied
+  in.z = readings.z;
+  in.valid = readings.valid;
+  in.q = q;
+  return hw_ok;
+}
+
+template <class Task>
+void LoopCore<Task>::control(double t, double step_dt) {
+  const auto report = kernel->step(in, step_dt, cmd);
+  result.faults |= report.faults;
+  last_faults = report.faults;
+  result.max_loop_residual = std::max(result.max_loop_residual, report.resolution.residual);
+  Task::loop_constraints(P, q, world->true_features(), world->true_uncertainty(), l);
+  result.max_true_loop_residual = std::max(result.max_true_loop_residual, l.cwiseAbs().maxCoeff());
+  const auto& info = Task::info();
+  for (int i = 0; i < ny; ++i) {
+    const int m = Task::output_measurement[static_cast<size_t>(i)];
+    const bool inside = m >= 0 && in.valid[static_cast<size_t>(m)] &&
+                        std::abs(in.z[m] - targets[i]) <= info.outputs[static_cast<size_t>(i)].tolerance;
+    if (!inside) last_outside[static_cast<size_t>(i)] = t;
+    if (inside) ever_inside[static_cast<size_t>(i)] = true;
+  }
+}
+
+/// Zero unless running (a fault, mode hold or stop). False if the hardware refused the
+/// command (it is in error: zero / quick stop went out).
+template <class Task>
+bool LoopCore<Task>::write(bool zero) {
+  if (zero || mode != LoopMode::run) cmd.setZero();
+  for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(j)] = cmd[j];
+  return hw->write(now_ns, drive_cmd);
+}
+
+}  // namespace tasc::loop

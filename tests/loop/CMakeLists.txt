@@ -1,0 +1,4 @@
+# The loop room (kernel/loop): the closed loop of `tasc run` on the built-in sim backend.
+# (tests/hal/test_closed_loop_hardware: the loop on hal configurations; tests/realtime: paced.)
+tasc_test(test_closed_loop tasc::loop)
+tasc_test(test_loop_sensor_timing tasc::loop)
