@@ -7,6 +7,7 @@
 
 #include <benchmark/benchmark.h>
 #include <sched.h>
+#include <tasc/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -166,28 +167,15 @@ inline double load_average() {
   return one;
 }
 
+/// A string's JSON escape, without the quotes (the one JSON writer, tasc/json.hpp).
 inline std::string json_escape(std::string_view s) {
-  std::string out;
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') {
-      out += '\\';
-      out += ch;
-    } else if (static_cast<unsigned char>(ch) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", static_cast<unsigned>(ch));
-      out += buf;
-    } else {
-      out += ch;
-    }
-  }
-  return out;
+  const std::string q = tasc::json::quoted(s);
+  return q.substr(1, q.size() - 2);
 }
 
+/// A non-negative measurement as JSON: null if not finite or negative (not measured).
 inline std::string json_number(double x) {
-  if (!std::isfinite(x) || x < 0) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.6g", x);
-  return buf;
+  return x < 0 ? "null" : tasc::json::number(x);
 }
 
 struct Ratio {

@@ -4,6 +4,7 @@
 #include "options.hpp"
 
 #include <tasc/dds/endpoint.hpp>
+#include <tasc/dds/json.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 
 #include <unistd.h>
@@ -40,80 +41,6 @@ void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
   cmd.add_option("--dds-config", n.config,
                  "Cyclone DDS configuration (XML or file://path) instead of the built-in one (loopback only, "
                  "no multicast)");
-}
-
-// ----- JSON output -------------------------------------------------------------------------------
-std::string jnum(double v) {
-  if (!std::isfinite(v)) return v > 0 ? "\"inf\"" : v < 0 ? "\"-inf\"" : "\"nan\"";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-std::string jstr(const char* s) {
-  std::string o = "\"";
-  for (const char* p = s ? s : ""; *p; ++p) {
-    if (*p == '"' || *p == '\\') o += '\\';
-    if (static_cast<unsigned char>(*p) < 0x20) continue;
-    o += *p;
-  }
-  return o + "\"";
-}
-template <class Seq>
-std::string jseq(const Seq& s) {
-  std::string o = "[";
-  for (std::uint32_t i = 0; i < s._length; ++i) {
-    if (i) o += ",";
-    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(s._buffer[0])>, char*>)
-      o += jstr(s._buffer[i]);
-    else if constexpr (std::is_same_v<std::remove_cvref_t<decltype(s._buffer[0])>, bool>)
-      o += s._buffer[i] ? "true" : "false";
-    else
-      o += jnum(s._buffer[i]);
-  }
-  return o + "]";
-}
-
-std::string state_json(const tasc_msgs_msg_dds__State_& s, std::int64_t take_ns) {
-  std::ostringstream o;
-  o << "{\"state\": {\"cycle\": " << s.cycle << ", \"period\": " << s.period << ", \"t\": " << jnum(s.t)
-    << ", \"mode\": " << int(s.mode) << ", \"kernel_faults\": " << s.kernel_faults
-    << ", \"runner_faults\": " << s.runner_faults << ", \"y\": " << jseq(s.y) << ", \"y_d\": " << jseq(s.y_d)
-    << ", \"valid\": " << jseq(s.valid) << ", \"q\": " << jseq(s.q) << ", \"command\": " << jseq(s.command)
-    << ", \"f_hat\": " << jseq(s.f_hat) << ", \"u_hat\": " << jseq(s.u_hat)
-    << ", \"latency_ns\": " << s.latency_ns << ", \"compute_ns\": " << s.compute_ns
-    << ", \"overrun\": " << (s.overrun ? "true" : "false") << ", \"overruns\": " << s.overruns
-    << ", \"missed_periods\": " << s.missed_periods << ", \"ring_dropped\": " << s.ring_dropped
-    << ", \"publish_ns\": " << s.publish_ns << ", \"take_ns\": " << take_ns << "}}";
-  return o.str();
-}
-
-std::string diagnostics_json(const tasc_msgs_msg_dds__Diagnostics_& d, double seconds_after_start) {
-  std::ostringstream o;
-  o << "{\"diagnostics\": {\"task\": " << jstr(d.task) << ", \"cycle\": " << d.cycle
-    << ", \"rate\": " << jnum(d.rate) << ", \"mode\": " << int(d.mode)
-    << ", \"commands_enabled\": " << (d.commands_enabled ? "true" : "false")
-    << ", \"kernel_faults\": " << d.kernel_faults << ", \"runner_faults\": " << d.runner_faults
-    << ", \"faults\": [";
-  for (std::uint32_t i = 0; i < d.faults._length; ++i)
-    o << (i ? ", " : "") << "{\"node\": " << jstr(d.faults._buffer[i].node)
-      << ", \"code\": " << d.faults._buffer[i].code << ", \"text\": " << jstr(d.faults._buffer[i].text)
-      << "}";
-  o << "], \"overruns\": " << d.overruns << ", \"missed_periods\": " << d.missed_periods
-    << ", \"ring_dropped\": " << d.ring_dropped << ", \"dds_dropped\": " << d.dds_dropped
-    << ", \"latency_max_ns\": " << d.latency_max_ns << ", \"compute_max_ns\": " << d.compute_max_ns
-    << ", \"drives\": [";
-  for (std::uint32_t i = 0; i < d.drives._length; ++i)
-    o << (i ? ", " : "") << "{\"name\": " << jstr(d.drives._buffer[i].name)
-      << ", \"state\": " << jstr(d.drives._buffer[i].state) << "}";
-  o << "], \"outputs\": " << jseq(d.outputs) << ", \"units\": " << jseq(d.units)
-    << ", \"tolerances\": " << jseq(d.tolerances) << ", \"robot\": " << jseq(d.robot)
-    << ", \"estimated\": " << jseq(d.estimated) << ", \"targets\": " << jseq(d.targets)
-    << ", \"target_rates\": " << jseq(d.target_rates) << ", \"gains\": " << jseq(d.gains)
-    << ", \"weights\": " << jseq(d.weights) << ", \"parameters\": " << jseq(d.parameters)
-    << ", \"parameter_values\": " << jseq(d.parameter_values)
-    << ", \"finished\": " << (d.finished ? "true" : "false")
-    << ", \"received_after_s\": " << jnum(seconds_after_start) << "}}";
-  return o.str();
 }
 
 // ----- tasc monitor --------------------------------------------------------------------------------
@@ -217,8 +144,7 @@ int monitor(const MonitorOptions& o) {
     char line[256];
     std::snprintf(line, sizeof line, "task %s  cycle %llu  t %.3f s  mode %s  faults %u/%u\n",
                   names.task.c_str(), static_cast<unsigned long long>(s.cycle), s.t,
-                  loop::to_string(static_cast<loop::LoopMode>(s.mode)), s.kernel_faults,
-                  s.runner_faults);
+                  loop::to_string(static_cast<loop::LoopMode>(s.mode)), s.kernel_faults, s.runner_faults);
     out << line;
     std::snprintf(
         line, sizeof line, "latency %.1f us  compute %.1f us  overruns %llu  missed %llu  ring drops %llu\n",
@@ -253,8 +179,9 @@ int monitor(const MonitorOptions& o) {
       for (std::uint32_t i = 0; i < d.units._length; ++i) names.units.emplace_back(d.units._buffer[i]);
       names.weights.assign(d.weights._buffer, d.weights._buffer + d.weights._length);
       if (o.json || o.diagnostics_only)
-        std::printf("%s\n",
-                    diagnostics_json(d, static_cast<double>(realtime::monotonic_ns() - t0) * 1e-9).c_str());
+        std::printf(
+            "%s\n",
+            dds::diagnostics_json(d, static_cast<double>(realtime::monotonic_ns() - t0) * 1e-9).c_str());
     });
     if (o.diagnostics_only && got) return 0;
     if (state)
@@ -264,7 +191,7 @@ int monitor(const MonitorOptions& o) {
         if (o.count > 0 && states >= o.count) return;
         ++states;
         if (o.json)
-          std::printf("%s\n", state_json(s, take).c_str());
+          std::printf("%s\n", dds::state_json(s, take).c_str());
         else if (take - last_draw >= static_cast<std::int64_t>(o.refresh * 1e9)) {
           draw(s);
           last_draw = take;
@@ -371,9 +298,7 @@ int set(const SetOptions& o) {
     });
     if (done) {
       if (o.json)
-        std::printf("{\"accepted\": %s, \"reason\": %s, \"applied_cycle\": %llu}\n",
-                    accepted ? "true" : "false", jstr(reason.c_str()).c_str(),
-                    static_cast<unsigned long long>(cycle));
+        std::printf("%s\n", dds::reply_json(accepted, reason, cycle).c_str());
       else if (accepted)
         std::printf("accepted: applied at cycle %llu\n", static_cast<unsigned long long>(cycle));
       else

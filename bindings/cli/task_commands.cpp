@@ -17,6 +17,54 @@ namespace tasc::cli {
 
 namespace {
 
+void print_group(const char* title, std::span<const CoordinateInfo> coords,
+                 std::span<const CoordinateGroupInfo> groups) {
+  std::printf("%s coordinates (%zu):\n", title, coords.size());
+  for (const auto& g : groups) {
+    std::printf("  %-22s [%2d..%2d]  ", g.name, g.offset, g.offset + g.size - 1);
+    for (int i = 0; i < g.size; ++i) {
+      const auto& c = coords[static_cast<size_t>(g.offset + i)];
+      std::printf("%s%s", i ? ", " : "", c.name + std::string(g.name).size() + 1);
+      if (c.nominal != 0) std::printf("=%.6g", c.nominal);
+    }
+    std::printf("\n");
+  }
+}
+
+void info(const std::string& name) {
+  const TaskModel& task = find_task(name);
+  const TaskInfo& t = task.info();
+  std::printf("task %s: %s\nsource: %s\n\n", t.name, t.description, t.source_file);
+  std::printf("sizes: chi_q %d, chi_f %d, chi_u %d, l %d (%zu loops), y %d, z %d, tunable parameters %d\n\n",
+              task.nq(), task.nf(), task.nu(), task.nl(), t.loops.size(), task.ny(), task.nz(), task.np());
+  print_group("robot", t.robot, t.robot_groups);
+  print_group("feature", t.feature, t.feature_groups);
+  print_group("uncertainty", t.uncertainty, t.uncertainty_groups);
+  std::printf("\nparameters (%zu):\n", t.parameters.size());
+  for (const auto& p : t.parameters)
+    std::printf("  %-22s %12.6g %-8s %s\n", p.name, p.value, p.unit, p.tunable ? "tunable" : "constant");
+  std::printf("\nloops (%zu):\n", t.loops.size());
+  for (const auto& l : t.loops) {
+    std::printf("  %s: rows %d..%d, feature group '%s' (chi_f %d..%d), direct resolution: %s\n", l.name,
+                l.row, l.row + 5, l.feature_group, l.feature_offset, l.feature_offset + 5,
+                l.direct ? "yes" : "no");
+    std::istringstream chain(l.chain);
+    for (std::string hop; std::getline(chain, hop);) std::printf("      %s\n", hop.c_str());
+  }
+  std::printf("\noutputs y (%zu):\n", t.outputs.size());
+  for (size_t i = 0; i < t.outputs.size(); ++i)
+    std::printf("  y%-3zu %-16s = %s\n", i + 1, t.outputs[i].name, t.outputs[i].expression);
+  std::printf("\nmeasurements z (%zu):\n", t.measurements.size());
+  for (size_t i = 0; i < t.measurements.size(); ++i)
+    std::printf("  z%-3zu %-16s = %s\n", i + 1, t.measurements[i].name, t.measurements[i].expression);
+  if (t.drive.present)
+    std::printf("\ndifferential drive (eq. (15)): x_r = %s, y_r = %s, psi_r = %s, R = %s, B = %s\n",
+                t.robot[static_cast<size_t>(t.drive.x)].name, t.robot[static_cast<size_t>(t.drive.y)].name,
+                t.robot[static_cast<size_t>(t.drive.psi)].name, t.drive.radius_param, t.drive.track_param);
+}
+
+constexpr double kCheckTolerance = 1e-6;
+constexpr long long kMaxCheckPoints = 1'000'000;
 constexpr loop::SettingRange kToleranceRange{0, 1, true, ""};
 
 int check(const std::string& name, int points, std::uint64_t seed, bool json) {

@@ -20,6 +20,12 @@ endforeach()
 # Its overrun comparison needs the cores to itself (no other test's load in its runs).
 set_tests_properties(dds.cli.no_delay_from_dds PROPERTIES RUN_SERIAL TRUE TIMEOUT 180)
 
+# The one JSON writer: tasc run --json and tasc monitor --json agree on NaN (null).
+add_executable(test_json_output test_json_output.cpp)
+target_link_libraries(test_json_output PRIVATE GTest::gtest_main tasc::dds tasc::loop tasc::json)
+tasc_warnings(test_json_output)
+gtest_discover_tests(test_json_output TEST_PREFIX "test_json_output." DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+
 # The cycle with telemetry and commands on, under the heap-allocation counter.
 add_executable(test_dds_no_allocation test_dds_no_allocation.cpp)
 target_link_libraries(test_dds_no_allocation PRIVATE GTest::gtest_main tasc_test_support tasc::dds tasc::task::rosta)

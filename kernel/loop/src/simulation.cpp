@@ -1,3 +1,4 @@
+#include <tasc/json.hpp>
 #include <tasc/loop/simulation.hpp>
 #include <tasc/task.hpp>
 
@@ -121,20 +122,7 @@ void write_csv(const RunResult& r, const std::string& path) {
 }
 
 namespace {
-std::string num(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[32];
-  std::snprintf(b, sizeof b, "%.9g", v);
-  return b;
-}
-std::string str(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    o += c;
-  }
-  return o + "\"";
-}
+using json::Json;
 
 std::string fmt_ns(double ns) {
   char b[32];
@@ -183,26 +171,19 @@ std::string coarse_histogram(const char* what, const std::vector<std::array<std:
   return o + "\n";
 }
 
-std::string json_summary(const realtime::TimingSummary& t) {
-  std::ostringstream o;
-  o << "{\"count\": " << t.count << ", \"min\": " << t.min << ", \"median\": " << t.median
-    << ", \"p99\": " << t.p99 << ", \"p999\": " << t.p999 << ", \"max\": " << t.max
-    << ", \"mean\": " << num(t.mean) << "}";
-  return o.str();
+Json json_summary(const realtime::TimingSummary& t) {
+  return Json{{"count", t.count}, {"min", t.min}, {"median", t.median}, {"p99", t.p99},
+              {"p999", t.p999},   {"max", t.max}, {"mean", t.mean}};
 }
 
-std::string json_bins(const std::vector<std::array<std::int64_t, 3>>& bins) {
-  std::ostringstream o;
-  o << "[";
-  for (size_t i = 0; i < bins.size(); ++i)
-    o << (i ? ", " : "") << "[" << bins[i][0] << ", " << bins[i][1] << ", " << bins[i][2] << "]";
-  return o.str() + "]";
+Json json_bins(const std::vector<std::array<std::int64_t, 3>>& bins) {
+  Json a = Json::array();
+  for (const auto& b : bins) a.push_back(Json::array({b[0], b[1], b[2]}));
+  return a;
 }
 
-std::string json_grant(const realtime::GrantItem& g) {
-  return "{\"requested\": " + std::string(g.requested ? "true" : "false") +
-         ", \"granted\": " + (g.granted ? "true" : "false") + ", \"detail\": " + str(g.detail) +
-         ", \"error\": " + str(g.error) + "}";
+Json json_grant(const realtime::GrantItem& g) {
+  return Json{{"requested", g.requested}, {"granted", g.granted}, {"detail", g.detail}, {"error", g.error}};
 }
 
 std::string watchdog_text(const realtime::RunnerReport& p) {
@@ -221,28 +202,36 @@ std::string watchdog_text(const realtime::RunnerReport& p) {
   return s + b;
 }
 
-std::string realtime_json(const RunResult& r) {
+Json realtime_json(const RunResult& r) {
   const auto& rt = r.realtime;
-  if (!rt.enabled) return "null";
+  if (!rt.enabled) return nullptr;
   const auto& p = rt.report;
   const auto& g = p.grant;
-  std::ostringstream o;
-  o << "{\"period_ns\": " << p.period_ns << ", \"overrun_policy\": " << str(realtime::to_string(p.policy))
-    << ", \"cycles\": " << p.cycles << ", \"periods\": " << p.periods << ", \"overruns\": " << p.overruns
-    << ", \"missed_periods\": " << p.missed_periods << ", \"latency_ns\": " << json_summary(p.latency)
-    << ", \"compute_ns\": " << json_summary(p.compute) << ", \"ring\": {\"capacity\": " << p.ring_capacity
-    << ", \"pushed\": " << p.ring_pushed << ", \"dropped\": " << p.ring_dropped
-    << ", \"rows_logged\": " << rt.rows_from_ring << "}, \"watchdog\": {\"deadline_ns\": " << p.io_deadline_ns
-    << ", \"faults\": " << p.faults << ", \"text\": " << str(watchdog_text(p)) << "}, \"granted\": {"
-    << "\"complete\": " << (g.complete() ? "true" : "false")
-    << ", \"root\": " << (g.is_root ? "true" : "false") << ", \"sched_fifo\": " << json_grant(g.scheduler)
-    << ", \"affinity\": " << json_grant(g.affinity) << ", \"mlockall\": " << json_grant(g.memory_lock)
-    << ", \"stack_prefault\": " << json_grant(g.stack_prefault)
-    << ", \"heap_prefault\": " << json_grant(g.heap_prefault)
-    << ", \"watchdog_sched_fifo\": " << json_grant(g.watchdog_scheduler) << "}"
-    << ", \"latency_histogram\": " << json_bins(rt.latency_bins)
-    << ", \"compute_histogram\": " << json_bins(rt.compute_bins) << "}";
-  return o.str();
+  Json o;
+  o["period_ns"] = p.period_ns;
+  o["overrun_policy"] = realtime::to_string(p.policy);
+  o["cycles"] = p.cycles;
+  o["periods"] = p.periods;
+  o["overruns"] = p.overruns;
+  o["missed_periods"] = p.missed_periods;
+  o["latency_ns"] = json_summary(p.latency);
+  o["compute_ns"] = json_summary(p.compute);
+  o["ring"] = Json{{"capacity", p.ring_capacity},
+                   {"pushed", p.ring_pushed},
+                   {"dropped", p.ring_dropped},
+                   {"rows_logged", rt.rows_from_ring}};
+  o["watchdog"] = Json{{"deadline_ns", p.io_deadline_ns}, {"faults", p.faults}, {"text", watchdog_text(p)}};
+  o["granted"] = Json{{"complete", g.complete()},
+                      {"root", g.is_root},
+                      {"sched_fifo", json_grant(g.scheduler)},
+                      {"affinity", json_grant(g.affinity)},
+                      {"mlockall", json_grant(g.memory_lock)},
+                      {"stack_prefault", json_grant(g.stack_prefault)},
+                      {"heap_prefault", json_grant(g.heap_prefault)},
+                      {"watchdog_sched_fifo", json_grant(g.watchdog_scheduler)}};
+  o["latency_histogram"] = json_bins(rt.latency_bins);
+  o["compute_histogram"] = json_bins(rt.compute_bins);
+  return o;
 }
 }  // namespace
 
@@ -276,33 +265,41 @@ std::string timing_text(const RunResult& r) {
 }
 
 std::string summary_json(const RunResult& r) {
-  std::ostringstream o;
-  o << "{\"task\": " << str(r.task) << ", \"converged\": " << (r.converged ? "true" : "false")
-    << ", \"seconds\": " << num(r.seconds) << ", \"cycles\": " << r.cycles << ", \"faults\": " << r.faults
-    << ", \"max_loop_residual\": " << num(r.max_loop_residual)
-    << ", \"max_true_loop_residual\": " << num(r.max_true_loop_residual) << ", \"outputs\": [";
-  for (size_t i = 0; i < r.outputs.size(); ++i) {
-    const auto& x = r.outputs[i];
-    o << (i ? ", " : "") << "{\"name\": " << str(x.name) << ", \"unit\": " << str(x.unit)
-      << ", \"reference\": " << num(x.reference) << ", \"final\": " << num(x.final)
-      << ", \"error\": " << num(x.error) << ", \"tolerance\": " << num(x.tolerance)
-      << ", \"converged\": " << (x.converged ? "true" : "false")
-      << ", \"time_to_converge\": " << (x.time_to_converge >= 0 ? num(x.time_to_converge) : "null") << "}";
-  }
-  o << "], \"estimated\": [";
+  Json o;
+  o["task"] = r.task;
+  o["converged"] = r.converged;
+  o["seconds"] = r.seconds;
+  o["cycles"] = r.cycles;
+  o["faults"] = r.faults;
+  o["max_loop_residual"] = r.max_loop_residual;
+  o["max_true_loop_residual"] = r.max_true_loop_residual;
+  Json outputs = Json::array();
+  for (const auto& x : r.outputs)
+    outputs.push_back(
+        Json{{"name", x.name},
+             {"unit", x.unit},
+             {"reference", x.reference},
+             {"final", x.final},
+             {"error", x.error},
+             {"tolerance", x.tolerance},
+             {"converged", x.converged},
+             {"time_to_converge", x.time_to_converge >= 0 ? Json(x.time_to_converge) : Json()}});
+  o["outputs"] = outputs;
+  Json estimated = Json::array();
   for (size_t i = 0; i < r.estimated.size(); ++i)
-    o << (i ? ", " : "") << "{\"name\": " << str(r.estimated[i])
-      << ", \"estimate\": " << num(r.estimate_final[i]) << ", \"true\": " << num(r.estimate_true[i]) << "}";
-  o << "], \"notes\": [";
-  for (size_t i = 0; i < r.notes.size(); ++i) o << (i ? ", " : "") << str(r.notes[i]);
-  o << "], \"mode\": " << (r.realtime.enabled ? "\"realtime\"" : "\"fast\"")
-    << ", \"realtime\": " << realtime_json(r);
+    estimated.push_back(
+        Json{{"name", r.estimated[i]}, {"estimate", r.estimate_final[i]}, {"true", r.estimate_true[i]}});
+  o["estimated"] = estimated;
+  o["notes"] = r.notes;
+  o["mode"] = r.realtime.enabled ? "realtime" : "fast";
+  o["realtime"] = realtime_json(r);
   const auto& h = r.hardware;
-  o << ", \"hardware\": {\"backend\": " << str(h.backend) << ", \"config\": " << str(h.config)
-    << ", \"start_move_seconds\": " << num(h.start_move_seconds) << ", \"drive_positions\": [";
-  for (size_t i = 0; i < h.drive_positions.size(); ++i) o << (i ? ", " : "") << num(h.drive_positions[i]);
-  o << "], \"fault\": " << (h.fault.empty() ? "null" : str(h.fault)) << "}}";
-  return o.str();
+  o["hardware"] = Json{{"backend", h.backend},
+                       {"config", h.config},
+                       {"start_move_seconds", h.start_move_seconds},
+                       {"drive_positions", h.drive_positions},
+                       {"fault", h.fault.empty() ? Json() : Json(h.fault)}};
+  return json::line(o);
 }
 
 std::string summary_text(const RunResult& r) {
