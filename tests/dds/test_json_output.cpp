@@ -26,7 +26,8 @@ TEST(JsonOutput, NumbersThatAreNotFiniteAreNullAndTextIsEscaped) {
   o["text"] = std::string("a \"quoted\" back\\slash\nnew line\t\x01");
   const std::string line = tasc::json::line(o);
   EXPECT_EQ(line.find('\n'), std::string::npos) << line;
-  EXPECT_EQ(line.substr(0, 36), "{\"nan\": null, \"inf\": null, \"minus_i") << line;
+  EXPECT_EQ(line.rfind("{\"nan\": null, \"inf\": null, \"minus_inf\": null, \"x\": 1.5, \"text\": ", 0), 0u)
+      << line;
   const auto back = nlohmann::json::parse(line);
   EXPECT_TRUE(back["nan"].is_null());
   EXPECT_TRUE(back["inf"].is_null());

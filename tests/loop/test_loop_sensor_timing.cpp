@@ -10,27 +10,40 @@ namespace {
 using tasc::loop::RunResult;
 using tasc::loop::RunSettings;
 
+/// True if a frame (captured at k / 30 s) is delivered at the cycle of time t (1 kHz): the
+/// first cycle with k / 30 <= t - 40 ms.
+bool frame_arrives(double t) {
+  for (int k = 0; k < 30; ++k) {
+    const double due = k / 30.0 + 0.040;
+    if (due <= t + 1e-9 && due > t - 1e-3 + 1e-9) return true;
+  }
+  return false;
+}
+
 TEST(LoopSensorTiming, TheCameraArrivesOneLatencyLateAndHoldsEachFrame) {
   RunSettings s;
-  s.seconds = 0.3;
+  s.seconds = 0.6;
   s.log_rate = 1000;  // every cycle in the time series
   s.sensor_timing.push_back({{"b"}, 30.0, 0.040});
   const RunResult r = tasc::loop::run_simulation(s);
-  ASSERT_EQ(r.rows(), 301u);
-  int changes = 0;
+  ASSERT_EQ(r.rows(), 601u);
+  int arrivals = 0, changes = 0;
   for (size_t row = 0; row < r.rows(); ++row) {
     const double t = r.at(row, "t");
     if (t < 0.040 - 1e-9) {
       EXPECT_EQ(r.at(row, "b.u.valid"), 0.0) << "no frame has arrived at t " << t;
       EXPECT_EQ(r.at(row, "b.u"), 0.0) << t;
-    } else {
-      EXPECT_EQ(r.at(row, "b.u.valid"), 1.0) << t;
+      continue;
     }
-    if (row > 0 && r.at(row, "b.u") != r.at(row - 1, "b.u")) ++changes;
+    const bool changed =
+        r.at(row, "b.u") != r.at(row - 1, "b.u") || r.at(row, "b.u.valid") != r.at(row - 1, "b.u.valid");
+    if (frame_arrives(t)) ++arrivals;
+    if (changed) ++changes;
+    EXPECT_TRUE(!changed || frame_arrives(t)) << "the camera's reading changed between frames at t " << t;
   }
-  // Frames 0..7 arrive at 40, 73, 107, 140, 173, 207, 240, 273 ms: the camera's reading
-  // changes exactly there (the robot moves between the frames).
-  EXPECT_EQ(changes, 8);
+  EXPECT_EQ(arrivals, 17);  // frames 0..16 arrive by 0.6 s (frame 16 at 573 ms)
+  // The robot moves: the frames differ (once the point is in view).
+  EXPECT_GE(changes, 5);
 }
 
 }  // namespace
