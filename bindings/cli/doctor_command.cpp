@@ -11,7 +11,7 @@
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/realtime/readiness.hpp>
 
-#include <nlohmann/json.hpp>
+#include <tasc/json.hpp>
 
 #include <cmath>
 #include <iostream>
@@ -115,15 +115,15 @@ int doctor(const DoctorOptions& o) {
 
   const Verdict w = realtime::worst(checks);
   if (o.json) {
-    nlohmann::json j;
+    json::Json j;
     j["verdict"] = realtime::to_string(w);
-    j["checks"] = nlohmann::json::array();
+    j["checks"] = json::Json::array();
     for (const auto& c : checks)
       j["checks"].push_back({{"id", c.id},
                              {"verdict", realtime::to_string(c.verdict)},
                              {"summary", c.summary},
                              {"fix", c.fix}});
-    std::cout << j.dump(2) << "\n";
+    std::cout << json::line(j) << "\n";
   } else {
     std::size_t width = 0;
     for (const auto& c : checks) width = std::max(width, c.id.size());
@@ -148,7 +148,7 @@ void add_doctor_command(CLI::App& app) {
   c->add_option("--can", o->can, "a CAN interface to check (repeatable)");
   c->add_option("--dds-interface", o->dds_interface, "the network interface DDS will use");
   c->add_option("--rate", o->rate, "the control rate the latency is measured at")
-      ->check(number(runtime::limits::rate))
+      ->check(number(loop::limits::rate))
       ->capture_default_str();
   c->add_option("--priority", o->priority, "the SCHED_FIFO priority the loop will ask for (0: none)")
       ->check(integer(0, 99))
@@ -157,7 +157,7 @@ void add_doctor_command(CLI::App& app) {
       ->check(integer(-1, 4095))
       ->capture_default_str();
   c->add_option("--latency-seconds", o->latency_seconds, "how long the wake-up latency is measured")
-      ->check(number(runtime::SettingRange{0, 600, true, "s"}))
+      ->check(number(loop::SettingRange{0, 600, true, "s"}))
       ->capture_default_str();
   c->add_flag("--json", o->json, "the checks as JSON on stdout");
   c->callback([o] {

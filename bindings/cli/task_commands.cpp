@@ -3,6 +3,8 @@
 #include "options.hpp"
 
 #include <tasc/jacobian_check.hpp>
+#include <tasc/json.hpp>
+#include <tasc/names.hpp>
 #include <tasc/task_model.hpp>
 
 #include <cmath>
@@ -14,19 +16,6 @@
 namespace tasc::cli {
 
 namespace {
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      out += '\\', out += c;
-    else if (c == '\n')
-      out += "\\n";
-    else
-      out += c;
-  }
-  return out + "\"";
-}
 
 void print_group(const char* title, std::span<const CoordinateInfo> coords,
                  std::span<const CoordinateGroupInfo> groups) {
@@ -76,7 +65,7 @@ void info(const std::string& name) {
 
 constexpr double kCheckTolerance = 1e-6;
 constexpr long long kMaxCheckPoints = 1'000'000;
-constexpr runtime::SettingRange kToleranceRange{0, 1, true, ""};
+constexpr loop::SettingRange kToleranceRange{0, 1, true, ""};
 
 int check(const std::string& name, int points, std::uint64_t seed, bool json) {
   const TaskModel& task = find_task(name);
@@ -86,15 +75,16 @@ int check(const std::string& name, int points, std::uint64_t seed, bool json) {
   JacobianCheckReport r = check_jacobians(task, s);
   bool ok = r.max_rel_error <= kCheckTolerance;
   if (json) {
-    std::printf(
-        "{\"task\": %s, \"points\": %d, \"seed\": %llu, \"tolerance\": %.1e, \"max_rel_error\": %.3e, "
-        "\"ok\": %s, \"blocks\": {",
-        json_string(r.task).c_str(), r.points, static_cast<unsigned long long>(seed), kCheckTolerance,
-        r.max_rel_error, ok ? "true" : "false");
-    for (size_t i = 0; i < r.blocks.size(); ++i)
-      std::printf("%s%s: %.3e", i ? ", " : "", json_string(r.blocks[i].block).c_str(),
-                  r.blocks[i].max_rel_error);
-    std::printf("}}\n");
+    json::Json blocks = json::Json::object();
+    for (const auto& b : r.blocks) blocks[b.block] = b.max_rel_error;
+    const json::Json o{{"task", r.task},
+                       {"points", r.points},
+                       {"seed", seed},
+                       {"tolerance", kCheckTolerance},
+                       {"max_rel_error", r.max_rel_error},
+                       {"ok", ok},
+                       {"blocks", blocks}};
+    std::printf("%s\n", json::line(o).c_str());
   } else {
     std::printf("task %s: exact Jacobians against central finite differences at %d random configurations\n",
                 r.task.c_str(), r.points);
@@ -108,32 +98,7 @@ int check(const std::string& name, int points, std::uint64_t seed, bool json) {
 
 /// Indices of chi_u named by group or coordinate names ("all" for every coordinate).
 std::vector<int> uncertainty_subset(const TaskInfo& t, const std::vector<std::string>& names) {
-  std::vector<int> subset;
-  for (const auto& n : names) {
-    bool found = false;
-    if (n == "all") {
-      for (size_t i = 0; i < t.uncertainty.size(); ++i) subset.push_back(static_cast<int>(i));
-      found = true;
-    }
-    for (const auto& g : t.uncertainty_groups)
-      if (n == g.name) {
-        for (int j = 0; j < g.size; ++j) subset.push_back(g.offset + j);
-        found = true;
-      }
-    for (size_t i = 0; i < t.uncertainty.size() && !found; ++i)
-      if (n == t.uncertainty[i].name) {
-        subset.push_back(static_cast<int>(i));
-        found = true;
-      }
-    if (!found) {
-      std::string known;
-      for (const auto& g : t.uncertainty_groups) known += std::string(known.empty() ? "" : ", ") + g.name;
-      throw std::invalid_argument("--subset names '" + n +
-                                  "', which is no uncertainty group or coordinate of task '" + t.name +
-                                  "' (groups: " + known + ")");
-    }
-  }
-  return subset;
+  return names::uncertainty_subset(t, names, "--subset");
 }
 
 int observability(const std::string& name, const std::vector<std::string>& names, double tolerance,

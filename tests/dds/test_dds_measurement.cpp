@@ -28,7 +28,7 @@
 #include <vector>
 
 #include "dds_test_network.hpp"
-#include "support/allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 #include "tasc_msgs.h"
 
 namespace {
@@ -346,7 +346,7 @@ TEST(DdsMeasurement, TheBridgeDiagnosticsCarryTheInputCounters) {
   dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
                                                     dds::topic_name(s.network, "diagnostics"),
                                                     dds::TopicQos::diagnostics);
-  runtime::LoopLayout layout;
+  loop::LoopLayout layout;
   layout.task = "demo";
   layout.rate = 1000;
   bridge.begin(layout);
@@ -505,9 +505,9 @@ TEST(DdsMeasurement, SampleDoesNotAllocateWhileSamplesArrive) {
   constexpr int kChanges = 100;
   int changes = 0;
   long reads = 0;
-  tasc::test::AllocationCounts counts;
+  tasc::realtime::AllocationCounts counts;
   {
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     double last = 0;
     const std::int64_t end = realtime::monotonic_ns() + 60'000'000'000;
     while (changes < kChanges && realtime::monotonic_ns() < end) {

@@ -4,7 +4,7 @@
 // validity (stale and future stamps), start/stop with the lifecycle, a source's fault stops
 // the drives, and no allocation in read().
 #include <gtest/gtest.h>
-#include <support/allocation_counter.hpp>
+#include <tasc/realtime/allocation_counter.hpp>
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/sim_backend.hpp>
 
@@ -278,9 +278,9 @@ TEST(Measurements, ReadDoesNotAllocate) {
   const std::vector<double> v{0.1, 0.1};
   ASSERT_TRUE(hw.read(0) && hw.write(0, v));
   bool ok = true;
-  tasc::test::AllocationCounts n;
+  tasc::realtime::AllocationCounts n;
   {
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     for (int k = 1; k <= 100; ++k) {
       ft.readings[2].stamp_ns = k * kMs;
       ok = hw.read(k * kMs) && hw.write(k * kMs, v) && ok;

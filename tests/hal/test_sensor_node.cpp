@@ -6,7 +6,7 @@
 // values invalid or are a fault (quick stop to every drive in that cycle) as configured, and
 // read() does not allocate.
 #include <gtest/gtest.h>
-#include <support/allocation_counter.hpp>
+#include <tasc/realtime/allocation_counter.hpp>
 #include <tasc/hal/canopen/sensor_node.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
 #include <tasc/hal/canopen_backend.hpp>
@@ -424,10 +424,10 @@ TEST(SensorNodeOnTheBus, ReadDoesNotAllocate) {
   c.start();
   for (int k = 0; k < 5; ++k) ASSERT_TRUE(c.cycle());
   bool ok = true;
-  tasc::test::AllocationCounts n;
+  tasc::realtime::AllocationCounts n;
   for (int k = 0; k < 50; ++k) {
     c.clock.sleep_ns(c.period);  // the simulated devices allocate; the hardware must not
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     ok = c.hw.read(c.clock.now) && c.hw.write(c.clock.now, c.v) && ok;
     const auto counts = guard.counts();
     n.allocations += counts.allocations;

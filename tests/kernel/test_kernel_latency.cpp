@@ -5,7 +5,7 @@
 #include <rosta/rosta.hpp>
 #include <tasc/model_history.hpp>
 #include <tasc/task_kernel.hpp>
-#include <tasc/teaching.hpp>
+#include <tasc/sim/teaching.hpp>
 
 #include <algorithm>
 #include <array>
@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "support/allocation_counter.hpp"
+#include <tasc/realtime/allocation_counter.hpp>
 
 namespace {
 
@@ -47,7 +47,7 @@ struct World {
     for (int i = 0; i < Rosta::nq; ++i) q0[i] = Rosta::info().robot[static_cast<size_t>(i)].nominal;
     Eigen::Matrix<double, 6, 1> fa = Eigen::Matrix<double, 6, 1>::Zero();
     fa[5] = -0.005;
-    const auto t = tasc::teach<Rosta>(P, q0, u_true, 0, fa, {0, 1, 2, 3, 4, 5});
+    const auto t = tasc::sim::teach<Rosta>(P, q0, u_true, 0, fa, {0, 1, 2, 3, 4, 5});
     if (!t.ok) throw std::runtime_error("teaching failed");
     q_taught = t.q;
     for (int i = 0; i < ny; ++i) targets[i] = t.z[Rosta::output_measurement[static_cast<size_t>(i)]];
@@ -565,7 +565,7 @@ TEST(KernelLatency, NoAllocationWithAges) {
   without.set_uncertainty_estimate(u);  // the lookups see a moved estimate: H_f in the cycle
   long allocations = 0, faults = 0, stale = 0;
   {
-    tasc::test::AllocationGuard guard;
+    tasc::realtime::AllocationGuard guard;
     for (int c = 0; c < 3000; ++c) {
       in.q[c % 6] += 1e-6 * ((c & 1) ? 1 : -1);
       for (int i = kCamera; i < kCamera + kCameraCount; ++i) {

@@ -1,0 +1,87 @@
+// The simulated closed loop (`tasc run`): the seed's section 1 "Simulations" made real.
+// A compiled task's kernel drives the built-in simulated robot; the sensors are computed
+// from the true robot positions and a true world with small constant unmodelled
+// disturbances in chi_u (the study's "imperfect calibration"); the references are taught
+// in that true world (compute_ref.m).
+//
+// Two ways to run it:
+//   realtime = false (the default of RunSettings, what tests and run_simulation callers get):
+//     the simulated time runs as fast as the machine can compute it, cycle after cycle.
+//   realtime = true (the default of `tasc run`; `tasc run --fast` turns it off): the cycle
+//     runs in the fixed-rate loop of tasc::realtime::PeriodicRunner at `rate` in real time,
+//     with its real-time set-up, overrun policy, watchdog and timing statistics; the time
+//     series goes through the runner's lock-free ring to a non-real-time logging thread.
+#pragma once
+
+#include <tasc/loop/settings.hpp>
+#include <tasc/loop/telemetry.hpp>
+#include <tasc/realtime/periodic_runner.hpp>
+
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace tasc::loop {
+
+/// The timing of a real-time run (RunSettings::realtime).
+struct RealtimeRunSummary {
+  bool enabled = false;  // false: simulated time as fast as possible, nothing below is set
+  realtime::RunnerReport report;
+  /// The non-empty histogram bins: {lower ns, upper ns (exclusive), count}.
+  std::vector<std::array<std::int64_t, 3>> latency_bins, compute_bins;
+  std::uint64_t rows_from_ring = 0;  // time-series rows the logging thread wrote
+};
+
+/// The hardware the loop drove.
+struct HardwareSummary {
+  std::string backend = "sim";          // "sim" or "socketcan"
+  std::string config;                   // the hal configuration file, empty for the built-in one
+  std::vector<double> drive_positions;  // rad, the last reading of every drive (joints, wheels)
+  double start_move_seconds = 0;        // moving the drives to the start pose (real hardware)
+  std::string fault;                    // the hardware's fault at the end, empty if none
+};
+
+struct OutputSummary {
+  std::string name, unit;
+  double reference = 0, final = 0, error = 0, tolerance = 0;
+  bool converged = false;
+  double time_to_converge = -1;  // last time it was outside tolerance (s), -1 if never inside
+};
+
+struct RunResult {
+  std::string task;
+  bool converged = false;
+  double seconds = 0;
+  int cycles = 0;
+  std::vector<OutputSummary> outputs;
+  std::uint32_t faults = 0;
+  double max_loop_residual = 0;        // worst |l| of the kernel's chi_f along the run
+  double max_true_loop_residual = 0;   // worst |l(chi_q, chi_f_true, chi_u_true)| of the simulated world
+  std::vector<std::string> estimated;  // names of the estimated chi_u entries
+  std::vector<double> estimate_final, estimate_true;
+  std::vector<std::string> columns;  // time series, row-major
+  std::vector<double> data;
+  /// Why the run ended as it did, where the table does not say it (e.g. references changed by
+  /// command that conflict with the taught ones); one sentence each.
+  std::vector<std::string> notes;
+  RealtimeRunSummary realtime;  // timing statistics of a real-time run
+  HardwareSummary hardware;
+  size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
+  double at(size_t row, const std::string& column) const;
+  std::vector<double> column(const std::string& name) const;
+};
+
+/// Runs the closed loop of `settings.task`; throws std::invalid_argument on bad settings.
+RunResult run_simulation(const RunSettings& settings);
+
+void write_csv(const RunResult& r, const std::string& path);
+std::string summary_json(const RunResult& r);
+std::string summary_text(const RunResult& r);
+/// The timing block of a real-time run (empty for a fast one): set-up granted, wake-up
+/// latency and compute time (min / median / p99 / p99.9 / max and a coarse histogram),
+/// overruns, missed periods, ring drops, watchdog.
+std::string timing_text(const RunResult& r);
+
+}  // namespace tasc::loop
