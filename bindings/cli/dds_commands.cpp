@@ -5,6 +5,7 @@
 
 #include <tasc/dds/endpoint.hpp>
 #include <tasc/dds/json.hpp>
+#include <tasc/dds/measurement.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 
 #include <unistd.h>
@@ -333,6 +334,20 @@ void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
                  "seconds between diagnostics samples (also sent on every change)")
       ->transform(number(kDiagnosticsPeriod))
       ->capture_default_str();
+}
+
+loop::SourceFactory dds_sensor_sources(const DdsRunOptions& o) {
+  const dds::NetworkSettings network = o.bridge.network;
+  return [network](const hal::SensorConfig& sc) -> std::unique_ptr<hal::MeasurementSource> {
+    if (sc.value_names.empty())
+      throw std::invalid_argument("sensor '" + sc.name + "' (kind dds) lists no values (values: [name, ...])");
+    dds::DdsMeasurementInput::Settings in;
+    in.stream.network = network;
+    in.stream.sensor = sc.name;
+    in.stream.topic = sc.topic;
+    in.stream.values = sc.value_names;
+    return std::make_unique<dds::DdsMeasurementInput>(in);
+  };
 }
 
 std::unique_ptr<dds::DdsBridge> make_dds_bridge(const DdsRunOptions& o) {

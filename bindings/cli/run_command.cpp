@@ -78,6 +78,7 @@ int run(RunOptions& o) {
 #if TASC_CLI_DDS
   const auto bridge = make_dds_bridge(o.dds);
   o.settings.telemetry = bridge.get();
+  o.settings.sensor_sources = dds_sensor_sources(o.dds);
 #endif
   loop::RunResult r = loop::run_simulation(o.settings);
 #if TASC_CLI_DDS

@@ -17,3 +17,17 @@ drives:
   - {name: joint6, coordinate: arm.q6, node_id: 6, gear_ratio: 50}
   - {name: wheel_left, wheel: left, node_id: 7, gear_ratio: 20, max_velocity: 5.0}
   - {name: wheel_right, wheel: right, node_id: 8, gear_ratio: 20, max_velocity: 5.0}
+# The sensors: the simulated world (the kernel process's, tasc::sim), one value per task
+# measurement, named as the task names it. The cart pose (cart.x_r, cart.y_r, cart.psi_r)
+# is bound to no sensor: it is the robot's own coordinates (wheel odometry), read from chi_q.
+sensors:
+  - {name: world, kind: sim}
+measurements:
+  a.force_z: {sensor: world, value: a.force_z}
+  a.torque_x: {sensor: world, value: a.torque_x}
+  a.torque_y: {sensor: world, value: a.torque_y}
+  b.u: {sensor: world, value: b.u}
+  b.v: {sensor: world, value: b.v}
+  c.u: {sensor: world, value: c.u}
+  c.v: {sensor: world, value: c.v}
+  d.range: {sensor: world, value: d.range}

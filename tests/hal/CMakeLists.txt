@@ -41,6 +41,20 @@ tasc_cli_test(run_hal_wrong_drives nonzero
 tasc_cli_test(run_hal_wrong_geometry nonzero
   MATCH "wrong_track\\.yaml:5:1: error: field 'cart\\.track': 0\\.6 m, but the task 'rosta' models 0\\.5 m"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/wrong_track.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+# issue 12: drives and measurements are bound by name; each kind of binding error names
+# file:line and the field.
+tasc_cli_test(run_hal_unknown_coordinate nonzero
+  MATCH "unknown_coordinate\\.yaml:7:1: error: field 'drives\\[2\\]\\.coordinate': 'arm\\.q9' is not a joint coordinate of the task 'rosta' \\(joints: arm\\.q1, "
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_coordinate.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_unbound_measurement nonzero
+  MATCH "unbound_measurement\\.yaml:[0-9]+:1: error: field 'measurements': the task's measurement 'd\\.range' is not bound to a sensor value"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unbound_measurement.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_unknown_measurement nonzero
+  MATCH "unknown_measurement\\.yaml:17:1: error: field 'measurements\\.a\\.force_w': 'a\\.force_w' is not a measurement of the task 'rosta' \\(measurements: a\\.force_z, "
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_measurement.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_unknown_sensor nonzero
+  MATCH "unknown_sensor\\.yaml:19:[0-9]+: .*'ft'"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_sensor.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_parse_error nonzero MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_field.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_rate_mismatch nonzero

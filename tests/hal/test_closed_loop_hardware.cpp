@@ -19,6 +19,16 @@ using tasc::loop::RunResult;
 using tasc::loop::RunSettings;
 using Rosta = tasc::tasks::rosta::Task;
 
+/// A test's own backend in the built-in sim's place: drives in task order, every measurement
+/// from the simulated world.
+tasc::loop::BoundHardware built_in(std::unique_ptr<tasc::hal::RobotHardware> hw) {
+  tasc::loop::BoundHardware b;
+  for (int j = 0; j < hw->drive_count(); ++j) b.drive_of_actuator.push_back(j);
+  b.hw = std::move(hw);
+  b.built_in = true;
+  return b;
+}
+
 TEST(ClosedLoopHardware, SimFromAHalFileIsTheBuiltInSim) {
   RunSettings s;
   s.seconds = 5;  // converged after ~3 s
@@ -61,9 +71,30 @@ class HangingSim : public tasc::hal::SimBackend {
   }
 };
 
-std::unique_ptr<tasc::hal::RobotHardware> open_hanging(const RunSettings&, const RobotLayout& l) {
-  return std::make_unique<HangingSim>(tasc::hal::SimulatedRobotConfig{
-      .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track});
+tasc::loop::BoundHardware open_hanging(const RunSettings&, const RobotLayout& l) {
+  return built_in(std::make_unique<HangingSim>(tasc::hal::SimulatedRobotConfig{
+      .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track}));
+}
+
+// Drives are bound to the task's coordinates by name, never by order: the joints listed in
+// another order (and the measurements too) give the same run, bit for bit; the hardware's
+// drive positions come back in the file's order (joints as listed, then the wheels).
+TEST(ClosedLoopHardware, DrivesAreBoundByNameNotByOrder) {
+  RunSettings s;
+  s.seconds = 5;
+  const RunResult builtin = tasc::loop::run_simulation(s);
+  s.hal_config = std::string(TASC_SOURCE_DIR) + "/tests/hal/configs/shuffled_drives.yaml";
+  const RunResult file = tasc::loop::run_simulation(s);
+  ASSERT_EQ(file.outputs.size(), builtin.outputs.size());
+  for (size_t i = 0; i < file.outputs.size(); ++i)
+    EXPECT_EQ(file.outputs[i].final, builtin.outputs[i].final) << file.outputs[i].name;
+  EXPECT_TRUE(file.converged);
+  // The file: joint4, joint1, joint6, joint3, joint2, joint5, then left and right wheel.
+  const size_t task_joint_of_drive[8] = {3, 0, 5, 2, 1, 4, 6, 7};
+  ASSERT_EQ(file.hardware.drive_positions.size(), 8u);
+  for (size_t d = 0; d < 8; ++d)
+    EXPECT_EQ(file.hardware.drive_positions[d], builtin.hardware.drive_positions[task_joint_of_drive[d]]) << d;
+  EXPECT_EQ(file.data, builtin.data);  // the whole time series
 }
 
 TEST(ClosedLoopHardware, WatchdogZeroIsTheHardwaresStopRequest) {
@@ -110,9 +141,9 @@ class BusLikeSim : public tasc::hal::SimBackend {
   }
 };
 
-std::unique_ptr<tasc::hal::RobotHardware> open_bus_like(const RunSettings&, const RobotLayout& l) {
-  return std::make_unique<BusLikeSim>(tasc::hal::SimulatedRobotConfig{
-      .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track});
+tasc::loop::BoundHardware open_bus_like(const RunSettings&, const RobotLayout& l) {
+  return built_in(std::make_unique<BusLikeSim>(tasc::hal::SimulatedRobotConfig{
+      .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track}));
 }
 
 // issue 11: the bus fell silent between the start phase and the first real-time cycle (the

@@ -32,3 +32,16 @@ drives:
   - {name: joint6, coordinate: arm.q6, node_id: 6, gear_ratio: 50}
   - {name: wheel_left, wheel: left, node_id: 7, gear_ratio: 20, max_velocity: 5.0}
   - {name: wheel_right, wheel: right, node_id: 8, gear_ratio: 20, max_velocity: 5.0}
+# The sensors: the simulated world in the kernel process, computed from the positions read
+# over CAN (the cart pose is wheel odometry, read from chi_q).
+sensors:
+  - {name: world, kind: sim}
+measurements:
+  a.force_z: {sensor: world, value: a.force_z}
+  a.torque_x: {sensor: world, value: a.torque_x}
+  a.torque_y: {sensor: world, value: a.torque_y}
+  b.u: {sensor: world, value: b.u}
+  b.v: {sensor: world, value: b.v}
+  c.u: {sensor: world, value: c.u}
+  c.v: {sensor: world, value: c.v}
+  d.range: {sensor: world, value: d.range}

@@ -1,9 +1,11 @@
-#include <tasc/hal/canopen_backend.hpp>
+#include <tasc/hal/backend_factory.hpp>
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/sim_backend.hpp>
 #include <tasc/loop/hardware_setup.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -14,14 +16,34 @@ std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& l) {
       .joints = l.joints, .cart = l.cart, .wheel_radius = l.wheel_radius, .track = l.track});
 }
 
-std::unique_ptr<hal::RobotHardware> open_hardware(const RunSettings& s, const RobotLayout& l) {
-  if (s.hal_config.empty()) return simulated_hardware(l);
+namespace {
+
+std::string list(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+}  // namespace
+
+BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
+  const SourceFactory& external = s.sensor_sources;
+  BoundHardware b;
+  const int na = l.joints + (l.cart ? 2 : 0);
+  if (s.hal_config.empty()) {
+    b.hw = simulated_hardware(l);
+    b.drive_of_actuator.resize(static_cast<size_t>(na));
+    std::iota(b.drive_of_actuator.begin(), b.drive_of_actuator.end(), 0);
+    b.built_in = true;
+    return b;
+  }
   hal::HalConfig c;
   try {
     c = hal::load_hal_config(s.hal_config);
   } catch (const hal::ConfigError& e) {
     throw std::invalid_argument(e.what());
   }
+  b.config = s.hal_config;
   const auto fail = [&](const std::string& field, const std::string& what) {
     throw std::invalid_argument(c.error_prefix(field) + what);
   };
@@ -51,10 +73,63 @@ std::unique_ptr<hal::RobotHardware> open_hardware(const RunSettings& s, const Ro
         << " Hz) is the control period, but the run's rate is " << s.rate << " Hz (--rate)";
       fail("canopen.sync_period_ms", w.str());
     }
-    if (!s.realtime)
-      fail("backend", "socketcan runs on the bus's clock: it needs real-time pacing (no --fast)");
+    if (!s.realtime) fail("backend", "socketcan runs on the bus's clock: it needs real-time pacing (no --fast)");
   }
-  return hal::make_hardware(c);
+  // Drives by name: every drive names a task coordinate (or a wheel), every task joint has one.
+  for (const auto& d : c.drives) {
+    if (d.kind != hal::DriveKind::joint) continue;
+    if (std::find(l.joint_coordinates.begin(), l.joint_coordinates.end(), d.coordinate) == l.joint_coordinates.end())
+      fail(d.field + ".coordinate", "'" + d.coordinate + "' is not a joint coordinate of the task '" + l.task +
+                                        "' (joints: " + list(l.joint_coordinates) + ")");
+  }
+  for (const auto& name : l.joint_coordinates) {
+    const int d = c.drive_of_coordinate(name);
+    if (d < 0) fail("drives", "no drive drives the task's joint '" + name + "' (coordinate: " + name + ")");
+    b.drive_of_actuator.push_back(d);
+  }
+  if (l.cart) {
+    b.drive_of_actuator.push_back(c.joint_count());      // the left wheel (the configuration's order)
+    b.drive_of_actuator.push_back(c.joint_count() + 1);  // the right wheel
+  }
+  // Measurements by name: each bound one is the task's, each sensor measurement of the task is bound.
+  for (const auto& m : c.measurements)
+    if (std::find(l.measurements.begin(), l.measurements.end(), m.measurement) == l.measurements.end())
+      fail("measurements." + m.measurement, "'" + m.measurement + "' is not a measurement of the task '" + l.task +
+                                                "' (measurements: " + list(l.measurements) + ")");
+  for (size_t i = 0; i < l.measurements.size(); ++i) {
+    const auto& name = l.measurements[i];
+    const bool bound = std::any_of(c.measurements.begin(), c.measurements.end(),
+                                   [&](const auto& m) { return m.measurement == name; });
+    if (!bound && !l.robot_measurement[i])
+      fail("measurements", "the task's measurement '" + name +
+                               "' is not bound to a sensor value (measurements: {" + name +
+                               ": {sensor: ..., value: ...}})");
+  }
+  // The sources hal does not make: dds through `external`, sim by the loop (the world).
+  std::vector<std::unique_ptr<hal::MeasurementSource>> made;
+  for (size_t i = 0; i < c.sensors.size(); ++i) {
+    const auto& sc = c.sensors[i];
+    const std::string field = "sensors[" + std::to_string(i) + "]";
+    if (sc.kind == hal::SensorKind::sim) {  // also on a bus: simulated sensors, real drives
+      b.world_sensors.push_back(sc.name);
+    } else if (sc.kind == hal::SensorKind::dds) {
+      if (!external)
+        fail(field, "sensor '" + sc.name + "' (kind dds) needs the DDS measurement input, which this build of " +
+                        "tasc does not have (tasc-static has no DDS)");
+      try {
+        made.push_back(external(sc));
+      } catch (const std::invalid_argument& e) {
+        fail(field, e.what());
+      }
+    }
+  }
+  b.bindings = c.measurement_bindings();
+  b.hw = hal::make_hardware(c);
+  for (auto& src : made) {
+    std::string error;
+    if (!b.hw->add_source(std::move(src), error)) throw std::invalid_argument(c.source + ": " + error);
+  }
+  return b;
 }
 
 }  // namespace tasc::loop

@@ -10,6 +10,7 @@
 #include <tasc/loop/core.hpp>
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,7 +29,45 @@ RobotLayout LoopCore<Task>::layout() {
     rl.wheel_radius = Task::wheel_radius(P);
     rl.track = Task::track(P);
   }
+  const auto& info = Task::info();
+  for (int j = 0; j < nq; ++j)
+    if (!TaskController<Task>::is_cart_coordinate(j)) rl.joint_coordinates.emplace_back(info.robot[static_cast<size_t>(j)].name);
+  for (int i = 0; i < nz; ++i) {
+    rl.measurements.emplace_back(info.measurements[static_cast<size_t>(i)].name);
+    rl.robot_measurement.push_back(Task::measurement_robot_coordinate[static_cast<size_t>(i)] >= 0);
+  }
   return rl;
+}
+
+/// The world's sources (the built-in sim: every measurement; a configuration: its `kind: sim`
+/// sensors), then the bindings; every task measurement gets its channel, or reads its robot
+/// coordinate from chi_q.
+template <class Task>
+void LoopCore<Task>::bind_sensors(const BoundHardware& b) {
+  std::vector<hal::MeasurementBinding> bindings = b.bindings;
+  std::vector<std::string> names = b.world_sensors;
+  const auto& info = Task::info();
+  if (b.built_in) {
+    names = {"world"};
+    for (int i = 0; i < nz; ++i) {
+      const std::string m = info.measurements[static_cast<size_t>(i)].name;
+      bindings.push_back(hal::MeasurementBinding{m, "world", m, 0, "the built-in sim backend", "measurements." + m});
+    }
+  }
+  std::string error;
+  for (const auto& n : names) {
+    world_sources.push_back(std::make_unique<sim::WorldSource<Task>>(*world, *hw, n, &drive_of));
+    world_sources.back()->arm(false);  // from the loop's first cycle on (build())
+    if (!hw->add_source(*world_sources.back(), error)) throw std::invalid_argument("run: " + error);
+  }
+  if (!hw->bind_measurements(bindings, error)) throw std::invalid_argument(error);
+  for (int i = 0; i < nz; ++i) {
+    channel[static_cast<size_t>(i)] = hw->measurement_index(info.measurements[static_cast<size_t>(i)].name);
+    last_stamp[static_cast<size_t>(i)] = std::numeric_limits<std::int64_t>::min();
+    if (channel[static_cast<size_t>(i)] < 0 && Task::measurement_robot_coordinate[static_cast<size_t>(i)] < 0)
+      throw std::invalid_argument(std::string("run: the task's measurement '") +
+                                  info.measurements[static_cast<size_t>(i)].name + "' is bound to no sensor");
+  }
 }
 
 /// Opens, configures and activates the hardware and brings it to the start pose: a
@@ -39,9 +78,18 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
                                     const typename Kernel::Settings& ks) {
   const RobotLayout rl = layout();
   // Without a loader only the built-in simulation (and no yaml or bus code is linked).
-  hw = open ? open(s, rl)
-            : std::make_unique<hal::SimBackend>(hal::SimulatedRobotConfig{
-                  .joints = rl.joints, .cart = rl.cart, .wheel_radius = rl.wheel_radius, .track = rl.track});
+  BoundHardware b;
+  if (open) {
+    b = open(s, rl);
+  } else {
+    b.hw = std::make_unique<hal::SimBackend>(hal::SimulatedRobotConfig{
+        .joints = rl.joints, .cart = rl.cart, .wheel_radius = rl.wheel_radius, .track = rl.track});
+    for (int j = 0; j < na; ++j) b.drive_of_actuator.push_back(j);
+    b.built_in = true;
+  }
+  hw = std::move(b.hw);
+  drive_of = b.drive_of_actuator;
+  bind_sensors(b);
   result.hardware.config = s.hal_config;
   monotonic = hw->needs_monotonic_time();
   result.hardware.backend = monotonic ? "socketcan" : "sim";
@@ -61,15 +109,16 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
   };
   last_write_ns = t0;  // activate() cycled until now
   if (!hw->read(t0)) fail(t0, "run: hardware: " + hw->fault().text());
-  std::vector<double> target(static_cast<size_t>(nd), 0.0);
+  std::vector<double> target(static_cast<size_t>(nd), 0.0);  // by drive
   const std::vector<int>& free = world->free();
-  for (size_t k = 0; k < free.size(); ++k) target[k] = q_start[free[k]];
+  const auto drive = [&](std::size_t actuator) { return static_cast<size_t>(drive_of[actuator]); };
+  for (size_t k = 0; k < free.size(); ++k) target[drive(k)] = q_start[free[k]];
   if (!hw->set_initial_positions(target)) {
     for (int j = static_cast<int>(free.size()); j < nd; ++j)  // the wheels stay where they are
-      target[static_cast<size_t>(j)] = hw->drive(j).position;
+      target[drive(static_cast<size_t>(j))] = hw->drive(drive_of[static_cast<size_t>(j)]).position;
     hal::MoveSettings m;
     m.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
-    for (int j = 0; j < nd; ++j) m.max_velocity[static_cast<size_t>(j)] = 0.5 * ks.max_velocity[j];
+    for (int j = 0; j < nd; ++j) m.max_velocity[drive(static_cast<size_t>(j))] = 0.5 * ks.max_velocity[j];
     std::string error;
     if (!hal::move_drives_to(*hw, clock, target, m, error, &last_write_ns))
       throw std::runtime_error("run: moving to the start pose: " + error);  // it wrote zero / quick stop

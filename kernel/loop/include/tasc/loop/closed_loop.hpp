@@ -117,7 +117,7 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
 
   if (before_hardware) before_hardware(*this);
   start_hardware(open, q_start, ks);
-  q = sim::chi_q_from_hardware<Task>(*hw, world->free());
+  q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);
   if (!world->measure_now(q, in.z, in.valid))
     throw std::runtime_error("run: the true features cannot be computed");
   VectorF f_guess = world->true_features();
@@ -127,6 +127,8 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
   if (!kernel->start(q, f_guess, targets))
     throw std::runtime_error("run: the kernel cannot resolve chi_f at the start");
   kernel->references().set_target(targets);
+  // The world measures from the first cycle on; on a bus its time starts now.
+  for (auto& w : world_sources) w->arm(monotonic ? clock.now_ns() : std::int64_t{0});
   started = true;
   if (model_check) model_check->set_start(q, kernel->feature_estimate(), kernel->uncertainty_estimate());
 }

@@ -20,6 +20,7 @@
 #include <tasc/loop/telemetry.hpp>
 #include <tasc/realtime/periodic_runner.hpp>
 #include <tasc/sim/world.hpp>
+#include <tasc/sim/world_source.hpp>
 #include <tasc/task_kernel.hpp>
 
 #include <array>
@@ -51,7 +52,7 @@ struct LoopCore {
   /// The longest stall of the loop the kernel integrates over (s); a longer one is a fault.
   static constexpr double kMaxStallSeconds = 1.0;
   /// Opens the hardware for the run; nullptr: only the built-in sim backend.
-  using OpenHardware = std::unique_ptr<hal::RobotHardware> (*)(const RunSettings&, const RobotLayout&);
+  using OpenHardware = BoundHardware (*)(const RunSettings&, const RobotLayout&);
   using Values = std::array<double, kMaxColumns>;
 
   /// The runner's record of a cycle (run_realtime: through its ring to the logging thread).
@@ -78,7 +79,6 @@ struct LoopCore {
   std::unique_ptr<Kernel> kernel;
   bool started = false;  // the kernel has started (the construction is complete)
   typename Kernel::Inputs in;
-  sim::Readings<Task> readings;  // this cycle's sensor readings, with their capture stamps
   VectorA cmd = VectorA::Zero();
   VectorQ q;
   typename Task::VectorL l;
@@ -94,7 +94,15 @@ struct LoopCore {
   std::int64_t now_ns = 0;         // the time of this cycle's read, for its write
   std::int64_t last_write_ns = 0;  // the start phase's last hardware write (CLOCK_MONOTONIC; a bus)
   std::vector<double> drive_cmd;
+  std::vector<int> drive_of;  // the drive of each actuator (bound by name)
+  std::vector<std::unique_ptr<sim::WorldSource<Task>>> world_sources;  // the world behind the hardware
+  /// Each measurement's hardware channel (hal::RobotHardware::measurement_index), -1: a robot
+  /// coordinate read from chi_q (not bound); the last capture stamp seen (new sample or held).
+  std::array<int, nz> channel{};
+  std::array<std::int64_t, nz> last_stamp{};
   static RobotLayout layout();
+  /// Adds the world's sources, binds the measurements and checks that each is there (not real-time).
+  void bind_sensors(const BoundHardware& b);
   /// The hardware's time of the simulated time t (the sim backend advances by differences).
   static std::int64_t sim_time_ns(double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
   void start_hardware(OpenHardware open, const VectorQ& q_start, const typename Kernel::Settings& ks);

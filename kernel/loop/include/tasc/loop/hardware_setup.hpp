@@ -1,33 +1,60 @@
-// The robot hardware a closed loop drives: the built-in `sim` backend for the task's robot,
-// or the one a hal configuration file names (`tasc run --hal robot.yaml`), checked against
-// what the task needs. Not real-time: called once before the loop starts.
+// The robot hardware a closed loop drives and how the task is bound to it: the built-in
+// `sim` backend for the task's robot, or the one a hal configuration file names
+// (`tasc run --hal robot.yaml`), checked against what the task needs. Drives are bound to
+// the task's coordinates by name (`coordinate: arm.q3`, `wheel: left`), measurements to
+// sensor values by name (`measurements:`), never by order. Not real-time: called once
+// before the loop starts.
 #pragma once
 
+#include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/hardware.hpp>
+#include <tasc/hal/measurement.hpp>
 
+#include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "simulation.hpp"
 
 namespace tasc::loop {
 
-/// What the task's robot is made of (from the compiled task).
+/// What the task's robot is made of and what it measures (from the compiled task).
 struct RobotLayout {
   std::string task;
   int joints = 0;
   bool cart = false;  // a differential-drive cart: two wheel drives after the joints
   double wheel_radius = 0, track = 0;
+  std::vector<std::string> joint_coordinates;  // the non-cart robot coordinates, in actuator order
+  std::vector<std::string> measurements;       // the task's measurement names
+  std::vector<bool> robot_measurement;         // a robot coordinate (the cart pose): from chi_q unless bound
+};
+
+/// The hardware of a run and how the task is bound to it.
+struct BoundHardware {
+  std::unique_ptr<hal::RobotHardware> hw;
+  /// Actuator j (the task's joints in order, then the left and the right wheel) -> drive index.
+  std::vector<int> drive_of_actuator;
+  /// The configuration's `kind: sim` sensors: the loop's simulated world provides each.
+  std::vector<std::string> world_sensors;
+  /// The measurements section, bound once every source is added (RobotHardware::bind_measurements).
+  std::vector<hal::MeasurementBinding> bindings;
+  /// No configuration: the built-in sim backend, every measurement from the world.
+  bool built_in = false;
+  std::string config;  // the file
 };
 
 /// The built-in simulated robot of the layout (the default of `tasc run`).
 std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& layout);
 
-/// settings.hal_config empty: simulated_hardware(layout). Otherwise the backend the file
-/// names; throws std::invalid_argument "file:line:1: error: field 'f': ..." when the file
-/// is wrong or does not fit the task (joint and wheel drives, cart geometry, SYNC period
-/// versus settings.rate, socketcan without real-time pacing), and the bus's error when it
-/// cannot be opened.
-std::unique_ptr<hal::RobotHardware> open_hardware(const RunSettings& settings, const RobotLayout& layout);
+/// settings.hal_config empty: simulated_hardware(layout), built_in. Otherwise the backend
+/// the file names, with its CANopen sensor nodes and (through `external`) its DDS inputs
+/// added (settings.sensor_sources); throws std::invalid_argument "file:line:1: error: field 'f': ..." when the file is
+/// wrong or does not fit the task (a drive for a coordinate the task does not have, a task
+/// joint no drive drives, a wheel missing, the cart geometry, a measurement the task does not
+/// have, a sensor measurement of the task that is not bound, the SYNC period versus
+/// settings.rate, socketcan without real-time pacing, a dds sensor without settings.sensor_sources), and
+/// the bus's error when it cannot be opened.
+BoundHardware open_hardware(const RunSettings& settings, const RobotLayout& layout);
 
 }  // namespace tasc::loop

@@ -1,7 +1,9 @@
 // The loop's one job here: the phases of one cycle, the same for a simulation and a bus.
 //   read     RobotHardware::read(now) (a simulation integrates the time since the last
-//            cycle), then chi_q from the drives and the cart pose, and the simulated world's
-//            sensor readings there (blackouts, sensor timing)
+//            cycle; every measurement source is sampled: CANopen sensor nodes, DDS inputs, the
+//            simulated world), then chi_q from the drives (bound by name) and the cart pose,
+//            and z from the bound measurements with their ages and whether each is a new
+//            sample; a measurement that is a robot coordinate and bound to no sensor reads chi_q
 //   control  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping
 //   write    RobotHardware::write(now, commands) (zero after a runner fault or unless running)
 // Real-time: no allocation, lock or blocking.
@@ -19,13 +21,27 @@ namespace tasc::loop {
 /// command up to it), then drives and sensors are read at time t. False if the
 /// hardware read failed (hw_ok) or the true features cannot be computed.
 template <class Task>
-bool LoopCore<Task>::read(double t, std::int64_t now) {
+bool LoopCore<Task>::read(double /*t*/, std::int64_t now) {
   now_ns = now;
   hw_ok = hw->read(now);
-  q = sim::chi_q_from_hardware<Task>(*hw, world->free());
-  if (!world->measure(q, t, now, readings)) return false;  // blackouts and sensor timing applied
-  in.z = readings.z;
-  in.valid = readings.valid;
+  q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);
+  for (const auto& w : world_sources)
+    if (!w->last_ok()) return false;  // the true features cannot be computed
+  for (int i = 0; i < nz; ++i) {
+    const auto k = static_cast<size_t>(i);
+    if (channel[k] < 0) {  // a robot coordinate bound to no sensor: chi_q
+      in.z[i] = q[Task::measurement_robot_coordinate[k]];
+      in.valid[k] = true, in.age[k] = 0, in.fresh[k] = true;
+      continue;
+    }
+    const hal::MeasurementReading r = hw->measurement(channel[k]);
+    in.valid[k] = r.valid;
+    in.z[i] = r.valid ? r.value : 0.0;
+    // A stamp within the hardware's tolerance ahead of now (clock granularity) is age 0.
+    in.age[k] = r.valid ? std::max<double>(0.0, static_cast<double>(hw->measurement_age_ns(channel[k])) * 1e-9) : 0.0;
+    in.fresh[k] = r.stamp_ns != last_stamp[k];
+    last_stamp[k] = r.stamp_ns;
+  }
   in.q = q;
   return hw_ok;
 }
@@ -36,8 +52,10 @@ void LoopCore<Task>::control(double t, double step_dt) {
   result.faults |= report.faults;
   last_faults = report.faults;
   result.max_loop_residual = std::max(result.max_loop_residual, report.resolution.residual);
-  Task::loop_constraints(P, q, world->true_features(), world->true_uncertainty(), l);
-  result.max_true_loop_residual = std::max(result.max_true_loop_residual, l.cwiseAbs().maxCoeff());
+  if (!world_sources.empty()) {  // the truth is known only when the world measures
+    Task::loop_constraints(P, q, world->true_features(), world->true_uncertainty(), l);
+    result.max_true_loop_residual = std::max(result.max_true_loop_residual, l.cwiseAbs().maxCoeff());
+  }
   const auto& info = Task::info();
   for (int i = 0; i < ny; ++i) {
     const int m = Task::output_measurement[static_cast<size_t>(i)];
@@ -53,7 +71,7 @@ void LoopCore<Task>::control(double t, double step_dt) {
 template <class Task>
 bool LoopCore<Task>::write(bool zero) {
   if (zero || mode != LoopMode::run) cmd.setZero();
-  for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(j)] = cmd[j];
+  for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(drive_of[static_cast<size_t>(j)])] = cmd[j];
   return hw->write(now_ns, drive_cmd);
 }
 

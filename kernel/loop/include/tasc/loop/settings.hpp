@@ -3,12 +3,16 @@
 // `tasc run`'s options, Python's tasc.run(), the C API's runs.
 #pragma once
 
+#include <tasc/hal/hal_config.hpp>
+#include <tasc/hal/measurement.hpp>
 #include <tasc/loop/telemetry.hpp>
 #include <tasc/realtime/periodic_runner.hpp>
 #include <tasc/sim/world_settings.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -16,6 +20,11 @@ namespace tasc::loop {
 
 /// Sensors that cannot see for a while (names or prefixes, [from, to) s).
 using Blackout = sim::Blackout;
+
+/// Makes the source of a configured sensor that is neither CANopen (hal makes those) nor the
+/// simulated world (the loop makes that): `kind: dds`, by the faces that link DDS
+/// (bindings/dds). Throws std::invalid_argument naming what is wrong.
+using SourceFactory = std::function<std::unique_ptr<hal::MeasurementSource>(const hal::SensorConfig&)>;
 
 struct RunSettings {
   std::string task = "rosta";
@@ -45,6 +54,7 @@ struct RunSettings {
 
   // ----- outside the loop (real-time runs only) ---------------------------------------------
   LoopTelemetry* telemetry = nullptr;  // state out, commands in (the DDS bridge); not owned
+  SourceFactory sensor_sources;        // the hal configuration's `kind: dds` sensors (empty: none can be made)
 };
 
 /// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
