@@ -22,8 +22,7 @@ std::string in_quotes(const std::string& s) {
 }
 
 /// "" or the error of one number of `range` given as `text` (for NAME=VALUE: in `whole`).
-std::string number_error(const std::string& text, const loop::SettingRange& range,
-                         const std::string& whole) {
+std::string number_error(const std::string& text, const loop::SettingRange& range, const std::string& whole) {
   const std::optional<double> v = parse_double(text);
   const std::string in = whole == text ? "" : " in " + in_quotes(whole);
   if (!v) return "expected a number, got " + in_quotes(text) + in;

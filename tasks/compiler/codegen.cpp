@@ -168,7 +168,8 @@ class Generator {
     h << "}};\n";
     h << "  /// For each measurement, the robot coordinate it reads directly (its expression is that\n"
       << "  /// coordinate, e.g. the cart pose of eq. (14), read from chi_q), -1: a sensor's.\n"
-      << "  static constexpr std::array<int, " << s_.measurements.size() << "> measurement_robot_coordinate{{";
+      << "  static constexpr std::array<int, " << s_.measurements.size()
+      << "> measurement_robot_coordinate{{";
     for (size_t j = 0; j < s_.measurements.size(); ++j) {
       const Expr& e = *s_.measurements[j].expr;
       const bool direct = e.op == Expr::Op::Var && e.var.kind == VarKind::Robot;

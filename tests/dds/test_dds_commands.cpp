@@ -215,7 +215,7 @@ TEST(DdsCommands, AParameterOutsideAFiniteRangeNeverReachesTheLoop) {
 
 // The task's model, asked directly: the start state of RoSta.
 std::unique_ptr<loop::ParameterModelCheck<Rosta>> rosta_check(std::vector<double>& values,
-                                                                 std::vector<std::string>& names) {
+                                                              std::vector<std::string>& names) {
   using Kernel = TaskKernel<Rosta>;
   const auto& info = Rosta::info();
   Rosta::VectorQ q;

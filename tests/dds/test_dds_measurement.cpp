@@ -27,8 +27,8 @@
 #include <thread>
 #include <vector>
 
-#include "dds_test_network.hpp"
 #include <tasc/realtime/allocation_counter.hpp>
+#include "dds_test_network.hpp"
 #include "tasc_msgs.h"
 
 namespace {

@@ -4,9 +4,9 @@
 // validity (stale and future stamps), start/stop with the lifecycle, a source's fault stops
 // the drives, and no allocation in read().
 #include <gtest/gtest.h>
-#include <tasc/realtime/allocation_counter.hpp>
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/sim_backend.hpp>
+#include <tasc/realtime/allocation_counter.hpp>
 
 #include <array>
 #include <cmath>

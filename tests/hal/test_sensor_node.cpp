@@ -6,10 +6,10 @@
 // values invalid or are a fault (quick stop to every drive in that cycle) as configured, and
 // read() does not allocate.
 #include <gtest/gtest.h>
-#include <tasc/realtime/allocation_counter.hpp>
 #include <tasc/hal/canopen/sensor_node.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
 #include <tasc/hal/canopen_backend.hpp>
+#include <tasc/realtime/allocation_counter.hpp>
 
 #include <bit>
 #include <cmath>

@@ -4,8 +4,8 @@
 #include <gtest/gtest.h>
 #include <rosta/rosta.hpp>
 #include <tasc/model_history.hpp>
-#include <tasc/task_kernel.hpp>
 #include <tasc/sim/teaching.hpp>
+#include <tasc/task_kernel.hpp>
 
 #include <algorithm>
 #include <array>

@@ -151,8 +151,7 @@ TEST(ClosedLoop, BadSettingsAreClearErrors) {
 }
 
 /// The message of validate(s, names), or "valid".
-std::string invalid(const RunSettings& s,
-                    tasc::loop::SettingNames names = tasc::loop::SettingNames::fields) {
+std::string invalid(const RunSettings& s, tasc::loop::SettingNames names = tasc::loop::SettingNames::fields) {
   try {
     tasc::loop::validate(s, names);
   } catch (const std::invalid_argument& e) {

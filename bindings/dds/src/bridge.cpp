@@ -315,10 +315,10 @@ struct DdsBridge::Impl {
     for (size_t i = 0; i < fault_codes.size(); ++i)
       faults.push_back({const_cast<char*>(fault_nodes[i].c_str()), fault_codes[i],
                         const_cast<char*>(fault_texts[i].c_str())});
-    const std::string drive_state = (kernel_faults || last.timing.faults)         ? "zero (fault)"
+    const std::string drive_state = (kernel_faults || last.timing.faults)      ? "zero (fault)"
                                     : mode == loop::LoopMode::hold             ? "zero (hold)"
                                     : mode == loop::LoopMode::stop || finished ? "zero (stop)"
-                                                                                  : "enabled";
+                                                                               : "enabled";
     std::vector<tasc_msgs_msg_dds__DriveState_> drives;
     for (const auto& a : layout.actuators)
       drives.push_back({const_cast<char*>(a.c_str()), const_cast<char*>(drive_state.c_str())});
