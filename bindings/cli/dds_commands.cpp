@@ -340,7 +340,8 @@ loop::SourceFactory dds_sensor_sources(const DdsRunOptions& o) {
   const dds::NetworkSettings network = o.bridge.network;
   return [network](const hal::SensorConfig& sc) -> std::unique_ptr<hal::MeasurementSource> {
     if (sc.value_names.empty())
-      throw std::invalid_argument("sensor '" + sc.name + "' (kind dds) lists no values (values: [name, ...])");
+      throw std::invalid_argument("sensor '" + sc.name +
+                                  "' (kind dds) lists no values (values: [name, ...])");
     dds::DdsMeasurementInput::Settings in;
     in.stream.network = network;
     in.stream.sensor = sc.name;

@@ -93,7 +93,8 @@ TEST(ClosedLoopHardware, DrivesAreBoundByNameNotByOrder) {
   const size_t task_joint_of_drive[8] = {3, 0, 5, 2, 1, 4, 6, 7};
   ASSERT_EQ(file.hardware.drive_positions.size(), 8u);
   for (size_t d = 0; d < 8; ++d)
-    EXPECT_EQ(file.hardware.drive_positions[d], builtin.hardware.drive_positions[task_joint_of_drive[d]]) << d;
+    EXPECT_EQ(file.hardware.drive_positions[d], builtin.hardware.drive_positions[task_joint_of_drive[d]])
+        << d;
   EXPECT_EQ(file.data, builtin.data);  // the whole time series
 }
 

@@ -73,14 +73,16 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
         << " Hz) is the control period, but the run's rate is " << s.rate << " Hz (--rate)";
       fail("canopen.sync_period_ms", w.str());
     }
-    if (!s.realtime) fail("backend", "socketcan runs on the bus's clock: it needs real-time pacing (no --fast)");
+    if (!s.realtime)
+      fail("backend", "socketcan runs on the bus's clock: it needs real-time pacing (no --fast)");
   }
   // Drives by name: every drive names a task coordinate (or a wheel), every task joint has one.
   for (const auto& d : c.drives) {
     if (d.kind != hal::DriveKind::joint) continue;
-    if (std::find(l.joint_coordinates.begin(), l.joint_coordinates.end(), d.coordinate) == l.joint_coordinates.end())
-      fail(d.field + ".coordinate", "'" + d.coordinate + "' is not a joint coordinate of the task '" + l.task +
-                                        "' (joints: " + list(l.joint_coordinates) + ")");
+    if (std::find(l.joint_coordinates.begin(), l.joint_coordinates.end(), d.coordinate) ==
+        l.joint_coordinates.end())
+      fail(d.field + ".coordinate", "'" + d.coordinate + "' is not a joint coordinate of the task '" +
+                                        l.task + "' (joints: " + list(l.joint_coordinates) + ")");
   }
   for (const auto& name : l.joint_coordinates) {
     const int d = c.drive_of_coordinate(name);
@@ -94,8 +96,8 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
   // Measurements by name: each bound one is the task's, each sensor measurement of the task is bound.
   for (const auto& m : c.measurements)
     if (std::find(l.measurements.begin(), l.measurements.end(), m.measurement) == l.measurements.end())
-      fail("measurements." + m.measurement, "'" + m.measurement + "' is not a measurement of the task '" + l.task +
-                                                "' (measurements: " + list(l.measurements) + ")");
+      fail("measurements." + m.measurement, "'" + m.measurement + "' is not a measurement of the task '" +
+                                                l.task + "' (measurements: " + list(l.measurements) + ")");
   for (size_t i = 0; i < l.measurements.size(); ++i) {
     const auto& name = l.measurements[i];
     const bool bound = std::any_of(c.measurements.begin(), c.measurements.end(),
@@ -114,7 +116,8 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
       b.world_sensors.push_back(sc.name);
     } else if (sc.kind == hal::SensorKind::dds) {
       if (!external)
-        fail(field, "sensor '" + sc.name + "' (kind dds) needs the DDS measurement input, which this build of " +
+        fail(field, "sensor '" + sc.name +
+                        "' (kind dds) needs the DDS measurement input, which this build of " +
                         "tasc does not have (tasc-static has no DDS)");
       try {
         made.push_back(external(sc));

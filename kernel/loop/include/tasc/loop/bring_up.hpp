@@ -31,7 +31,8 @@ RobotLayout LoopCore<Task>::layout() {
   }
   const auto& info = Task::info();
   for (int j = 0; j < nq; ++j)
-    if (!TaskController<Task>::is_cart_coordinate(j)) rl.joint_coordinates.emplace_back(info.robot[static_cast<size_t>(j)].name);
+    if (!TaskController<Task>::is_cart_coordinate(j))
+      rl.joint_coordinates.emplace_back(info.robot[static_cast<size_t>(j)].name);
   for (int i = 0; i < nz; ++i) {
     rl.measurements.emplace_back(info.measurements[static_cast<size_t>(i)].name);
     rl.robot_measurement.push_back(Task::measurement_robot_coordinate[static_cast<size_t>(i)] >= 0);
@@ -51,7 +52,8 @@ void LoopCore<Task>::bind_sensors(const BoundHardware& b) {
     names = {"world"};
     for (int i = 0; i < nz; ++i) {
       const std::string m = info.measurements[static_cast<size_t>(i)].name;
-      bindings.push_back(hal::MeasurementBinding{m, "world", m, 0, "the built-in sim backend", "measurements." + m});
+      bindings.push_back(
+          hal::MeasurementBinding{m, "world", m, 0, "the built-in sim backend", "measurements." + m});
     }
   }
   std::string error;

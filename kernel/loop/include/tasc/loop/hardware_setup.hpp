@@ -49,12 +49,12 @@ std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& layout
 
 /// settings.hal_config empty: simulated_hardware(layout), built_in. Otherwise the backend
 /// the file names, with its CANopen sensor nodes and (through `external`) its DDS inputs
-/// added (settings.sensor_sources); throws std::invalid_argument "file:line:1: error: field 'f': ..." when the file is
-/// wrong or does not fit the task (a drive for a coordinate the task does not have, a task
-/// joint no drive drives, a wheel missing, the cart geometry, a measurement the task does not
-/// have, a sensor measurement of the task that is not bound, the SYNC period versus
-/// settings.rate, socketcan without real-time pacing, a dds sensor without settings.sensor_sources), and
-/// the bus's error when it cannot be opened.
+/// added (settings.sensor_sources); throws std::invalid_argument "file:line:1: error: field 'f': ..." when
+/// the file is wrong or does not fit the task (a drive for a coordinate the task does not have, a task joint
+/// no drive drives, a wheel missing, the cart geometry, a measurement the task does not have, a sensor
+/// measurement of the task that is not bound, the SYNC period versus settings.rate, socketcan without
+/// real-time pacing, a dds sensor without settings.sensor_sources), and the bus's error when it cannot be
+/// opened.
 BoundHardware open_hardware(const RunSettings& settings, const RobotLayout& layout);
 
 }  // namespace tasc::loop

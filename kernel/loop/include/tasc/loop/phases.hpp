@@ -38,7 +38,8 @@ bool LoopCore<Task>::read(double /*t*/, std::int64_t now) {
     in.valid[k] = r.valid;
     in.z[i] = r.valid ? r.value : 0.0;
     // A stamp within the hardware's tolerance ahead of now (clock granularity) is age 0.
-    in.age[k] = r.valid ? std::max<double>(0.0, static_cast<double>(hw->measurement_age_ns(channel[k])) * 1e-9) : 0.0;
+    in.age[k] =
+        r.valid ? std::max<double>(0.0, static_cast<double>(hw->measurement_age_ns(channel[k])) * 1e-9) : 0.0;
     in.fresh[k] = r.stamp_ns != last_stamp[k];
     last_stamp[k] = r.stamp_ns;
   }

@@ -54,7 +54,7 @@ struct RunSettings {
 
   // ----- outside the loop (real-time runs only) ---------------------------------------------
   LoopTelemetry* telemetry = nullptr;  // state out, commands in (the DDS bridge); not owned
-  SourceFactory sensor_sources;        // the hal configuration's `kind: dds` sensors (empty: none can be made)
+  SourceFactory sensor_sources;  // the hal configuration's `kind: dds` sensors (empty: none can be made)
 };
 
 /// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
