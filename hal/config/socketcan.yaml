@@ -30,3 +30,18 @@ drives:
   - {name: joint6, coordinate: arm.q6, node_id: 6, gear_ratio: 50}
   - {name: wheel_left, wheel: left, node_id: 7, gear_ratio: 20, max_velocity: 5.0}
   - {name: wheel_right, wheel: right, node_id: 8, gear_ratio: 20, max_velocity: 5.0}
+# The sensors: here the simulated world in the kernel process (kind sim), computed from the
+# positions read over CAN -- real drives, simulated sensors. A cell with its own sensors binds
+# them instead: hal/config/rosta-sensors.yaml (CANopen sensor nodes, the camera over DDS).
+# The cart pose is wheel odometry (read from chi_q, bound to no sensor).
+sensors:
+  - {name: world, kind: sim}
+measurements:
+  a.force_z: {sensor: world, value: a.force_z}
+  a.torque_x: {sensor: world, value: a.torque_x}
+  a.torque_y: {sensor: world, value: a.torque_y}
+  b.u: {sensor: world, value: b.u}
+  b.v: {sensor: world, value: b.v}
+  c.u: {sensor: world, value: c.u}
+  c.v: {sensor: world, value: c.v}
+  d.range: {sensor: world, value: d.range}

@@ -50,10 +50,10 @@ tasc_cli_test(run_hal_unbound_measurement nonzero
   MATCH "unbound_measurement\\.yaml:[0-9]+:1: error: field 'measurements': the task's measurement 'd\\.range' is not bound to a sensor value"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unbound_measurement.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_unknown_measurement nonzero
-  MATCH "unknown_measurement\\.yaml:17:1: error: field 'measurements\\.a\\.force_w': 'a\\.force_w' is not a measurement of the task 'rosta' \\(measurements: a\\.force_z, "
+  MATCH "unknown_measurement\\.yaml:16:1: error: field 'measurements\\.a\\.force_w': 'a\\.force_w' is not a measurement of the task 'rosta' \\(measurements: a\\.force_z, "
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_measurement.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_unknown_sensor nonzero
-  MATCH "unknown_sensor\\.yaml:19:[0-9]+: .*'ft'"
+  MATCH "unknown_sensor\\.yaml:18:24: error: field 'measurements\\.a\\.torque_y\\.sensor': unknown sensor 'ft' \\(known: world\\)"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_sensor.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_parse_error nonzero MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_field.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
