@@ -63,8 +63,10 @@ tasc_cli_test(run_hal_rate_mismatch nonzero
 tasc_cli_test(run_hal_socketcan_fast nonzero MATCH "socketcan\\.yaml:3:1: error: field 'backend': socketcan runs on the bus's clock"
   COMMAND $<TARGET_FILE:tasc> run --hal ${hal_config} --rate 500 --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 # This host has no CAN: the real bus fails loudly.
+# (rosta-vm.yaml: the HIL's RoSta cell on vcan0 with its sensors bound: socketcan.yaml is the
+# bus example and binds no sensors, which the run would refuse before it opens the bus.)
 tasc_cli_test(run_hal_needs_can nonzero MATCH "tasc: error: .*(CAN|vcan0)"
-  COMMAND $<TARGET_FILE:tasc> run --hal ${hal_config} --rate 500 --seconds 1 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+  COMMAND $<TARGET_FILE:tasc> run --hal ${PROJECT_SOURCE_DIR}/tests/hil/rosta-vm.yaml --rate 50 --log-rate 50 --seconds 1 --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 
 add_test(NAME hal.static_binaries_are_static
   COMMAND bash -c "for b in \"$0\" \"$1\"; do readelf -lW \"$b\" | grep -q 'Requesting program interpreter' && { echo \"dynamically linked: $b\"; exit 1; }; readelf -dW \"$b\" | grep -q NEEDED && { echo \"needs shared libraries: $b\"; exit 1; }; done; echo static"
