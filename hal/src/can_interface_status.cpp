@@ -11,6 +11,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <string>
 
 namespace tasc::hal {
 namespace {
@@ -90,20 +91,28 @@ CanInterfaceStatus query_can_interface(const std::string& name) {
     ::close(nl);
     return s;
   }
-  const ssize_t n = ::recv(nl, buf, sizeof buf, 0);
+  const ssize_t n = ::recv(nl, buf, sizeof buf, MSG_TRUNC);
   ::close(nl);
   if (n < 0) {
     s.error = std::string("netlink recv: ") + std::strerror(errno);
     return s;
   }
+  if (static_cast<std::size_t>(n) > sizeof buf) {
+    s.error = "netlink: the reply is longer than " + std::to_string(sizeof buf) + " bytes";
+    return s;
+  }
   auto len = static_cast<unsigned>(n);
   for (auto* h = reinterpret_cast<nlmsghdr*>(buf); NLMSG_OK(h, len); h = NLMSG_NEXT(h, len)) {
     if (h->nlmsg_type == NLMSG_ERROR) {
+      if (h->nlmsg_len < NLMSG_LENGTH(sizeof(nlmsgerr))) {
+        s.error = "netlink: a short error message";
+        return s;
+      }
       const auto* e = static_cast<const nlmsgerr*>(NLMSG_DATA(h));
       s.error = std::string("netlink: ") + std::strerror(-e->error);
       return s;
     }
-    if (h->nlmsg_type != RTM_NEWLINK) continue;
+    if (h->nlmsg_type != RTM_NEWLINK || h->nlmsg_len < NLMSG_LENGTH(sizeof(ifinfomsg))) continue;
     const auto* info = static_cast<const ifinfomsg*>(NLMSG_DATA(h));
     s.up = info->ifi_flags & IFF_UP;
     s.running = info->ifi_flags & IFF_RUNNING;

@@ -246,10 +246,14 @@ bool RobotHardware::configure() {
 
 bool RobotHardware::activate() {
   if (state_ != LifecycleState::inactive) return false;
-  if (!transition(on_activate(), LifecycleState::active)) return false;
-  if (start_sources()) return true;
-  on_deactivate();  // the drives were enabled: stop them again
-  state_ = LifecycleState::error;
+  // The sources first (a DDS reader takes its time): once on_activate() has enabled the
+  // drives, the bus must not fall silent (their heartbeat watch, SYNC) before the first cycle.
+  if (!start_sources()) {
+    state_ = LifecycleState::error;
+    return false;
+  }
+  if (transition(on_activate(), LifecycleState::active)) return true;
+  stop_sources();
   return false;
 }
 

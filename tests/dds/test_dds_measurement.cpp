@@ -278,7 +278,10 @@ TEST(DdsMeasurement, EachKindOfBadSampleIsRejectedAndCounted) {
        [&] { write("camera", realtime::monotonic_ns() + 10'000'000'000, {value("u0", 1)}); },
        "later than this host's CLOCK_MONOTONIC"},
       {MeasurementRejection::stamp_older, [&] { write("camera", good_stamp - 1, {value("u0", 1)}); },
-       "is older than the newest accepted sample's"},
+       "is not newer than the newest accepted sample's"},
+      // The same stamp again: the loop could not tell it for a new sample (fresh = a new stamp).
+      {MeasurementRejection::stamp_older, [&] { write("camera", good_stamp, {value("u0", 2)}); },
+       "is not newer than the newest accepted sample's"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(std::string(dds::to_string(c.kind)) + ": " + c.fragment);

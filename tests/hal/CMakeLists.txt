@@ -55,6 +55,12 @@ tasc_cli_test(run_hal_unknown_measurement nonzero
 tasc_cli_test(run_hal_unknown_sensor nonzero
   MATCH "unknown_sensor\\.yaml:18:24: error: field 'measurements\\.a\\.torque_y\\.sensor': unknown sensor 'ft' \\(known: world\\)"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_sensor.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_dds_on_sim nonzero
+  MATCH "dds_on_sim\\.yaml:15:1: error: field 'sensors\\[1\\]': sensor 'camera' \\(kind dds\\) stamps on CLOCK_MONOTONIC"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/dds_on_sim.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
+tasc_cli_test(run_hal_two_worlds nonzero
+  MATCH "two_worlds\\.yaml:15:1: error: field 'sensors\\[1\\]': a second simulated world \\(kind sim\\) 'world2'"
+  COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/two_worlds.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_parse_error nonzero MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
   COMMAND $<TARGET_FILE:tasc> run --hal ${run_configs}/unknown_field.yaml --fast --no-plots --out ${CMAKE_CURRENT_BINARY_DIR}/run_hal_bad)
 tasc_cli_test(run_hal_rate_mismatch nonzero

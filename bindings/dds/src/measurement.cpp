@@ -147,10 +147,10 @@ struct DdsMeasurementInput::Impl {
                     "stamp_ns " + std::to_string(x.stamp_ns) + " is " + std::to_string(x.stamp_ns - now) +
                         " ns later than this host's CLOCK_MONOTONIC (at most " +
                         std::to_string(s.max_future_ns) + "; do sender and receiver share the clock?)");
-    if (any_accepted && x.stamp_ns < stats.last_stamp_ns)
+    if (any_accepted && x.stamp_ns <= stats.last_stamp_ns)
       return reject(
           MeasurementRejection::stamp_older, x,
-          "stamp_ns " + std::to_string(x.stamp_ns) + " is older than the newest accepted sample's (" +
+          "stamp_ns " + std::to_string(x.stamp_ns) + " is not newer than the newest accepted sample's (" +
               std::to_string(stats.last_stamp_ns) + ", frame " + std::to_string(stats.last_frame) + ")");
     Frame& f = latest.back();  // the writer's own slot: a rejected sample leaves it unpublished
     f.value.fill(0);

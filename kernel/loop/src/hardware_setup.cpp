@@ -113,8 +113,16 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
     const auto& sc = c.sensors[i];
     const std::string field = "sensors[" + std::to_string(i) + "]";
     if (sc.kind == hal::SensorKind::sim) {  // also on a bus: simulated sensors, real drives
+      if (!b.world_sensors.empty())         // one world, measured once per cycle (its noise, its truth)
+        fail(field, "a second simulated world (kind sim) '" + sc.name + "': there is one, '" +
+                        b.world_sensors.front() + "'; bind every simulated measurement to it");
       b.world_sensors.push_back(sc.name);
     } else if (sc.kind == hal::SensorKind::dds) {
+      // Its capture stamps are CLOCK_MONOTONIC; the sim backend runs on simulated time, on
+      // which every DDS reading would be from the far past (always invalid, never a word).
+      if (c.backend != hal::BackendKind::socketcan)
+        fail(field, "sensor '" + sc.name + "' (kind dds) stamps on CLOCK_MONOTONIC; backend " +
+                        "sim runs on simulated time: use it with a bus backend (socketcan)");
       if (!external)
         fail(field, "sensor '" + sc.name +
                         "' (kind dds) needs the DDS measurement input, which this build of " +

@@ -1,0 +1,24 @@
+# The camera over DDS on the sim backend: its CLOCK_MONOTONIC stamps cannot be judged on simulated time.
+backend: sim
+cart: {wheel_radius: 0.1, track: 0.5}
+drives:
+  - {name: joint1, coordinate: arm.q1, node_id: 1}
+  - {name: joint2, coordinate: arm.q2, node_id: 2}
+  - {name: joint3, coordinate: arm.q3, node_id: 3}
+  - {name: joint4, coordinate: arm.q4, node_id: 4}
+  - {name: joint5, coordinate: arm.q5, node_id: 5}
+  - {name: joint6, coordinate: arm.q6, node_id: 6}
+  - {name: wheel_left, wheel: left, node_id: 7}
+  - {name: wheel_right, wheel: right, node_id: 8}
+sensors:
+  - {name: world, kind: sim}
+  - {name: camera, kind: dds, topic: tasc/camera_features, values: [b_u]}
+measurements:
+  a.force_z: {sensor: world, value: a.force_z}
+  a.torque_x: {sensor: world, value: a.torque_x}
+  a.torque_y: {sensor: world, value: a.torque_y}
+  b.u: {sensor: camera, value: b_u}
+  b.v: {sensor: world, value: b.v}
+  c.u: {sensor: world, value: c.u}
+  c.v: {sensor: world, value: c.v}
+  d.range: {sensor: world, value: d.range}
