@@ -9,6 +9,7 @@
 #include <tasc/realtime/periodic_runner.hpp>
 #include <tasc/sim/world_settings.hpp>
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -25,6 +26,15 @@ using Blackout = sim::Blackout;
 /// simulated world (the loop makes that): `kind: dds`, by the faces that link DDS
 /// (bindings/dds). Throws std::invalid_argument naming what is wrong.
 using SourceFactory = std::function<std::unique_ptr<hal::MeasurementSource>(const hal::SensorConfig&)>;
+
+/// How a run stops when it is asked to (SIGTERM / SIGINT through RunSettings::stop_requests):
+/// the commands ramped to zero within ramp_seconds, or CiA 402 quick stop; then the hardware's
+/// stop sequence (RobotHardware::safe_stop: disable voltage, NMT as configured), the time
+/// series and the summary complete up to the stop.
+struct StopSettings {
+  double ramp_seconds = 0.5;  // s; 0: zero at once (limits::stop_ramp)
+  bool quick_stop = false;    // quick stop instead of the ramp
+};
 
 struct RunSettings {
   std::string task = "rosta";
@@ -55,6 +65,18 @@ struct RunSettings {
   // ----- outside the loop (real-time runs only) ---------------------------------------------
   LoopTelemetry* telemetry = nullptr;  // state out, commands in (the DDS bridge); not owned
   SourceFactory sensor_sources;  // the hal configuration's `kind: dds` sensors (empty: none can be made)
+
+  // ----- starting and stopping (a deployed cell) ---------------------------------------------
+  StopSettings stop;
+  /// Refuse to start without SCHED_FIFO and memory lock (rather than run degraded).
+  bool require_rt = false;
+  /// Asked before real drives move to the start pose, with what will move and how far (a text,
+  /// one line per drive); false: the run ends without moving. Empty: no question (`--yes`; the
+  /// built-in simulation never asks).
+  std::function<bool(const std::string& plan)> confirm_start_move;
+  /// Stop requests so far, set by a signal handler (lock-free): 1 = a controlled stop (`stop`),
+  /// 2 or more = quick stop and exit at once. Read by the cycle at its boundary. nullptr: none.
+  const std::atomic<int>* stop_requests = nullptr;
 };
 
 /// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
