@@ -65,6 +65,39 @@ bad_run(uncertainty_huge "^--uncertainty: must be a finite number in \\[-0\\.5, 
 bad_run(blackout_text "^--blackout: FROM expected a number, got 'abc' in 'b\\.u:abc:1'$" --blackout b.u:abc:1)
 bad_run(blackout_backwards "^--blackout: TO must not be before FROM, got 'b\\.u:2:1'$" --blackout b.u:2:1)
 bad_run(blackout_shape "^--blackout: expected NAME:FROM:TO, got 'b\\.u:1'$" --blackout b.u:1)
+# --sensor-timing NAMES:RATE:LATENCY: each part named, as typed; the checks across options
+# (RATE at most --rate, a measurement in two timings) by loop::validate, the names by the world.
+bad_run(sensor_timing_shape "^--sensor-timing: expected NAMES:RATE:LATENCY, got 'b,c:30'$" --sensor-timing b,c:30)
+bad_run(sensor_timing_rate_nan
+  "^--sensor-timing: RATE must be a finite number in \\(0, 100000\\] Hz, got 'nan' in 'b,c:nan:0\\.04'$"
+  --sensor-timing b,c:nan:0.04)
+bad_run(sensor_timing_rate_huge
+  "^--sensor-timing: RATE must be a finite number in \\(0, 100000\\] Hz, got '1e300' in 'b:1e300:0\\.04'$"
+  --sensor-timing b:1e300:0.04)
+bad_run(sensor_timing_rate_zero "^--sensor-timing: RATE must be a finite number in \\(0, 100000\\] Hz, got '0' in 'b:0:0'$"
+  --sensor-timing b:0:0)
+bad_run(sensor_timing_rate_above_control_rate
+  "^tasc: run: --sensor-timing b: RATE 2000 Hz is above --rate 1000 Hz \\(a sensor is read once a cycle\\)$"
+  --sensor-timing b:2000:0.01)
+bad_run(sensor_timing_latency_inf
+  "^--sensor-timing: LATENCY must be a finite number in \\[0, 1\\] s, got 'inf' in 'b:30:inf'$" --sensor-timing b:30:inf)
+bad_run(sensor_timing_latency_negative
+  "^--sensor-timing: LATENCY must be a finite number in \\[0, 1\\] s, got '-0\\.01' in 'b:30:-0\\.01'$"
+  --sensor-timing b:30:-0.01)
+bad_run(sensor_timing_latency_too_long
+  "^--sensor-timing: LATENCY must be a finite number in \\[0, 1\\] s, got '5' in 'b:30:5'$" --sensor-timing b:30:5)
+bad_run(sensor_timing_latency_text "^--sensor-timing: LATENCY expected a number, got '40ms' in 'b:30:40ms'$"
+  --sensor-timing b:30:40ms)
+bad_run(sensor_timing_no_names "^--sensor-timing: NAMES: no measurement name in ':30:0\\.04'$" --sensor-timing :30:0.04)
+bad_run(sensor_timing_empty_name "^--sensor-timing: NAMES: an empty name in 'b,,c:30:0\\.04'$"
+  --sensor-timing b,,c:30:0.04)
+bad_run(sensor_timing_twice
+  "^tasc: run: --sensor-timing c: 'c' is already timed by --sensor-timing b,c \\(a measurement has one sensor timing\\)$"
+  --sensor-timing b,c:30:0.04 --sensor-timing c:10:0)
+bad_run(sensor_timing_overlap "^tasc: run: sensor timing names measurement 'b\\.u' twice$"
+  --sensor-timing b:30:0.04 --sensor-timing b.u:10:0)
+bad_run(sensor_timing_unknown_name "^tasc: run: sensor timing names 'zz', which matches no measurement$"
+  --sensor-timing zz:30:0.04)
 bad_run(priority_text "^--priority: expected an integer, got '1e9'$" --priority 1e9)
 bad_run(cpu_range "^--cpu: must be an integer in \\[-1, 4095\\], got '5000'$" --cpu 5000)
 bad_run(ring_capacity_range "^--ring-capacity: must be an integer in \\[2, 16777216\\] records, got '1'$"

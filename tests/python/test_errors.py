@@ -71,6 +71,12 @@ def test_run_settings():
         tasc.run("rosta", seconds=3000)
     with pytest.raises(ValueError, match="no output named 'x.y'"):
         tasc.run("rosta", seconds=1, gains={"x.y": 1.0})
+    with pytest.raises(ValueError, match=r"run: sensor_timing b,c: rate must be a finite number in \(0, 100000\] Hz, got nan"):
+        tasc.run("rosta", seconds=1, sensor_timing=[("b,c", float("nan"), 0.04)])
+    with pytest.raises(ValueError, match=r"run: sensor_timing b: latency must be a finite number in \[0, 1\] s, got -0.01"):
+        tasc.run("rosta", seconds=1, sensor_timing=[("b", 30, -0.01)])
+    with pytest.raises(ValueError, match="run: sensor timing names 'zz', which matches no measurement"):
+        tasc.run("rosta", seconds=1, sensor_timing=[("zz", 30, 0.04)])
 
 
 def test_kernel_errors():

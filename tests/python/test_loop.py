@@ -71,6 +71,26 @@ def test_run_other_settings_match_the_cli(tasc_cli, tmp_path):
     assert_same_summary(r2.summary, cli2)
 
 
+def test_run_with_a_delayed_camera_matches_the_cli(tasc_cli, tmp_path):
+    """sensor_timing is `--sensor-timing`: the same world, the same run."""
+    r = tasc.run("rosta", seconds=4, log_rate=1000, sensor_timing=[("b,c", 30, 0.04)])
+    rc, cli = cli_run(tasc_cli, tmp_path, "--seconds", "4", "--log-rate", "1000", "--sensor-timing", "b,c:30:0.04")
+    assert rc == (0 if r.converged else 1)
+    assert_same_summary(r.summary, cli)
+    csv = np.genfromtxt(tmp_path / "run.csv", delimiter=",", names=True)
+    np.testing.assert_allclose(np.array(csv.tolist()), r.data, rtol=1e-8, atol=1e-12)
+    # The camera is not seen before its first frame arrives (40 ms), then holds each frame:
+    # b.u changes at most once in each 1/30 s, d.range (not timed) every cycle.
+    t, bu = r["t"], r["b.u"]
+    assert np.all(r["b.u.valid"][t < 0.04 - 1e-9] == 0)
+    changes = np.count_nonzero(np.diff(bu[t >= 0.04 - 1e-9]) != 0)
+    assert 0 < changes <= int(4 * 30) + 1
+    assert np.count_nonzero(np.diff(r["d.range"]) != 0) > 1000
+    # The names as a list are the same timing.
+    r2 = tasc.run("rosta", seconds=4, log_rate=1000, sensor_timing=[(["b", "c"], 30, 0.04)])
+    np.testing.assert_array_equal(r2.data, r.data)
+
+
 def test_kernel_stepped_with_measurements_from_python():
     """tripod_laser: the process simulated here in numpy (ideal velocity drives, sensors
     from the task's own measurement equations in a disturbed world)."""

@@ -468,7 +468,8 @@ py::dict run(const std::string& task, double seconds, double rate, double log_ra
              std::uint64_t seed, const std::vector<std::string>& estimate, double noise,
              const std::map<std::string, double>& teach, const std::map<std::string, double>& gains,
              const std::map<std::string, double>& uncertainty, const std::vector<double>& start_offset,
-             const std::vector<std::tuple<std::vector<std::string>, double, double>>& blackouts) {
+             const std::vector<std::tuple<std::vector<std::string>, double, double>>& blackouts,
+             const std::vector<std::tuple<std::vector<std::string>, double, double>>& sensor_timing) {
   tasc::loop::RunSettings s;
   s.task = task;
   s.seconds = seconds;
@@ -486,6 +487,8 @@ py::dict run(const std::string& task, double seconds, double rate, double log_ra
     if (!(to >= from)) throw py::value_error("blackout: 'to' must not be before 'from'");
     s.blackouts.push_back({names, from, to});
   }
+  for (const auto& [names, frame_rate, latency] : sensor_timing)
+    s.sensor_timing.push_back({names, frame_rate, latency});
   for (double v : {seconds, rate, log_rate, disturbance, noise})
     if (!std::isfinite(v)) throw py::value_error("run: settings must be finite numbers");
   s.realtime = false;  // simulated time as fast as possible (`tasc run --fast`)
@@ -595,7 +598,8 @@ PYBIND11_MODULE(_tasc, m) {
 
   m.def("_run", &run, py::arg("task"), py::arg("seconds"), py::arg("rate"), py::arg("log_rate"),
         py::arg("disturbance"), py::arg("seed"), py::arg("estimate"), py::arg("noise"), py::arg("teach"),
-        py::arg("gains"), py::arg("uncertainty"), py::arg("start_offset"), py::arg("blackouts"));
+        py::arg("gains"), py::arg("uncertainty"), py::arg("start_offset"), py::arg("blackouts"),
+        py::arg("sensor_timing"));
 
   m.attr("FAULT_NON_FINITE_INPUT") = static_cast<int>(tasc::kFaultNonFiniteInput);
   m.attr("FAULT_IMPLAUSIBLE_MEASUREMENT") = static_cast<int>(tasc::kFaultImplausibleMeasurement);

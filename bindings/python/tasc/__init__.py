@@ -71,12 +71,15 @@ class RunResult:
 
 def run(task="rosta", seconds=20.0, rate=1000.0, log_rate=100.0, disturbance=0.005, seed=1,
         estimate=("default",), noise=0.0, teach=None, gains=None, uncertainty=None,
-        start_offset=None, blackouts=()):
+        start_offset=None, blackouts=(), sensor_timing=()):
     """Runs the simulated closed loop with the settings of `tasc run --fast`.
 
     estimate: chi_u groups or coordinates ("default": the task's first group, "none").
     teach / gains / uncertainty: dicts NAME -> value (`--teach`, `--gain`, `--uncertainty`).
     blackouts: (names, from, to) tuples, names a list of measurements or prefixes.
+    sensor_timing: (names, rate, latency) tuples (`--sensor-timing`): the measurements or
+        prefixes, a list or a comma-separated string, read at `rate` Hz, each frame `latency`
+        s after its capture, e.g. [("b,c", 30, 0.04)] for the camera's b.u b.v c.u c.v.
     """
     if isinstance(estimate, str):
         estimate = [estimate]
@@ -84,7 +87,10 @@ def run(task="rosta", seconds=20.0, rate=1000.0, log_rate=100.0, disturbance=0.0
     for b in blackouts:
         names, t0, t1 = b
         bl.append(([names] if isinstance(names, str) else list(names), float(t0), float(t1)))
+    st = []
+    for names, frame_rate, latency in sensor_timing:
+        st.append((names.split(",") if isinstance(names, str) else list(names), float(frame_rate), float(latency)))
     raw = _run(task, float(seconds), float(rate), float(log_rate), float(disturbance), int(seed),
                list(estimate), float(noise), dict(teach or {}), dict(gains or {}), dict(uncertainty or {}),
-               [float(v) for v in (start_offset or [])], bl)
+               [float(v) for v in (start_offset or [])], bl, st)
     return RunResult(raw)
