@@ -170,3 +170,12 @@ tasc_cli_test(set_timeout_nan nonzero MATCH "^--timeout: must be a finite number
   COMMAND ${tasc} set --timeout nan --gain a.force_z=1)
 tasc_cli_test(set_value_shape nonzero MATCH "^--gain: expected a number, got '1=2' in 'a\\.force_z=1=2'$"
   COMMAND ${tasc} set --timeout 1 --gain a.force_z=1=2)
+
+# ----- tasc run --sensor-timing: the camera figure ------------------------------------------------
+# RoSta with the camera at 30 Hz and 40 ms latency against the ideal camera, judged from the
+# JSON summaries and run.csv: both converge, every output within 1.5x of the ideal's time to
+# converge (+ one frame), no oscillation (docs/kernel.md; the figures in README).
+add_test(NAME cli.run_sensor_timing_figure
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sensor_timing_figure.py ${tasc}
+                 ${CMAKE_CURRENT_BINARY_DIR}/sensor_timing_figure)
+set_tests_properties(cli.run_sensor_timing_figure PROPERTIES TIMEOUT 300)
