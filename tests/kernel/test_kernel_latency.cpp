@@ -5,6 +5,7 @@
 #include <rosta/rosta.hpp>
 #include <tasc/model_history.hpp>
 #include <tasc/sim/teaching.hpp>
+#include <tasc/sim/world.hpp>
 #include <tasc/task_kernel.hpp>
 
 #include <algorithm>
@@ -29,10 +30,10 @@ constexpr int nz = Rosta::nz, ny = Rosta::ny, na = Kernel::na;
 constexpr double kDt = 1e-3;  // 1 kHz, as `tasc run`
 
 // ----- the true world of these tests ------------------------------------------------------
-// As `tasc run` builds it (a small world of this file's own; the shared simulated world
-// lives elsewhere): every chi_u a few mm / mrad away from its nominal value, the pressed,
-// aligned pose (a.z = -5 mm) taught in that true world, the taught readings the references,
-// the start away from the goal.
+// As `tasc run` builds it (a small world of this file's own for the kernel's inputs; the
+// figure at the end runs the shared simulated world in this true world): every chi_u a few
+// mm / mrad away from its nominal value, the pressed, aligned pose (a.z = -5 mm) taught in
+// that true world, the taught readings the references, the start away from the goal.
 struct World {
   Rosta::VectorP P = Rosta::default_parameters();
   VectorU u_nominal = Kernel::nominal_uncertainty();
@@ -586,58 +587,6 @@ TEST(KernelLatency, NoAllocationWithAges) {
 }
 
 // ----- the figure: RoSta with the camera at 30 Hz and 40 ms latency ---------------------------
-/// A camera of this test's own (the shared simulated world has the real one): frames
-/// captured every `period` s from `phase` on, each delivered `latency` s after its capture;
-/// the last delivered frame is held between frames (fresh only in the cycle it arrives). A
-/// capture between two cycles sees the robot where it was then (it moves linearly over a
-/// period). Before the first frame the camera's readings are not valid.
-struct DelayedCamera {
-  double period = 1.0 / 30, latency = 0.040, phase = 0.0005;
-  bool report_ages = true;  // false: ages 0, as a kernel without compensation would take it
-  struct Frame {
-    double t = 0;
-    std::array<double, kCameraCount> z{};
-    std::array<bool, kCameraCount> valid{};
-  };
-  std::vector<Frame> in_flight;
-  Frame held;
-  bool have = false;
-  int next = 0;
-
-  /// The cycle at time t, the robot at q_prev at t - dt and at q at t: the captures in
-  /// (t - dt, t], the frames due by t delivered, the camera's entries of `in` written.
-  void cycle(const World& w, double t, double dt, const VectorQ& q_prev, const VectorQ& q,
-             Kernel::Inputs& in) {
-    for (double tc = phase + next * period; tc <= t; tc = phase + (++next) * period) {
-      const double s = std::clamp((tc - (t - dt)) / dt, 0.0, 1.0);
-      const VectorQ qc = q_prev + s * (q - q_prev);
-      VectorZ z;
-      std::array<bool, nz> valid;
-      w.measure(qc, z, valid);
-      Frame f;
-      f.t = tc;
-      for (int k = 0; k < kCameraCount; ++k) {
-        f.z[static_cast<size_t>(k)] = z[kCamera + k];
-        f.valid[static_cast<size_t>(k)] = valid[static_cast<size_t>(kCamera + k)];
-      }
-      in_flight.push_back(f);
-    }
-    bool arrived = false;
-    while (!in_flight.empty() && in_flight.front().t + latency <= t) {
-      held = in_flight.front();
-      in_flight.erase(in_flight.begin());
-      have = arrived = true;
-    }
-    for (int k = 0; k < kCameraCount; ++k) {
-      const auto i = static_cast<size_t>(kCamera + k);
-      in.z[static_cast<int>(i)] = have ? held.z[static_cast<size_t>(k)] : 0.0;
-      in.valid[i] = have && held.valid[static_cast<size_t>(k)];
-      in.age[i] = report_ages && have ? t - held.t : 0.0;
-      in.fresh[i] = arrived;
-    }
-  }
-};
-
 enum class Camera { ideal, compensated, uncompensated };
 const char* camera_name(Camera c) {
   return c == Camera::ideal         ? "ideal"
@@ -656,16 +605,41 @@ struct RunResult {
   std::array<double, ny> excursion{};  // largest |error| after it first reached the band, in tolerances
 };
 
-RunResult closed_loop(Camera camera, double camera_gain, double seconds) {
+/// The world of the figure: the one simulated world, in the true world of the tests above
+/// (World: every chi_u displaced by 0.005 sin(2.3 i + 0.7) m or rad, the pressed pose a.z =
+/// -5 mm taught there, `tasc run`'s start away from it), noise-free; the camera's b.u b.v
+/// c.u c.v read every cycle (ideal) or by the world's sensor timing, 30 Hz and 40 ms late
+/// (`tasc run --sensor-timing b,c:30:0.04`).
+tasc::sim::WorldSettings figure_world(Camera camera) {
+  tasc::sim::WorldSettings s;
   const World& w = world();
+  for (int i = 0; i < Rosta::nu; ++i)
+    s.uncertainty[Rosta::info().uncertainty[static_cast<size_t>(i)].name] = w.u_true[i] - w.u_nominal[i];
+  s.context = "kernel latency figure";
+  if (camera != Camera::ideal) s.timing.push_back({{"b", "c"}, 30.0, 0.040});
+  return s;
+}
+
+RunResult closed_loop(Camera camera, double camera_gain, double seconds) {
   const auto& info = Rosta::info();
+  tasc::sim::SimulatedWorld<Rosta> w(figure_world(camera));
   Kernel::Settings ks = World::settings(true);
   for (int i = kCamera; i < kCamera + kCameraCount; ++i) ks.gain[i] = camera_gain;
   Kernel k(ks);
-  VectorQ q = w.q_start, q_prev = q;
-  w.start(k, q);
-  DelayedCamera cam;
-  cam.report_ages = camera == Camera::compensated;
+  VectorQ q = w.start();
+  {
+    VectorF f = VectorF::Zero();
+    Rosta::features_direct(w.parameters(), q, Kernel::nominal_uncertainty(), f);
+    if (!k.start(q, f, w.targets())) throw std::runtime_error("kernel start failed");
+    k.references().set_target(w.targets());
+  }
+  // What the world's sensors deliver: value, validity and capture stamp. A reading is new
+  // when its stamp changed (as the loop tells it); its age is now - stamp. Without
+  // compensation the ages are reported as 0 (the kernel before ages took every reading as
+  // current).
+  tasc::sim::Readings<Rosta> readings;
+  std::array<std::int64_t, nz> last_stamp;
+  last_stamp.fill(-1);
   Kernel::Inputs in;
   Kernel::VectorA cmd;
   VectorZ z;
@@ -676,12 +650,13 @@ RunResult closed_loop(Camera camera, double camera_gain, double seconds) {
   const int cycles = static_cast<int>(std::lround(seconds / kDt));
   for (int c = 0; c < cycles; ++c) {
     const double t = c * kDt;
-    w.measure(q, z, valid);
+    const std::int64_t now_ns = std::llround(t * 1e9);
+    if (!w.measure_now(q, z, valid)) throw std::runtime_error("no true features");
     for (int i = 0; i < ny; ++i) {
       const auto u = static_cast<size_t>(i);
       const int m = Rosta::output_measurement[u];
       const double tol = info.outputs[u].tolerance;
-      const double e = z[m] - w.targets[i];
+      const double e = z[m] - w.targets()[i];
       const bool seen = valid[static_cast<size_t>(m)];
       const bool inside = seen && std::abs(e) <= tol;
       if (!inside) r.time_to_converge[u] = t;
@@ -693,14 +668,19 @@ RunResult closed_loop(Camera camera, double camera_gain, double seconds) {
       if (now_side != 0 && side[u] != 0 && now_side != side[u]) ++r.crossings[u];
       if (now_side != 0) side[u] = now_side;
     }
+    if (!w.measure(q, t, now_ns, readings)) throw std::runtime_error("no true features");
     in.q = q;
-    in.z = z;
-    in.valid = valid;
-    if (camera != Camera::ideal) cam.cycle(w, t, kDt, q_prev, q, in);
+    in.z = readings.z;
+    in.valid = readings.valid;
+    for (size_t i = 0; i < static_cast<size_t>(nz); ++i) {
+      in.age[i] =
+          camera == Camera::uncompensated ? 0.0 : static_cast<double>(now_ns - readings.stamp_ns[i]) * 1e-9;
+      in.fresh[i] = readings.stamp_ns[i] != last_stamp[i];
+      last_stamp[i] = readings.stamp_ns[i];
+    }
     const auto rep = k.step(in, kDt, cmd);
     r.faults |= rep.faults;
     r.stale += rep.stale;
-    q_prev = q;
     move(q, k, cmd, kDt);
   }
   return r;
@@ -742,9 +722,10 @@ std::string judge(const RunResult& ideal, const RunResult& run) {
 // The figure of issue 12 section 3. `tasc run`'s scene (the workpiece estimated, every chi_u
 // displaced, the start away from the goal), closed at 1 kHz on a velocity-controlled robot,
 // three times: the ideal camera (every cycle, no latency), the camera at 30 Hz with 40 ms
-// latency and its ages reported (compensated), and the same camera with ages reported as 0
-// (what the kernel did before ages: held, old readings taken as current). At the task's
-// gain (K_p 2/s) and at a stiffer camera loop (10/s), where the latency starts to matter.
+// latency (the world's sensor timing, as `tasc run --sensor-timing b,c:30:0.04`) and its
+// ages reported (compensated), and the same camera with ages reported as 0 (what the
+// kernel did before ages: held, old readings taken as current). At the task's gain (K_p
+// 2/s) and at a stiffer camera loop (10/s), where the latency starts to matter.
 //
 // Converges without oscillation: every output ends inside its tolerance, no camera output's
 // error goes from one side of its tolerance band to the other more than once, and none
