@@ -15,7 +15,7 @@ judges the delayed run against the ideal one, from the JSON summary and the time
   changes at most once a frame.
 
 The outputs are the measurements as the kernel got them (the CSV's y columns): the delayed
-camera's readings lag the true outputs by 40 to 73 ms. Before the runs, the judge is run on
+camera's readings lag the true outputs by 40 to 74 ms. Before the runs, the judge is run on
 made-up series that must fail (an oscillation, an overshoot, a slow convergence).
 
 usage: sensor_timing_figure.py TASC OUT_DIR
