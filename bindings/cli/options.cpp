@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
+#include <tuple>
 
 namespace tasc::cli {
 
@@ -179,26 +180,27 @@ std::pair<std::string, double> split_named(const std::string& text) {
   return {text.substr(0, eq), *v};
 }
 
-loop::Blackout split_interval(const std::string& text) {
+namespace {
+/// HEAD:X:Y with X and Y numbers (a text that passed named_interval or named_timing), else
+/// an error naming `shape`.
+std::tuple<std::string, double, double> split_two_numbers(const std::string& text, const char* shape) {
   const auto a = text.find(':'), c = text.rfind(':');
-  const std::optional<double> from = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
-                              to = a == c ? std::nullopt : parse_double(text.substr(c + 1));
-  if (a == std::string::npos || !from || !to)
-    throw std::invalid_argument("expected NAME:FROM:TO, got '" + text + "'");
-  loop::Blackout b;
-  b.measurements.push_back(text.substr(0, a));
-  b.from = *from;
-  b.to = *to;
-  return b;
+  const std::optional<double> x = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
+                              y = a == c ? std::nullopt : parse_double(text.substr(c + 1));
+  if (a == std::string::npos || !x || !y)
+    throw std::invalid_argument(std::string("expected ") + shape + ", got '" + text + "'");
+  return {text.substr(0, a), *x, *y};
+}
+}  // namespace
+
+loop::Blackout split_interval(const std::string& text) {
+  const auto [name, from, to] = split_two_numbers(text, "NAME:FROM:TO");
+  return {{name}, from, to};
 }
 
 sim::SensorTiming split_timing(const std::string& text) {
-  const auto a = text.find(':'), c = text.rfind(':');
-  const std::optional<double> rate = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
-                              latency = a == c ? std::nullopt : parse_double(text.substr(c + 1));
-  if (a == std::string::npos || !rate || !latency)
-    throw std::invalid_argument("expected NAMES:RATE:LATENCY, got '" + text + "'");
-  return {split_names(text.substr(0, a)), *rate, *latency};
+  const auto [names, rate, latency] = split_two_numbers(text, "NAMES:RATE:LATENCY");
+  return {split_names(names), rate, latency};
 }
 
 void add_world_options(CLI::App& cmd, loop::RunSettings& s, WorldOptions& w) {

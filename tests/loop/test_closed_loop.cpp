@@ -223,6 +223,43 @@ TEST(ClosedLoop, EveryNumericSettingIsValidated) {
             "run: --seconds: must be a finite number in (0, 1e+06] s, got 1e+09");
 }
 
+TEST(ClosedLoop, SensorTimingsAreValidatedByFieldOrByOption) {
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  const auto with = [](std::vector<tasc::sim::SensorTiming> t,
+                       tasc::loop::SettingNames names = tasc::loop::SettingNames::fields) {
+    RunSettings s;
+    s.sensor_timing = std::move(t);
+    return invalid(s, names);
+  };
+  EXPECT_EQ(with({{{"b", "c"}, 30, 0.04}, {{"d.range"}, 1000, 0}}), "valid");
+  EXPECT_EQ(with({{{"b", "c"}, nan, 0.04}}),
+            "run: sensor_timing b,c: rate must be a finite number in (0, 100000] Hz, got nan");
+  EXPECT_EQ(with({{{"b"}, 0, 0.04}}),
+            "run: sensor_timing b: rate must be a finite number in (0, 100000] Hz, got 0");
+  EXPECT_EQ(with({{{"b"}, -30, 0.04}}),
+            "run: sensor_timing b: rate must be a finite number in (0, 100000] Hz, got -30");
+  EXPECT_EQ(with({{{"b"}, 1e300, 0.04}}),
+            "run: sensor_timing b: rate must be a finite number in (0, 100000] Hz, got 1e+300");
+  EXPECT_EQ(with({{{"b"}, 2000, 0.04}}),
+            "run: sensor_timing b: rate 2000 Hz is above rate 1000 Hz (a sensor is read once a cycle)");
+  EXPECT_EQ(with({{{"b"}, 30, inf}}),
+            "run: sensor_timing b: latency must be a finite number in [0, 1] s, got inf");
+  EXPECT_EQ(with({{{"b"}, 30, -0.001}}),
+            "run: sensor_timing b: latency must be a finite number in [0, 1] s, got -0.001");
+  EXPECT_EQ(with({{{"b"}, 30, 1.5}}),
+            "run: sensor_timing b: latency must be a finite number in [0, 1] s, got 1.5");
+  EXPECT_EQ(with({{{}, 30, 0.04}}), "run: sensor_timing: names no measurement");
+  EXPECT_EQ(with({{{"b", ""}, 30, 0.04}}), "run: sensor_timing: an empty measurement name");
+  EXPECT_EQ(with({{{"b", "c"}, 30, 0.04}, {{"c"}, 10, 0}}),
+            "run: sensor_timing c: 'c' is already timed by sensor_timing b,c (a measurement has one sensor "
+            "timing)");
+  // `tasc run` names its option and the parts of NAMES:RATE:LATENCY.
+  EXPECT_EQ(with({{{"b"}, 2000, 0.04}}, tasc::loop::SettingNames::options),
+            "run: --sensor-timing b: RATE 2000 Hz is above --rate 1000 Hz (a sensor is read once a cycle)");
+  EXPECT_EQ(with({{{"b"}, 30, 2}}, tasc::loop::SettingNames::options),
+            "run: --sensor-timing b: LATENCY must be a finite number in [0, 1] s, got 2");
+}
+
 TEST(ClosedLoop, RunSimulationValidatesItsSettings) {
   // What Python and C callers get: run_simulation checks before it runs (a NaN noise used to
   // run to the end, NaN in every sensor).
