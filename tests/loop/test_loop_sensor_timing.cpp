@@ -5,6 +5,9 @@
 
 #include <tasc/loop/simulation.hpp>
 
+#include <stdexcept>
+#include <string>
+
 namespace {
 
 using tasc::loop::RunResult;
@@ -47,6 +50,25 @@ TEST(LoopSensorTiming, TheCameraArrivesOneLatencyLateAndHoldsEachFrame) {
   EXPECT_EQ(arrivals, changes);
   EXPECT_GE(changes, 5);
   EXPECT_LE(changes, 17);
+}
+
+TEST(LoopSensorTiming, NamesThatMatchNoMeasurementOrOverlapAreTheWorldsErrors) {
+  // validate() (test_closed_loop.cpp) does not know the task; the world names what is wrong
+  // with the names.
+  const auto run = [](std::vector<tasc::sim::SensorTiming> t) -> std::string {
+    RunSettings s;
+    s.seconds = 0.01;
+    s.sensor_timing = std::move(t);
+    try {
+      tasc::loop::run_simulation(s);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "ran";
+  };
+  EXPECT_EQ(run({{{"zz"}, 30, 0.04}}), "run: sensor timing names 'zz', which matches no measurement");
+  EXPECT_EQ(run({{{"b"}, 30, 0.04}, {{"b.u"}, 10, 0}}), "run: sensor timing names measurement 'b.u' twice");
+  EXPECT_EQ(run({{{"b", "c"}, 30, 0.04}}), "ran");
 }
 
 }  // namespace
