@@ -1,5 +1,7 @@
-add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp doctor_command.cpp)
-target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::loop tasc::dds tasc::json CLI11::CLI11)
+add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp doctor_command.cpp
+                    simcart_command.cpp)
+target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::loop tasc::dds tasc::json tasc::simcart_runner
+                                   CLI11::CLI11)
 
 # version.hpp (`tasc --version`): the project version and the source's git commit, written at
 # every build by version.cmake ("unknown" without git).

@@ -34,16 +34,6 @@ constexpr loop::SettingRange kSetTimeout{0, 1e6, true, "s"};
 constexpr loop::SettingRange kRefresh{0, 3600, false, "s"};
 constexpr long long kMaxCount = 10'000'000;  // --latency keeps one time stamp per state
 
-void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
-  cmd.add_option("--domain", n.domain_id, "DDS domain id")->transform(integer(0, 232))->capture_default_str();
-  cmd.add_option("--namespace", n.ns, "topic namespace: rt/<namespace>/state, ...")->capture_default_str();
-  cmd.add_option("--dds-interface", n.interface,
-                 "network interface to use instead of loopback (multicast allowed on it)");
-  cmd.add_option("--dds-config", n.config,
-                 "Cyclone DDS configuration (XML or file://path) instead of the built-in one (loopback only, "
-                 "no multicast)");
-}
-
 // ----- tasc monitor --------------------------------------------------------------------------------
 struct MonitorOptions {
   dds::NetworkSettings net;
@@ -316,6 +306,16 @@ int set(const SetOptions& o) {
 }
 
 }  // namespace
+
+void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
+  cmd.add_option("--domain", n.domain_id, "DDS domain id")->transform(integer(0, 232))->capture_default_str();
+  cmd.add_option("--namespace", n.ns, "topic namespace: rt/<namespace>/state, ...")->capture_default_str();
+  cmd.add_option("--dds-interface", n.interface,
+                 "network interface to use instead of loopback (multicast allowed on it)");
+  cmd.add_option("--dds-config", n.config,
+                 "Cyclone DDS configuration (XML or file://path) instead of the built-in one (loopback only, "
+                 "no multicast)");
+}
 
 void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
   run.add_flag("--dds", o.enabled,

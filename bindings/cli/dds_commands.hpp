@@ -10,6 +10,9 @@
 
 namespace tasc::cli {
 
+/// --domain --namespace --dds-interface --dds-config: the DDS network of a command.
+void add_network_options(CLI::App& cmd, dds::NetworkSettings& n);
+
 /// The --dds... options of `tasc run`.
 struct DdsRunOptions {
   bool enabled = false;

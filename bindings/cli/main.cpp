@@ -8,6 +8,7 @@
 
 #if TASC_CLI_DDS
 #include "dds_commands.hpp"
+#include "simcart_command.hpp"
 #endif
 #include "doctor_command.hpp"
 #include "run_command.hpp"
@@ -66,6 +67,7 @@ int main(int argc, char** argv) {
   tasc::cli::add_doctor_command(app);
 #if TASC_CLI_DDS
   tasc::cli::add_dds_commands(app);
+  tasc::cli::add_simcart_command(app);
 #endif
   // A missing command is checked below, after parsing: CLI11's own requirement check comes
   // before its check of unknown words, and would hide the word ("A subcommand is required").

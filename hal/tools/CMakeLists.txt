@@ -1,9 +1,16 @@
 # tasc-simcart (simulated CiA 402 drives on a CAN interface) and tasc-canopen-hil (the
 # master-side hardware-in-the-loop client), dynamically linked and, for the HIL VM that
 # has no shared libraries, as fully static *-static variants.
-add_library(tasc_hal_tools_objects OBJECT hil_runner.cpp control_socket.cpp)
-target_link_libraries(tasc_hal_tools_objects PRIVATE tasc_hal_simulated_objects)
+add_library(tasc_hal_tools_objects OBJECT hil_runner.cpp control_socket.cpp simcart_runner.cpp)
+target_link_libraries(tasc_hal_tools_objects PRIVATE tasc_hal_simulated_objects CLI11::CLI11)
 tasc_warnings(tasc_hal_tools_objects)
+
+# The simulated cart's runner for `tasc simcart` (bindings/cli: the same cart with the true world).
+add_library(tasc_simcart_runner STATIC simcart_runner.cpp control_socket.cpp)
+target_include_directories(tasc_simcart_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tasc_simcart_runner PUBLIC tasc::hal_simulated CLI11::CLI11)
+tasc_warnings(tasc_simcart_runner)
+add_library(tasc::simcart_runner ALIAS tasc_simcart_runner)
 
 foreach(tool simcart canopen_hil)
   string(REPLACE "_" "-" name "tasc-${tool}")

@@ -113,3 +113,18 @@ if(TARGET tasc-simcart-static AND TARGET tasc-static)
 else()
   message(STATUS "hil.canopen_fault_exit not registered: no tasc-simcart-static and tasc-static")
 endif()
+
+# ----- issue 12: every measurement from outside the kernel process -----------------------------
+# `tasc simcart` (the drives, the F/T sensor and the laser as CANopen nodes on vcan0, the
+# vision process on DDS, the true world behind them) and `tasc run --hal` (the kernel) in the
+# VM, `tasc` dynamically linked (--dyn-bin: its libraries, Cyclone DDS among them, copied in;
+# DDS discovery by unicast on the guest's loopback, tasc's default network). external-guest.sh:
+# RoSta converges; a fault per sensor kind gets its reaction within its deadline (50 ms of VM
+# scheduling slack as hil.canopen_fault_exit's); the F/T loss during the start move stops it.
+if(TARGET tasc)
+  tasc_hil_test(rosta_external TIMEOUT 600 COMMAND bash ${hil_run} --timeout 500
+    --dyn-bin $<TARGET_FILE:tasc> --bin ${CMAKE_CURRENT_SOURCE_DIR}/external-guest.sh
+    --file ${CMAKE_CURRENT_SOURCE_DIR}/rosta-external-vm.yaml:/hil/rosta.yaml
+    -- external-guest.sh /hil/rosta.yaml 50 --rate 50 --log-rate 50 --watchdog 0.5)
+  set_tests_properties(hil.rosta_external PROPERTIES RUN_SERIAL TRUE)
+endif()

@@ -43,21 +43,6 @@
 
 namespace tasc::loop {
 
-/// The world of a run: RunSettings' world settings, errors beginning "run: ".
-inline sim::WorldSettings world_settings(const RunSettings& s) {
-  sim::WorldSettings w;
-  w.disturbance = s.disturbance;
-  w.uncertainty = s.uncertainty;
-  w.seed = s.seed;
-  w.noise = s.noise;
-  w.teach = s.teach;
-  w.start_offset = s.start_offset;
-  w.blackouts = s.blackouts;
-  w.timing = s.sensor_timing;
-  w.context = "run";
-  return w;
-}
-
 /// The kernel defaults of a run: the estimated chi_u by name (`--estimate`), the gains by
 /// name, the estimator's measurement std (the world's noise, at least 0.1 tolerance), the
 /// period and the longest stall (kMaxStallSeconds).

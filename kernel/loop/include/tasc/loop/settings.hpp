@@ -57,6 +57,22 @@ struct RunSettings {
   SourceFactory sensor_sources;  // the hal configuration's `kind: dds` sensors (empty: none can be made)
 };
 
+/// The world of a run: RunSettings' world settings, errors beginning "run: " (the kernel's
+/// run and `tasc simcart` build the same world from the same settings).
+inline sim::WorldSettings world_settings(const RunSettings& s) {
+  sim::WorldSettings w;
+  w.disturbance = s.disturbance;
+  w.uncertainty = s.uncertainty;
+  w.seed = s.seed;
+  w.noise = s.noise;
+  w.teach = s.teach;
+  w.start_offset = s.start_offset;
+  w.blackouts = s.blackouts;
+  w.timing = s.sensor_timing;
+  w.context = "run";
+  return w;
+}
+
 /// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
 /// One home for the ranges of RunSettings (validate() below) and of the `tasc run` options.
 struct SettingRange {
