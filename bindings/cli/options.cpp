@@ -1,5 +1,7 @@
 #include "options.hpp"
 
+#include <tasc/task.hpp>
+
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -135,6 +137,41 @@ CLI::Validator named_interval(const loop::SettingRange& range) {
       "NAME:FROM:TO, FROM <= TO in " + range.text());
 }
 
+namespace {
+/// The comma-separated names of `text` (empty ones kept).
+std::vector<std::string> split_names(const std::string& text) {
+  std::vector<std::string> names;
+  for (size_t from = 0;;) {
+    const size_t comma = text.find(',', from);
+    names.push_back(text.substr(from, comma == std::string::npos ? std::string::npos : comma - from));
+    if (comma == std::string::npos) return names;
+    from = comma + 1;
+  }
+}
+}  // namespace
+
+CLI::Validator named_timing(const loop::SettingRange& rate, const loop::SettingRange& latency) {
+  return CLI::Validator(
+      [rate, latency](std::string& s) {
+        const auto a = s.find(':');
+        const auto c = a == std::string::npos ? a : s.find(':', a + 1);
+        if (a == std::string::npos || c == std::string::npos || s.find(':', c + 1) != std::string::npos)
+          return "expected NAMES:RATE:LATENCY, got " + in_quotes(s);
+        const std::string names = s.substr(0, a);
+        for (const std::string& n : split_names(names))
+          if (n.empty())
+            return std::string(names.empty() ? "NAMES: no measurement name in "
+                                             : "NAMES: an empty name in ") +
+                   in_quotes(s);
+        const std::string r = s.substr(a + 1, c - a - 1), l = s.substr(c + 1);
+        if (std::string e = number_error(r, rate, s); !e.empty()) return "RATE " + e;
+        if (std::string e = number_error(l, latency, s); !e.empty()) return "LATENCY " + e;
+        s = names + ":" + canonical(*parse_double(r)) + ":" + canonical(*parse_double(l));
+        return std::string();
+      },
+      "NAMES:RATE:LATENCY, RATE in " + rate.text() + ", LATENCY in " + latency.text());
+}
+
 std::pair<std::string, double> split_named(const std::string& text) {
   const auto eq = text.find('=');
   const std::optional<double> v = eq == std::string::npos ? std::nullopt : parse_double(text.substr(eq + 1));
@@ -153,6 +190,48 @@ loop::Blackout split_interval(const std::string& text) {
   b.from = *from;
   b.to = *to;
   return b;
+}
+
+sim::SensorTiming split_timing(const std::string& text) {
+  const auto a = text.find(':'), c = text.rfind(':');
+  const std::optional<double> rate = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
+                              latency = a == c ? std::nullopt : parse_double(text.substr(c + 1));
+  if (a == std::string::npos || !rate || !latency)
+    throw std::invalid_argument("expected NAMES:RATE:LATENCY, got '" + text + "'");
+  return {split_names(text.substr(0, a)), *rate, *latency};
+}
+
+void add_world_options(CLI::App& cmd, loop::RunSettings& s, WorldOptions& w) {
+  namespace lim = loop::limits;
+  cmd.add_option("--disturbance", s.disturbance, "true chi_u = nominal + U(-d, d), m or rad")
+      ->transform(number(lim::disturbance))
+      ->capture_default_str();
+  cmd.add_option("--seed", s.seed, "random seed")->transform(unsigned_integer())->capture_default_str();
+  cmd.add_option("--noise", s.noise, "measurement noise std, in units of each output's tolerance")
+      ->transform(number(lim::noise))
+      ->capture_default_str();
+  cmd.add_option("--teach", w.teach,
+                 "feature coordinate of the taught pose, NAME=VALUE within the coordinate's range (default "
+                 "a.z=-0.005)")
+      ->transform(named_number({-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"}));
+  cmd.add_option("--uncertainty", w.uncertainty,
+                 "true chi_u offset from nominal, NAME=VALUE (replaces the random one)")
+      ->transform(named_number(lim::uncertainty));
+  cmd.add_option("--blackout", w.blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)")
+      ->transform(named_interval(lim::blackout));
+  cmd.add_option(
+         "--sensor-timing", w.sensor_timing,
+         "measurements read by a sensor with a frame rate and a latency, NAMES:RATE:LATENCY (names or "
+         "prefixes, comma-separated; Hz, at most --rate; s), e.g. b,c:30:0.04: the camera's b.u b.v c.u "
+         "c.v at 30 Hz, 40 ms late")
+      ->transform(named_timing(lim::sensor_rate, lim::sensor_latency));
+}
+
+void apply_world_options(const WorldOptions& w, loop::RunSettings& s) {
+  for (const auto& t : w.teach) s.teach.insert(split_named(t));
+  for (const auto& u : w.uncertainty) s.uncertainty.insert(split_named(u));
+  for (const auto& b : w.blackouts) s.blackouts.push_back(split_interval(b));
+  for (const auto& t : w.sensor_timing) s.sensor_timing.push_back(split_timing(t));
 }
 
 }  // namespace tasc::cli

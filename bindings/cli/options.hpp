@@ -15,6 +15,7 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace tasc::cli {
 
@@ -35,10 +36,23 @@ CLI::Validator named_number(const loop::SettingRange& range);
 CLI::Validator named_any_number();
 /// NAME:FROM:TO, FROM and TO in `range`, FROM <= TO.
 CLI::Validator named_interval(const loop::SettingRange& range);
+/// NAMES:RATE:LATENCY, NAMES comma-separated non-empty names, RATE in `rate`, LATENCY in `latency`.
+CLI::Validator named_timing(const loop::SettingRange& rate, const loop::SettingRange& latency);
 
 /// Splits NAME=VALUE that passed named_number / named_any_number.
 std::pair<std::string, double> split_named(const std::string& text);
 /// Splits NAME:FROM:TO that passed named_interval.
 loop::Blackout split_interval(const std::string& text);
+/// Splits NAMES:RATE:LATENCY that passed named_timing.
+sim::SensorTiming split_timing(const std::string& text);
+
+/// The true world's options (shared by `tasc run` and `tasc simcart`): texts parsed after CLI11.
+struct WorldOptions {
+  std::vector<std::string> teach, uncertainty, blackouts, sensor_timing;
+};
+/// --disturbance --seed --noise --teach --uncertainty --blackout --sensor-timing on `cmd`, into s / w.
+void add_world_options(CLI::App& cmd, loop::RunSettings& s, WorldOptions& w);
+/// The texts of w into s (after parsing: they passed add_world_options' validators).
+void apply_world_options(const WorldOptions& w, loop::RunSettings& s);
 
 }  // namespace tasc::cli

@@ -49,7 +49,8 @@ struct RunOptions {
   std::string overrun = "skip";
   int cpu = realtime::kLastCpu;
   bool no_mlock = false;
-  std::vector<std::string> teach, gains, blackouts, uncertainty;
+  WorldOptions world;
+  std::vector<std::string> gains;
 #if TASC_CLI_DDS
   DdsRunOptions dds;
 #endif
@@ -57,10 +58,8 @@ struct RunOptions {
 
 int run(RunOptions& o) {
   // The texts passed the validators of add_run_command (options.hpp).
-  for (const auto& t : o.teach) o.settings.teach.insert(split_named(t));
+  apply_world_options(o.world, o.settings);
   for (const auto& g : o.gains) o.settings.gains.insert(split_named(g));
-  for (const auto& u : o.uncertainty) o.settings.uncertainty.insert(split_named(u));
-  for (const auto& b : o.blackouts) o.settings.blackouts.push_back(split_interval(b));
   o.settings.realtime = !o.fast;
   o.settings.overrun =
       o.overrun == "immediate" ? realtime::OverrunPolicy::immediate : realtime::OverrunPolicy::skip;
@@ -139,28 +138,11 @@ void add_run_command(CLI::App& app) {
                   "rows)")
       ->transform(number(lim::log_rate))
       ->capture_default_str();
-  cmd->add_option("--disturbance", o->settings.disturbance, "true chi_u = nominal + U(-d, d), m or rad")
-      ->transform(number(lim::disturbance))
-      ->capture_default_str();
-  cmd->add_option("--seed", o->settings.seed, "random seed")
-      ->transform(unsigned_integer())
-      ->capture_default_str();
+  add_world_options(*cmd, o->settings, o->world);
   cmd->add_option("--estimate", o->settings.estimate, "estimated chi_u groups/coordinates, or 'none'")
       ->capture_default_str();
-  cmd->add_option("--noise", o->settings.noise, "measurement noise std, in units of each output's tolerance")
-      ->transform(number(lim::noise))
-      ->capture_default_str();
-  cmd->add_option("--teach", o->teach,
-                  "feature coordinate of the taught pose, NAME=VALUE within the coordinate's range (default "
-                  "a.z=-0.005)")
-      ->transform(named_number({-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"}));
-  cmd->add_option("--uncertainty", o->uncertainty,
-                  "true chi_u offset from nominal, NAME=VALUE (replaces the random one)")
-      ->transform(named_number(lim::uncertainty));
   cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)")
       ->transform(named_number(lim::gain));
-  cmd->add_option("--blackout", o->blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)")
-      ->transform(named_interval(lim::blackout));
   cmd->add_option("--out", o->out, "output folder (run.csv, fig4_outputs.png, fig5_cart.png)")
       ->capture_default_str();
   cmd->add_flag("--fast", o->fast,

@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace tasc::loop {
 
@@ -82,6 +84,28 @@ void validate(const RunSettings& s, SettingNames names) {
     if (const std::string e = limits::blackout.check(b.from); !e.empty()) fail(who + ": FROM " + e);
     if (const std::string e = limits::blackout.check(b.to); !e.empty()) fail(who + ": TO " + e);
     if (b.to < b.from) fail(who + ": TO " + g(b.to) + " s is before FROM " + g(b.from) + " s");
+  }
+  std::map<std::string, std::string> timed;  // measurement name -> the sensor timing naming it
+  for (const sim::SensorTiming& st : s.sensor_timing) {
+    const std::string what = cli ? "--sensor-timing" : "sensor_timing";
+    if (st.measurements.empty()) fail(what + ": names no measurement");
+    std::string names;
+    for (const auto& m : st.measurements) {
+      if (m.empty()) fail(what + ": an empty measurement name");
+      names += (names.empty() ? "" : ",") + m;
+    }
+    const std::string who = what + " " + names;
+    if (const std::string e = limits::sensor_rate.check(st.rate); !e.empty())
+      fail(who + (cli ? ": RATE " : ": rate ") + e);
+    if (st.rate > s.rate)
+      fail(who + (cli ? ": RATE " : ": rate ") + g(st.rate) + " Hz is above " + (cli ? "--rate " : "rate ") +
+           g(s.rate) + " Hz (a sensor is read once a cycle)");
+    if (const std::string e = limits::sensor_latency.check(st.latency); !e.empty())
+      fail(who + (cli ? ": LATENCY " : ": latency ") + e);
+    for (const auto& m : st.measurements)
+      if (const auto [it, added] = timed.emplace(m, names); !added)
+        fail(who + ": '" + m + "' is already timed by " + what + " " + it->second +
+             " (a measurement has one sensor timing)");
   }
   for (double v : s.start_offset)
     if (const std::string e = limits::start_offset.check(v); !e.empty()) fail("start_offset: " + e);

@@ -98,6 +98,11 @@ inline constexpr SettingRange gain{0, 1e4, false, "1/s"};                 // gai
 inline constexpr SettingRange watchdog{0, 10, false, "s"};                // watchdog_deadline (0: off)
 inline constexpr SettingRange blackout{0, 1e6, false, "s"};               // Blackout::from, to
 inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
+// SensorTiming::rate (and <= rate: a sensor faster than the loop is read once a cycle) and
+// ::latency (a reading older than the kernel's max_measurement_age, 0.2 s, is not used; the
+// world keeps the frames in flight, latency x rate of them).
+inline constexpr SettingRange sensor_rate{0, 1e5, true, "Hz"};
+inline constexpr SettingRange sensor_latency{0, 1, false, "s"};
 // Teach values: within the feature coordinate's range (TaskInfo; default +-1e3 m or rad).
 inline constexpr double max_cycles = 1e9;    // seconds * rate
 inline constexpr double max_rows = 250'000;  // seconds * log_rate: rows of the time series in memory
@@ -111,9 +116,11 @@ enum class SettingNames { fields, options };
 
 /// Checks every numeric setting against `limits`: finite, in range, log_rate <= rate, and the
 /// products that size the run (seconds * rate cycles) and its time series (seconds * log_rate
-/// rows); teach values against the range of their feature coordinate. Throws
+/// rows); teach values against the range of their feature coordinate; a sensor timing's rate
+/// and latency, its rate at most `rate`, and no name in two sensor timings. Throws
 /// std::invalid_argument naming the setting and its value. run_simulation() calls it first
-/// (names in teach, gains, uncertainty, blackouts and estimate are checked by the loop).
+/// (names in teach, gains, uncertainty, blackouts, sensor timings and estimate are checked
+/// by the loop and the world: a name that matches no measurement, prefixes that overlap).
 void validate(const RunSettings& settings, SettingNames names = SettingNames::fields);
 
 }  // namespace tasc::loop
