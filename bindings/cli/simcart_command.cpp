@@ -38,8 +38,8 @@ struct SimcartCommandOptions {
   double vision_rate = 30, vision_latency = 0.040;
 };
 
-constexpr loop::SettingRange kVisionRate{0, 1e4, true, "Hz"};
-constexpr loop::SettingRange kVisionLatency{0, 10, false, "s"};
+constexpr loop::SettingRange kVisionRate = loop::limits::sensor_rate;
+constexpr loop::SettingRange kVisionLatency = loop::limits::sensor_latency;
 
 constexpr const char* kVisionCommands =
     "vision sensors: vision-stop SENSOR (no frames), vision-stale SENSOR MS (stamps MS older), vision-clear "
@@ -186,7 +186,8 @@ class WorldOnBus final : public hal::tools::SimcartWorld {
   void refresh(std::int64_t now_ns) {
     if (now_ns == last_ns_) return;
     last_ns_ = now_ns;
-    for (int i = 0; i < drives_->size(); ++i) positions_[static_cast<size_t>(i)] = drives_->drive(i).position_rad();
+    for (int i = 0; i < drives_->size(); ++i)
+      positions_[static_cast<size_t>(i)] = drives_->drive(i).position_rad();
     cell_.update(now_ns, positions_);
   }
 
@@ -226,10 +227,12 @@ void add_simcart_command(CLI::App& app) {
       "the simulated cart on a CAN interface: the drives and sensor nodes of a hardware configuration, the "
       "true world behind the sensors, the vision over DDS");
   hal::tools::add_simcart_options(*cmd, o->cart, kVisionCommands);
-  cmd->add_option("--task", o->run.task, "compiled task whose true world the sensors read")->capture_default_str();
+  cmd->add_option("--task", o->run.task, "compiled task whose true world the sensors read")
+      ->capture_default_str();
   add_world_options(*cmd, o->run, o->world);
   add_network_options(*cmd, o->network);
-  cmd->add_option("--vision-rate", o->vision_rate, "frame rate of the vision process (every kind: dds sensor), Hz")
+  cmd->add_option("--vision-rate", o->vision_rate,
+                  "frame rate of the vision process (every kind: dds sensor), Hz")
       ->transform(number(kVisionRate))
       ->capture_default_str();
   cmd->add_option("--vision-latency", o->vision_latency, "from an image's capture to its features on DDS, s")

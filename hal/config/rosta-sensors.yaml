@@ -51,7 +51,7 @@ sensors:
       - {name: range, cob_id: 0x195, byte: 0, type: UNSIGNED32, scale: 1e-6, min: 0, max: 2, freeze_ms: 500}
   - name: camera                # image features of the vision process (30 Hz, ~40 ms old)
     kind: dds
-    topic: tasc/camera_features
+    topic: camera/features     # rt/<namespace>/camera/features
     values: [b_u, b_v, c_u, c_v]
 measurements:
   a.force_z: {sensor: ft, value: fz, max_age_ms: 10}

@@ -25,7 +25,6 @@ void on_signal(int) {
   stop_requested = 1;
 }
 
-
 // The drives' side of the bus, recorded (frames from the master: received; the drives':
 // sent), and the master's phases seen from the frames: the start move begins with the
 // first non-zero target velocity, the loop with the first non-zero target after a SYNC
@@ -85,15 +84,18 @@ int node_of(const std::string& command) {
 
 void add_simcart_options(CLI::App& app, SimcartOptions& o, const std::string& extra_commands) {
   app.add_option("--config", o.config_path, "hardware configuration (YAML)")->required();
-  app.add_option("--interface", o.interface, "CAN interface (default: canopen.interface of the configuration)");
-  app.add_option("--control", o.control, "fault-injection control socket (unix datagram)")->capture_default_str();
+  app.add_option("--interface", o.interface,
+                 "CAN interface (default: canopen.interface of the configuration)");
+  app.add_option("--control", o.control, "fault-injection control socket (unix datagram)")
+      ->capture_default_str();
   app.add_flag("--no-control", o.no_control, "no control socket");
-  app.add_option("--inject", o.injections,
-                 "COMMAND@SECONDS after start, COMMAND@move+SECONDS or COMMAND@loop+SECONDS, e.g. "
-                 "'heartbeat-stop 3@5' (drives: heartbeat-stop N, fault N CODE, tpdo-drop N [COUNT], "
-                 "tpdo-delay N MS, bus-off, clear [N]; sensor nodes: heartbeat-stop N, fault N CODE, freeze N, "
-                 "tpdo-drop N, value N NAME VALUE, clear [N]" +
-                     (extra_commands.empty() ? std::string() : "; " + extra_commands) + ")");
+  app.add_option(
+      "--inject", o.injections,
+      "COMMAND@SECONDS after start, COMMAND@move+SECONDS or COMMAND@loop+SECONDS, e.g. "
+      "'heartbeat-stop 3@5' (drives: heartbeat-stop N, fault N CODE, tpdo-drop N [COUNT], "
+      "tpdo-delay N MS, bus-off, clear [N]; sensor nodes: heartbeat-stop N, fault N CODE, freeze N, "
+      "tpdo-drop N, value N NAME VALUE, clear [N]" +
+          (extra_commands.empty() ? std::string() : "; " + extra_commands) + ")");
   app.add_option("--duration", o.duration, "exit after this many seconds (0 = until SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e7));
   app.add_flag("--record", o.record,

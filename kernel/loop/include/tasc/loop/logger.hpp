@@ -1,7 +1,9 @@
 // The loop's one job here: the logging thread of a real-time run. It drains the runner's
 // ring, keeps the first record of every decimation slot and the last one, prints progress,
 // hands every record to the telemetry, until the runner has finished and the ring is empty.
-// Not real-time.
+// A record with a latched runner fault (a hardware error, a hung read or write) ends the run:
+// the cycle already commands zero / quick stop, the run's stop sequence follows at once
+// instead of after the remaining periods. Not real-time.
 #pragma once
 
 #include <tasc/loop/commands.hpp>
@@ -11,6 +13,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <thread>
 
 namespace tasc::loop {
@@ -26,6 +29,7 @@ void consume(Runner& runner, LoopCore<Task>& w, const std::atomic<bool>& produce
   bool any = false;
   Row last;
   LoopState state;
+  bool fault_seen = false;
   const auto log = [&](const Row& r) {
     w.result.data.insert(w.result.data.end(), r.values.begin(), r.values.begin() + static_cast<long>(width));
     ++w.result.realtime.rows_from_ring;
@@ -39,6 +43,15 @@ void consume(Runner& runner, LoopCore<Task>& w, const std::atomic<bool>& produce
       if (!any || slot > last_slot) log(r);
       if (w.progress_due(r.values[0])) w.progress(r.values, static_cast<long long>(runner.overruns()), false);
       if (LoopTelemetry* tel = w.s.telemetry) publish(*tel, runner, w, rec->timing, r, state);
+      if (rec->timing.faults != 0 && !fault_seen) {
+        fault_seen = true;
+        runner.request_stop();
+        char note[160];
+        std::snprintf(note, sizeof note,
+                      "the loop stopped at %.3f s on a fault (%s): the drives were stopped", r.values[0],
+                      realtime::runner_faults_text(rec->timing.faults).c_str());
+        w.result.notes.emplace_back(note);
+      }
       last_slot = slot;
       any = true;
       last = r;

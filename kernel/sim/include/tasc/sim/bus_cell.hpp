@@ -59,10 +59,12 @@ class BusCell {
     }
     for (const int j : world.free())
       if (config.drive_of_coordinate(info.robot[static_cast<size_t>(j)].name) < 0)
-        throw std::invalid_argument(config.error_prefix("drives") + "no drive drives the task's coordinate '" +
+        throw std::invalid_argument(config.error_prefix("drives") +
+                                    "no drive drives the task's coordinate '" +
                                     info.robot[static_cast<size_t>(j)].name + "'");
     if (Task::has_differential_drive && (left_ < 0 || right_ < 0))
-      throw std::invalid_argument(config.error_prefix("drives") + "the cart needs a left and a right wheel drive");
+      throw std::invalid_argument(config.error_prefix("drives") +
+                                  "the cart needs a left and a right wheel drive");
     for (const auto& m : config.measurements) {
       const int i = names::index_of(info.measurements, m.measurement);
       if (i < 0)
@@ -87,10 +89,12 @@ class BusCell {
     for (size_t d = 0; d < coordinate_of_drive_.size() && d < drive_positions.size(); ++d)
       if (coordinate_of_drive_[d] >= 0) q_[coordinate_of_drive_[d]] = drive_positions[d];
     if constexpr (Task::has_differential_drive) {
-      const double l = drive_positions[static_cast<size_t>(left_)], r = drive_positions[static_cast<size_t>(right_)];
+      const double l = drive_positions[static_cast<size_t>(left_)],
+                   r = drive_positions[static_cast<size_t>(right_)];
       if (!started_) {
         const VectorQ& s = world_.start();
-        const auto wp = world_pose_from_cart_coordinates(s[Task::drive_x], s[Task::drive_y], s[Task::drive_psi]);
+        const auto wp =
+            world_pose_from_cart_coordinates(s[Task::drive_x], s[Task::drive_y], s[Task::drive_psi]);
         odometry_.reset(wp[0], wp[1], wp[2], l, r, now_ns);
       } else {
         odometry_.update(l, r, now_ns);
