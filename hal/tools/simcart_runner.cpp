@@ -202,8 +202,10 @@ int run_simcart(const SimcartOptions& o, SimcartWorld* world) {
         if (base >= 0 && clock.now_ns() - base >= it->at_ns) {
           bus.now = clock.now_ns();
           const std::string err = run_command(it->command, bus.now);
-          std::cout << "tasc-simcart: inject '" << it->command << "' at " << (bus.now - t0) * 1e-9
-                    << " s: " << (err.empty() ? "ok" : err) << std::endl;
+          char mono[64];
+          std::snprintf(mono, sizeof mono, " (CLOCK_MONOTONIC %.6f s)", static_cast<double>(bus.now) * 1e-9);
+          std::cout << "tasc-simcart: inject '" << it->command << "' at " << (bus.now - t0) * 1e-9 << " s"
+                    << mono << ": " << (err.empty() ? "ok" : err) << std::endl;
           if (err.empty()) injected.push_back({it->command, bus.now});
           it = pending.erase(it);
         } else {

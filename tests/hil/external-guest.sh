@@ -89,12 +89,13 @@ echo "hil: run 2: tasc run status $run_rc, tasc simcart status $sim_rc"
   fail "simcart's bus checks (status $sim_rc)"
 grep -q "hardware fault: .*sensor 'ft': CANopen sensor node 20: heartbeat lost" /tmp/run2.txt && echo "PASS the run stopped on the F/T sensor's loss" ||
   fail "no hardware fault naming the F/T sensor 'ft' in the run's output"
-loop_at=$(sed -n 's/.*, loop at \([0-9.]*\) s.*/\1/p' /tmp/sim2.log)
-[ -n "$loop_at" ] || fail "simcart saw no loop start"
+# The kernel's loop t = 0 and simcart's injections, both on the guest's CLOCK_MONOTONIC.
+loop_at=$(sed -n 's/^hardware: socketcan .*, loop t = 0 at CLOCK_MONOTONIC \([0-9.]*\) s.*/\1/p' /tmp/run2.txt)
+[ -n "$loop_at" ] || fail "no 'loop t = 0 at CLOCK_MONOTONIC' in the kernel's summary"
 # react COMMAND MEASUREMENT DEADLINE_MS [back]: the measurement's first invalid interval that
 # begins after the injection begins within the deadline (and ends: back).
 react() {
-  at=$(sed -n "s/^tasc-simcart: inject '$1' at \([0-9.]*\) s: ok/\1/p" /tmp/sim2.log | head -1)
+  at=$(sed -n "s/^tasc-simcart: inject '$1' at [0-9.]* s (CLOCK_MONOTONIC \([0-9.]*\) s): ok/\1/p" /tmp/sim2.log | head -1)
   line=$(grep "^measurement $2 " /tmp/run2.txt)
   [ -n "$at" ] || { fail "'$1' was not injected"; return; }
   [ -n "$line" ] || { fail "$2 was never invalid (no 'measurement $2' line)"; return; }

@@ -402,6 +402,7 @@ std::string summary_json(const RunResult& r) {
   o["hardware"] = Json{{"backend", h.backend},
                        {"config", h.config},
                        {"start_move_seconds", h.start_move_seconds},
+                       {"loop_start_monotonic_s", h.loop_start_ns > 0 ? Json(1e-9 * static_cast<double>(h.loop_start_ns)) : Json()},
                        {"drive_positions", h.drive_positions},
                        {"fault", h.fault.empty() ? Json() : Json(h.fault)}};
   o["measurements"] = measurements_json(r.measurements);
@@ -440,6 +441,11 @@ std::string summary_text(const RunResult& r) {
     o << "hardware: " << r.hardware.backend << " (" << r.hardware.config << ")";
     if (r.hardware.start_move_seconds > 0) {
       std::snprintf(line, sizeof line, ", moved to the start pose in %.2f s", r.hardware.start_move_seconds);
+      o << line;
+    }
+    if (r.hardware.loop_start_ns > 0) {  // to correlate with other processes' logs (HIL)
+      std::snprintf(line, sizeof line, ", loop t = 0 at CLOCK_MONOTONIC %.6f s",
+                    1e-9 * static_cast<double>(r.hardware.loop_start_ns));
       o << line;
     }
     o << ", last drive positions (rad):";

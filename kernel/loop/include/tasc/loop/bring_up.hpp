@@ -170,6 +170,7 @@ std::int64_t LoopCore<Task>::hand_over() {
     last_write_ns = now;
     if (!ok) throw std::runtime_error("run: hardware: " + hw->fault().text());
   }
+  result.hardware.loop_start_ns = last_write_ns + period;
   return last_write_ns + period;
 }
 

@@ -40,6 +40,7 @@ struct HardwareSummary {
   std::string config;                   // the hal configuration file, empty for the built-in one
   std::vector<double> drive_positions;  // rad, the last reading of every drive (joints, wheels)
   double start_move_seconds = 0;        // moving the drives to the start pose (real hardware)
+  std::int64_t loop_start_ns = 0;       // a bus: CLOCK_MONOTONIC of the loop's period 0 (t = 0); 0: none
   std::string fault;                    // the hardware's fault at the end, empty if none
 };
 
