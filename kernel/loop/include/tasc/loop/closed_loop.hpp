@@ -43,21 +43,6 @@
 
 namespace tasc::loop {
 
-/// The world of a run: RunSettings' world settings, errors beginning "run: ".
-inline sim::WorldSettings world_settings(const RunSettings& s) {
-  sim::WorldSettings w;
-  w.disturbance = s.disturbance;
-  w.uncertainty = s.uncertainty;
-  w.seed = s.seed;
-  w.noise = s.noise;
-  w.teach = s.teach;
-  w.start_offset = s.start_offset;
-  w.blackouts = s.blackouts;
-  w.timing = s.sensor_timing;
-  w.context = "run";
-  return w;
-}
-
 /// The kernel defaults of a run: the estimated chi_u by name (`--estimate`), the gains by
 /// name, the estimator's measurement std (the world's noise, at least 0.1 tolerance), the
 /// period and the longest stall (kMaxStallSeconds).
@@ -114,6 +99,7 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
   last_outside.assign(ny, 0.0);
   ever_inside.assign(ny, false);
   drive_cmd.assign(static_cast<size_t>(na), 0.0);
+  health.assign(static_cast<size_t>(nz), MeasurementHealthCounter{});
 
   if (before_hardware) before_hardware(*this);
   start_hardware(open, q_start, ks);
@@ -278,6 +264,9 @@ class ClosedLoop {
       if (w_.s.telemetry) {
         r.f_hat = w_.kernel->feature_estimate();
         r.mode = w_.mode;
+        r.z = w_.in.z;
+        r.z_valid = w_.in.valid;
+        r.z_age = w_.in.age;
       }
     }
 
