@@ -236,46 +236,4 @@ void apply_world_options(const WorldOptions& w, loop::RunSettings& s) {
   for (const auto& t : w.sensor_timing) s.sensor_timing.push_back(split_timing(t));
 }
 
-sim::SensorTiming split_timing(const std::string& text) {
-  const auto a = text.find(':'), c = text.rfind(':');
-  const std::optional<double> rate = a == c ? std::nullopt : parse_double(text.substr(a + 1, c - a - 1)),
-                              latency = a == c ? std::nullopt : parse_double(text.substr(c + 1));
-  if (a == std::string::npos || !rate || !latency)
-    throw std::invalid_argument("expected NAMES:RATE:LATENCY, got '" + text + "'");
-  return {split_names(text.substr(0, a)), *rate, *latency};
-}
-
-void add_world_options(CLI::App& cmd, loop::RunSettings& s, WorldOptions& w) {
-  namespace lim = loop::limits;
-  cmd.add_option("--disturbance", s.disturbance, "true chi_u = nominal + U(-d, d), m or rad")
-      ->transform(number(lim::disturbance))
-      ->capture_default_str();
-  cmd.add_option("--seed", s.seed, "random seed")->transform(unsigned_integer())->capture_default_str();
-  cmd.add_option("--noise", s.noise, "measurement noise std, in units of each output's tolerance")
-      ->transform(number(lim::noise))
-      ->capture_default_str();
-  cmd.add_option("--teach", w.teach,
-                 "feature coordinate of the taught pose, NAME=VALUE within the coordinate's range (default "
-                 "a.z=-0.005)")
-      ->transform(named_number({-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"}));
-  cmd.add_option("--uncertainty", w.uncertainty,
-                 "true chi_u offset from nominal, NAME=VALUE (replaces the random one)")
-      ->transform(named_number(lim::uncertainty));
-  cmd.add_option("--blackout", w.blackouts, "measurements that cannot see, NAME:FROM:TO (seconds)")
-      ->transform(named_interval(lim::blackout));
-  cmd.add_option(
-         "--sensor-timing", w.sensor_timing,
-         "measurements read by a sensor with a frame rate and a latency, NAMES:RATE:LATENCY (names or "
-         "prefixes, comma-separated; Hz, at most --rate; s), e.g. b,c:30:0.04: the camera's b.u b.v c.u "
-         "c.v at 30 Hz, 40 ms late")
-      ->transform(named_timing(lim::sensor_rate, lim::sensor_latency));
-}
-
-void apply_world_options(const WorldOptions& w, loop::RunSettings& s) {
-  for (const auto& t : w.teach) s.teach.insert(split_named(t));
-  for (const auto& u : w.uncertainty) s.uncertainty.insert(split_named(u));
-  for (const auto& b : w.blackouts) s.blackouts.push_back(split_interval(b));
-  for (const auto& t : w.sensor_timing) s.sensor_timing.push_back(split_timing(t));
-}
-
 }  // namespace tasc::cli
