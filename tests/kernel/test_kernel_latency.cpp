@@ -362,6 +362,9 @@ TEST(KernelLatency, TooOldIsInvalidNotAFault) {
   EXPECT_EQ(r.faults, 0u);
   EXPECT_EQ(r.latched, 0u);
   EXPECT_EQ(r.stale, kCameraCount);
+  for (int i = 0; i < nz; ++i)  // which ones: the camera's, by measurement
+    EXPECT_EQ(r.stale_measurements[static_cast<size_t>(i)], i >= kCamera && i < kCamera + kCameraCount)
+        << measurement_name(i);
   EXPECT_EQ(r.active_outputs, all_active - kCameraCount);
   for (int i = 0; i < ny; ++i)
     EXPECT_EQ(k.output_active()[static_cast<size_t>(i)], i < kCamera || i >= kCamera + kCameraCount)
@@ -383,6 +386,8 @@ TEST(KernelLatency, TooOldIsInvalidNotAFault) {
   for (int i = kCamera; i < kCamera + kCameraCount; ++i) scene.in.valid[static_cast<size_t>(i)] = false;
   r = k2.step(scene.in, kDt, cmd);
   EXPECT_EQ(r.stale, 0);
+  for (int i = 0; i < nz; ++i)
+    EXPECT_FALSE(r.stale_measurements[static_cast<size_t>(i)]) << measurement_name(i);
   EXPECT_EQ(r.faults, 0u);
 }
 

@@ -141,6 +141,7 @@ class TaskKernel {
     LimitInfo limits;
     int active_outputs = 0;
     int stale = 0;  // valid measurements not used: older than max_measurement_age or the history
+    std::array<bool, nz> stale_measurements{};  // which ones `stale` counts
   };
 
   explicit TaskKernel(const Settings& s = {})
@@ -298,15 +299,16 @@ class TaskKernel {
   }
 
   /// Which valid measurements with an age the cycle can use: not older than
-  /// max_measurement_age and within the history's reach. Counts the others in `stale`.
-  void select_aged(const Inputs& in, int& stale) {
+  /// max_measurement_age and within the history's reach. Counts the others in `r.stale` and
+  /// marks them in `r.stale_measurements`.
+  void select_aged(const Inputs& in, CycleReport& r) {
     for (int i = 0; i < nz; ++i) {
       const auto k = static_cast<size_t>(i);
       const double age = in.age[k];
       usable_[k] =
           in.valid[k] &&
           (age == 0 || (age <= settings_.max_measurement_age && history_.reaches(time_ - age, time_)));
-      if (in.valid[k] && !usable_[k]) ++stale;
+      if (in.valid[k] && !usable_[k]) ++r.stale, r.stale_measurements[k] = true;
     }
   }
 
@@ -349,7 +351,7 @@ class TaskKernel {
     // Measurements with an age: the history is kept from the first one on (until start()).
     if (aged) {
       recording_ = true;
-      select_aged(in, r.stale);
+      select_aged(in, r);
     }
     h_ready_ = false;
     // The cycle works on copies of chi_f_hat and chi_u_hat and on the estimator's pending
