@@ -85,6 +85,31 @@ TEST(RealtimeNoAllocation, ClosedLoopCyclesDoNotTouchTheHeap) {
   EXPECT_EQ(r.realtime.report.faults, 0u);
 }
 
+// The measurements' health (health.hpp) is collected in the cycle too: invalid intervals beyond
+// the 16 kept, ages of a delayed camera, stale readings.
+TEST(RealtimeNoAllocation, MeasurementHealthIsCollectedWithoutTheHeap) {
+  g_allocations = 0;
+  g_deallocations = 0;
+  g_counted_cycles = 0;
+  RunSettings s = realtime_settings();
+  s.seconds = 3;  // 6001 periods at 2 kHz
+  for (int k = 0; k < 20; ++k) s.blackouts.push_back({{"d"}, 0.1 * k + 0.2, 0.1 * k + 0.25});
+  s.sensor_timing.push_back({{"b"}, 30.0, 0.040});
+  ClosedLoop<Rosta> loop(s);
+  const RunResult r = loop.run_realtime<CountingHooks>();
+  ASSERT_GE(g_counted_cycles.load(), 5'000u) << "too few cycles ran to make the claim (machine too loaded?)";
+  EXPECT_EQ(g_allocations.load(), 0) << "the real-time cycle allocated";
+  EXPECT_EQ(g_deallocations.load(), 0) << "the real-time cycle freed memory";
+  ASSERT_EQ(r.measurements.size(), static_cast<size_t>(Rosta::nz));
+  const auto& d = r.measurements[7];
+  ASSERT_EQ(d.name, "d.range");
+  EXPECT_EQ(d.invalid.size(), 16u);
+  EXPECT_EQ(d.more_intervals, 4u);
+  EXPECT_EQ(d.valid_cycles + d.invalid_cycles, r.realtime.report.cycles);
+  EXPECT_GT(r.measurements[3].max_age, 0.04) << "b.u: the camera's latency";
+  EXPECT_GT(r.measurements[3].stale_cycles, 0u) << "b.u: until the kernel's history reaches back";
+}
+
 TEST(RealtimeNoAllocation, TheCounterSeesAnAllocationInTheCycle) {
   g_allocations = 0;
   g_deallocations = 0;

@@ -97,6 +97,11 @@ void validate(const RunSettings& s, SettingNames names) {
          std::to_string(s.rt.cpu));
 }
 
+double MeasurementHealth::valid_percent() const {
+  const std::uint64_t n = valid_cycles + invalid_cycles;
+  return n == 0 ? 100.0 : 100.0 * static_cast<double>(valid_cycles) / static_cast<double>(n);
+}
+
 double RunResult::at(size_t row, const std::string& name) const {
   for (size_t c = 0; c < columns.size(); ++c)
     if (columns[c] == name) return data[row * columns.size() + c];
@@ -184,6 +189,82 @@ Json json_bins(const std::vector<std::array<std::int64_t, 3>>& bins) {
 
 Json json_grant(const realtime::GrantItem& g) {
   return Json{{"requested", g.requested}, {"granted", g.granted}, {"detail", g.detail}, {"error", g.error}};
+}
+
+Json measurements_json(const std::vector<MeasurementHealth>& ms) {
+  Json a = Json::array();
+  for (const auto& m : ms) {
+    Json invalid = Json::array();
+    for (const auto& i : m.invalid) invalid.push_back(Json::array({i.from, i.to >= 0 ? Json(i.to) : Json()}));
+    a.push_back(Json{{"name", m.name},
+                     {"source", m.source},
+                     {"valid_cycles", m.valid_cycles},
+                     {"invalid_cycles", m.invalid_cycles},
+                     {"stale_cycles", m.stale_cycles},
+                     {"max_age_s", m.max_age},
+                     {"median_age_s", m.median_age},
+                     {"invalid", invalid},
+                     {"more_intervals", m.more_intervals}});
+  }
+  return a;
+}
+
+std::string names_text(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+  return s;
+}
+
+/// "measurement d.range (laser.range): invalid 12.340-13.100 s, 20.000-end; valid 97.5 % of
+/// cycles, max age 0.020 s" for a measurement that was invalid or stale at times, else "".
+std::string measurement_line(const MeasurementHealth& m) {
+  if (m.invalid_cycles == 0 && m.stale_cycles == 0) return "";
+  std::string o = "measurement " + m.name + " (" + m.source + "):";
+  char b[96];
+  if (m.invalid_cycles > 0) {
+    o += " invalid";
+    for (std::size_t k = 0; k < m.invalid.size(); ++k) {
+      const auto& i = m.invalid[k];
+      if (i.to >= 0)
+        std::snprintf(b, sizeof b, "%s %.3f-%.3f s", k ? "," : "", i.from, i.to);
+      else
+        std::snprintf(b, sizeof b, "%s %.3f-end", k ? "," : "", i.from);
+      o += b;
+    }
+    if (m.more_intervals > 0) o += ", ... and " + std::to_string(m.more_intervals) + " more";
+    o += ";";
+  }
+  if (m.stale_cycles > 0) o += " stale " + std::to_string(m.stale_cycles) + " cycles (too old to use);";
+  std::snprintf(b, sizeof b, " valid %.1f %% of cycles, max age %.3f s\n", m.valid_percent(), m.max_age);
+  return o + b;
+}
+
+/// "measurements: 8 bound (a.force_z <- ft.fz, ...), all valid throughout" (or "..., 2 invalid at
+/// times (b.u, b.v)"), then "; 3 read from chi_q (...)" for robot coordinates bound to no sensor.
+std::string measurements_text(const std::vector<MeasurementHealth>& ms) {
+  if (ms.empty()) return "";
+  std::vector<std::string> bound, from_q, invalid, stale;
+  for (const auto& m : ms) {
+    if (m.source == "chi_q")
+      from_q.push_back(m.name);
+    else
+      bound.push_back(m.name + " <- " + m.source);
+    if (m.invalid_cycles > 0) invalid.push_back(m.name);
+    if (m.stale_cycles > 0) stale.push_back(m.name);
+  }
+  std::string o;
+  for (const auto& m : ms) o += measurement_line(m);
+  o += "measurements: " + std::to_string(bound.size()) + " bound";
+  if (!bound.empty()) o += " (" + names_text(bound) + ")";
+  if (invalid.empty())
+    o += ", all valid throughout";
+  else
+    o += ", " + std::to_string(invalid.size()) + " invalid at times (" + names_text(invalid) + ")";
+  if (!stale.empty())
+    o += ", " + std::to_string(stale.size()) + " stale at times (" + names_text(stale) + ")";
+  if (!from_q.empty())
+    o += "; " + std::to_string(from_q.size()) + " read from chi_q (" + names_text(from_q) + ")";
+  return o + "\n";
 }
 
 std::string watchdog_text(const realtime::RunnerReport& p) {
@@ -299,6 +380,7 @@ std::string summary_json(const RunResult& r) {
                        {"start_move_seconds", h.start_move_seconds},
                        {"drive_positions", h.drive_positions},
                        {"fault", h.fault.empty() ? Json() : Json(h.fault)}};
+  o["measurements"] = measurements_json(r.measurements);
   return json::line(o);
 }
 
@@ -329,6 +411,7 @@ std::string summary_text(const RunResult& r) {
                 r.max_loop_residual);
   o << line;
   for (const auto& n : r.notes) o << "  " << n << "\n";
+  o << measurements_text(r.measurements);
   if (!r.hardware.config.empty()) {
     o << "hardware: " << r.hardware.backend << " (" << r.hardware.config << ")";
     if (r.hardware.start_move_seconds > 0) {

@@ -63,12 +63,16 @@ void LoopCore<Task>::bind_sensors(const BoundHardware& b) {
     if (!hw->add_source(*world_sources.back(), error)) throw std::invalid_argument("run: " + error);
   }
   if (!hw->bind_measurements(bindings, error)) throw std::invalid_argument(error);
+  measurement_source.assign(static_cast<size_t>(nz), "chi_q");
   for (int i = 0; i < nz; ++i) {
-    channel[static_cast<size_t>(i)] = hw->measurement_index(info.measurements[static_cast<size_t>(i)].name);
-    last_stamp[static_cast<size_t>(i)] = std::numeric_limits<std::int64_t>::min();
-    if (channel[static_cast<size_t>(i)] < 0 && Task::measurement_robot_coordinate[static_cast<size_t>(i)] < 0)
-      throw std::invalid_argument(std::string("run: the task's measurement '") +
-                                  info.measurements[static_cast<size_t>(i)].name + "' is bound to no sensor");
+    const auto k = static_cast<size_t>(i);
+    const std::string name = info.measurements[k].name;
+    channel[k] = hw->measurement_index(name);
+    last_stamp[k] = std::numeric_limits<std::int64_t>::min();
+    if (channel[k] < 0 && Task::measurement_robot_coordinate[k] < 0)
+      throw std::invalid_argument("run: the task's measurement '" + name + "' is bound to no sensor");
+    for (const auto& m : bindings)
+      if (channel[k] >= 0 && m.measurement == name) measurement_source[k] = m.sensor + "." + m.value;
   }
 }
 

@@ -114,6 +114,7 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
   last_outside.assign(ny, 0.0);
   ever_inside.assign(ny, false);
   drive_cmd.assign(static_cast<size_t>(na), 0.0);
+  health.assign(static_cast<size_t>(nz), MeasurementHealthCounter{});
 
   if (before_hardware) before_hardware(*this);
   start_hardware(open, q_start, ks);
@@ -278,6 +279,9 @@ class ClosedLoop {
       if (w_.s.telemetry) {
         r.f_hat = w_.kernel->feature_estimate();
         r.mode = w_.mode;
+        r.z = w_.in.z;
+        r.z_valid = w_.in.valid;
+        r.z_age = w_.in.age;
       }
     }
 

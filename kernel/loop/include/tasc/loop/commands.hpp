@@ -68,6 +68,8 @@ LoopLayout LoopCore<Task>::loop_layout() const {
       l.parameter_max.push_back(p.max);
       l.parameter_default.push_back(p.value);
     }
+  for (int i = 0; i < nz; ++i) l.measurements.emplace_back(info.measurements[static_cast<size_t>(i)].name);
+  l.measurement_sources = measurement_source;
   model_check = std::make_shared<ParameterModelCheck<Task>>(kernel->settings(), subset, l.parameter_index);
   if (started) model_check->set_start(q, kernel->feature_estimate(), kernel->uncertainty_estimate());
   l.model_check = model_check;
@@ -78,11 +80,11 @@ LoopLayout LoopCore<Task>::loop_layout() const {
 template <class Task, class Runner>
 void publish(LoopTelemetry& tel, Runner& runner, const LoopCore<Task>& w, const realtime::CycleTiming& t,
              const typename LoopCore<Task>::Row& r, LoopState& s) {
-  constexpr int nq = Task::nq, na = Task::na, ny = Task::ny, nu = Task::nu;
+  constexpr int nq = Task::nq, na = Task::na, ny = Task::ny, nu = Task::nu, nz = Task::nz;
   constexpr int kMaxColumns = LoopCore<Task>::kMaxColumns;
   s.timing = t;
   s.mode = r.mode;
-  s.nq = nq, s.na = na, s.ny = ny, s.nf = Task::nf, s.ne = static_cast<int>(w.subset.size());
+  s.nq = nq, s.na = na, s.ny = ny, s.nf = Task::nf, s.ne = static_cast<int>(w.subset.size()), s.nz = nz;
   int c = 0;
   s.t = r.values[c++];
   for (int i = 0; i < ny; ++i) {
@@ -94,14 +96,20 @@ void publish(LoopTelemetry& tel, Runner& runner, const LoopCore<Task>& w, const 
   for (int j = 0; j < na; ++j) s.command[j] = r.values[c++];
   for (int k = 0; k < s.ne; ++k) s.u_hat[k] = r.values[c++];
   s.kernel_faults = static_cast<std::uint32_t>(r.values[c++]);
+  s.stale = static_cast<int>(r.values[c++]);
   for (int i = 0; i < Task::nf; ++i) s.f_hat[i] = r.f_hat[i];
+  for (int i = 0; i < nz; ++i) {
+    const auto k = static_cast<size_t>(i);
+    s.z[k] = r.z[i], s.z_valid[k] = r.z_valid[k], s.z_age[k] = r.z_age[k];
+  }
   s.overruns = runner.overruns();
   s.missed_periods = runner.missed_periods();
   s.ring_dropped = runner.ring().dropped();
   tel.state(s);
   if (r.mode == LoopMode::stop) runner.request_stop();
   static_assert(kMaxColumns > 0 && nq <= kMaxTelemetrySize && na <= kMaxTelemetrySize &&
-                    ny <= kMaxTelemetrySize && Task::nf <= kMaxTelemetrySize && nu <= kMaxTelemetrySize,
+                    ny <= kMaxTelemetrySize && Task::nf <= kMaxTelemetrySize && nu <= kMaxTelemetrySize &&
+                    nz <= kMaxTelemetrySize,
                 "the task is too large for LoopState (kMaxTelemetrySize)");
 }
 

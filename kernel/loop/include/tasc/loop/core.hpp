@@ -15,6 +15,7 @@
 
 #include <tasc/hal/hardware.hpp>
 #include <tasc/loop/hardware_setup.hpp>
+#include <tasc/loop/health.hpp>
 #include <tasc/loop/model_check.hpp>
 #include <tasc/loop/simulation.hpp>
 #include <tasc/loop/telemetry.hpp>
@@ -47,8 +48,8 @@ struct LoopCore {
   using VectorA = typename Kernel::VectorA;
   static constexpr int nq = Task::nq, nu = Task::nu, ny = Task::ny, nz = Task::nz, na = Task::na;
   /// Columns of the time series at most: t, (y, y_ref, valid) per output, chi_q, commands,
-  /// estimated chi_u, faults.
-  static constexpr int kMaxColumns = 2 + 3 * ny + nq + na + nu;
+  /// estimated chi_u, faults, stale.
+  static constexpr int kMaxColumns = 3 + 3 * ny + nq + na + nu;
   /// The longest stall of the loop the kernel integrates over (s); a longer one is a fault.
   static constexpr double kMaxStallSeconds = 1.0;
   /// Opens the hardware for the run; nullptr: only the built-in sim backend.
@@ -59,8 +60,12 @@ struct LoopCore {
   struct Row {
     std::uint64_t period = 0;
     Values values{};
-    VectorF f_hat = VectorF::Zero();  // telemetry only
+    // telemetry only
+    VectorF f_hat = VectorF::Zero();
     LoopMode mode = LoopMode::run;
+    VectorZ z = VectorZ::Zero();  // every measurement as the kernel got it, valid, age (s)
+    std::array<bool, nz> z_valid{};
+    std::array<double, nz> z_age{};
   };
 
   /// before_hardware: called once the kernel and the logging are set up, right before the
@@ -100,6 +105,8 @@ struct LoopCore {
   /// coordinate read from chi_q (not bound); the last capture stamp seen (new sample or held).
   std::array<int, nz> channel{};
   std::array<std::int64_t, nz> last_stamp{};
+  /// What each measurement is bound to: "sensor.value", or "chi_q" (set up by bind_sensors()).
+  std::vector<std::string> measurement_source;
   static RobotLayout layout();
   /// Adds the world's sources, binds the measurements and checks that each is there (not real-time).
   void bind_sensors(const BoundHardware& b);
@@ -113,6 +120,9 @@ struct LoopCore {
   std::vector<double> last_outside;
   std::vector<bool> ever_inside;
   std::uint32_t last_faults = 0;
+  int last_stale = 0;  // valid measurements the kernel did not use in the last cycle
+  /// Each measurement's health over the loop's cycles (sized before the loop: RunResult::measurements).
+  std::vector<MeasurementHealthCounter> health;
   bool read(double t, std::int64_t now);
   void control(double t, double step_dt);
   bool write(bool zero);

@@ -3,8 +3,10 @@
 //            cycle; every measurement source is sampled: CANopen sensor nodes, DDS inputs, the
 //            simulated world), then chi_q from the drives (bound by name) and the cart pose,
 //            and z from the bound measurements with their ages and whether each is a new
-//            sample; a measurement that is a robot coordinate and bound to no sensor reads chi_q
-//   control  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping
+//            sample; a measurement that is a robot coordinate and bound to no sensor reads chi_q;
+//            each measurement's health (valid, age, the intervals it was invalid: health.hpp)
+//   control  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping,
+//            the measurements the kernel left unused (stale)
 //   write    RobotHardware::write(now, commands) (zero after a runner fault or unless running)
 // Real-time: no allocation, lock or blocking.
 #pragma once
@@ -21,7 +23,7 @@ namespace tasc::loop {
 /// command up to it), then drives and sensors are read at time t. False if the
 /// hardware read failed (hw_ok) or the true features cannot be computed.
 template <class Task>
-bool LoopCore<Task>::read(double /*t*/, std::int64_t now) {
+bool LoopCore<Task>::read(double t, std::int64_t now) {
   now_ns = now;
   hw_ok = hw->read(now);
   q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);
@@ -32,6 +34,7 @@ bool LoopCore<Task>::read(double /*t*/, std::int64_t now) {
     if (channel[k] < 0) {  // a robot coordinate bound to no sensor: chi_q
       in.z[i] = q[Task::measurement_robot_coordinate[k]];
       in.valid[k] = true, in.age[k] = 0, in.fresh[k] = true;
+      health[k].record(t, true, 0);
       continue;
     }
     const hal::MeasurementReading r = hw->measurement(channel[k]);
@@ -42,6 +45,7 @@ bool LoopCore<Task>::read(double /*t*/, std::int64_t now) {
         r.valid ? std::max<double>(0.0, static_cast<double>(hw->measurement_age_ns(channel[k])) * 1e-9) : 0.0;
     in.fresh[k] = r.stamp_ns != last_stamp[k];
     last_stamp[k] = r.stamp_ns;
+    health[k].record(t, in.valid[k], in.age[k]);
   }
   in.q = q;
   return hw_ok;
@@ -52,6 +56,9 @@ void LoopCore<Task>::control(double t, double step_dt) {
   const auto report = kernel->step(in, step_dt, cmd);
   result.faults |= report.faults;
   last_faults = report.faults;
+  last_stale = report.stale;
+  for (int i = 0; i < nz; ++i)
+    if (report.stale_measurements[static_cast<size_t>(i)]) health[static_cast<size_t>(i)].stale();
   result.max_loop_residual = std::max(result.max_loop_residual, report.resolution.residual);
   if (!world_sources.empty()) {  // the truth is known only when the world measures
     Task::loop_constraints(P, q, world->true_features(), world->true_uncertainty(), l);

@@ -1,7 +1,8 @@
 // The loop's one job here: the time series and the summary. The columns (t, per output
-// y / y_ref / valid, chi_q, commands, estimated chi_u, faults), one row per logged cycle,
-// and at the end each output's final error, convergence and time to converge, the
-// estimate against the truth, and why commanded references did not converge.
+// y / y_ref / valid, chi_q, commands, estimated chi_u, faults, stale), one row per logged
+// cycle, and at the end each output's final error, convergence and time to converge, the
+// estimate against the truth, each measurement's health, and why commanded references did
+// not converge.
 #pragma once
 
 #include <tasc/loop/core.hpp>
@@ -26,6 +27,7 @@ void LoopCore<Task>::column_names(RunResult& r, const std::vector<int>& subset) 
   for (int k : subset)
     r.columns.push_back(std::string("uhat.") + info.uncertainty[static_cast<size_t>(k)].name);
   r.columns.push_back("faults");
+  r.columns.push_back("stale");  // valid measurements the kernel did not use (too old)
 }
 
 /// One time-series row at time t into `out` (columns values).
@@ -44,6 +46,7 @@ void LoopCore<Task>::row(double t, Values& out) const {
   for (int j = 0; j < na; ++j) out[c++] = cmd[j];
   for (int k : subset) out[c++] = kernel->uncertainty_estimate()[k];
   out[c++] = static_cast<double>(last_faults);
+  out[c++] = static_cast<double>(last_stale);
 }
 
 template <class Task>
@@ -70,6 +73,13 @@ void LoopCore<Task>::finish() {
     result.estimated.push_back(info.uncertainty[static_cast<size_t>(k)].name);
     result.estimate_final.push_back(kernel->uncertainty_estimate()[k]);
     result.estimate_true.push_back(world->true_uncertainty()[k]);
+  }
+  result.measurements.assign(static_cast<size_t>(nz), {});
+  for (int i = 0; i < nz; ++i) {
+    MeasurementHealth& h = result.measurements[static_cast<size_t>(i)];
+    h.name = info.measurements[static_cast<size_t>(i)].name;
+    h.source = measurement_source[static_cast<size_t>(i)];
+    health[static_cast<size_t>(i)].summarize(h);
   }
   explain_commanded_references();
 }

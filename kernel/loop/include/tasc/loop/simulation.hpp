@@ -50,6 +50,32 @@ struct OutputSummary {
   double time_to_converge = -1;  // last time it was outside tolerance (s), -1 if never inside
 };
 
+/// One task measurement over the run's loop cycles (not the bring-up): how often it was valid,
+/// how old its readings were, when it could not be seen (loop::MeasurementHealthCounter).
+struct MeasurementHealth {
+  std::string name;  // the task's measurement, "a.force_z"
+  std::string
+      source;  // the sensor value it is bound to, "ft.fz"; "chi_q": a robot coordinate read from chi_q
+  std::uint64_t valid_cycles = 0, invalid_cycles = 0;  // loop cycles
+  /// Valid, but not used by the kernel: older than its max_measurement_age or its history
+  /// (TaskKernel::CycleReport::stale_measurements).
+  std::uint64_t stale_cycles = 0;
+  double max_age = 0;     // s, the largest age of a valid reading (0: none valid)
+  double median_age = 0;  // s, of the valid readings (within 2.3 %; exact for ages that repeat)
+  struct Interval {
+    double from = 0, to = -1;  // loop time t (s); invalid from `from` until the valid cycle at `to`; to < 0:
+                               // still at the end
+  };
+  /// The first kMaxIntervals intervals in which it was invalid (from the start, or after having
+  /// been valid), in time order.
+  std::vector<Interval> invalid;
+  std::uint64_t more_intervals = 0;  // intervals after those, not kept
+  static constexpr int kMaxIntervals = 16;
+  bool ever_invalid() const { return invalid_cycles > 0; }
+  /// Valid cycles in % of all loop cycles (100 without cycles).
+  double valid_percent() const;
+};
+
 struct RunResult {
   std::string task;
   bool converged = false;
@@ -68,6 +94,7 @@ struct RunResult {
   std::vector<std::string> notes;
   RealtimeRunSummary realtime;  // timing statistics of a real-time run
   HardwareSummary hardware;
+  std::vector<MeasurementHealth> measurements;  // one per task measurement, in task order
   size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
   double at(size_t row, const std::string& column) const;
   std::vector<double> column(const std::string& name) const;

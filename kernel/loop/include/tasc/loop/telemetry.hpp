@@ -65,6 +65,8 @@ struct LoopLayout {
   std::vector<double> parameter_values, parameter_min, parameter_max;  // min/max: the task file's
   std::vector<double> parameter_default;           // the task file's value (the fallback range is around it)
   std::shared_ptr<CommandModelCheck> model_check;  // nullptr: no model check
+  /// The task's measurements (LoopState::z ...) and what each is bound to ("ft.fz", "chi_q").
+  std::vector<std::string> measurements, measurement_sources;
 };
 
 /// One cycle as seen from outside.
@@ -73,9 +75,14 @@ struct LoopState {
   double t = 0;  // simulated time, s (the CSV's t)
   LoopMode mode = LoopMode::run;
   std::uint32_t kernel_faults = 0;  // raised in this cycle
-  int nq = 0, na = 0, ny = 0, nf = 0, ne = 0;
+  int nq = 0, na = 0, ny = 0, nf = 0, ne = 0, nz = 0;
   std::array<double, kMaxTelemetrySize> q{}, command{}, y{}, y_d{}, f_hat{}, u_hat{};
-  std::array<bool, kMaxTelemetrySize> valid{};
+  std::array<bool, kMaxTelemetrySize> valid{};  // per output
+  /// Per measurement (LoopLayout::measurements): the value the kernel got (0 when invalid),
+  /// whether it was valid (the source's verdict within the binding's max age), its age in s.
+  std::array<double, kMaxTelemetrySize> z{}, z_age{};
+  std::array<bool, kMaxTelemetrySize> z_valid{};
+  int stale = 0;  // valid measurements the kernel did not use in this cycle (too old)
   std::uint64_t overruns = 0, missed_periods = 0, ring_dropped = 0;  // of the run so far
 };
 
