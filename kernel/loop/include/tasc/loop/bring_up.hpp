@@ -1,8 +1,9 @@
 // The loop's one job here: hardware bring-up. Open the hardware (the built-in sim backend or
-// the one a hal configuration names), configure and activate it, bring the robot to the start
-// pose (a simulation is put there, real drives are moved there), cycle until every drive
-// reads fresh, start the cart's odometry at the start pose; hand the bus over to the loop's
-// first period without a gap; stop it after the last cycle. Not real-time.
+// the one a hal configuration names) and bind the task to it; configure and activate it,
+// bring the robot to the start pose (a simulation is put there, real drives are moved there),
+// cycle until every drive reads fresh, start the cart's odometry at the start pose; hand the
+// bus over to the loop's first period without a gap; stop it after the last cycle. Not
+// real-time.
 #pragma once
 
 #include <tasc/differential_drive.hpp>
@@ -76,12 +77,11 @@ void LoopCore<Task>::bind_sensors(const BoundHardware& b) {
   }
 }
 
-/// Opens, configures and activates the hardware and brings it to the start pose: a
-/// simulation is put there, real drives are moved there (a joint-space move at half
-/// the kernel's velocity limits). The cart's odometry starts at the start pose.
+/// Opens the hardware and binds the task to it (drives, measurements): nothing moves, no bus
+/// is started yet (unconfigured), so that the telemetry's layout can name what each
+/// measurement is bound to before the run starts.
 template <class Task>
-void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
-                                    const typename Kernel::Settings& ks) {
+void LoopCore<Task>::attach_hardware(OpenHardware open) {
   const RobotLayout rl = layout();
   // Without a loader only the built-in simulation (and no yaml or bus code is linked).
   BoundHardware b;
@@ -99,10 +99,17 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
   result.hardware.config = s.hal_config;
   monotonic = hw->needs_monotonic_time();
   result.hardware.backend = monotonic ? "socketcan" : "sim";
-  const int nd = hw->drive_count();
-  if (nd != na)
+  if (const int nd = hw->drive_count(); nd != na)
     throw std::invalid_argument("run: the hardware has " + std::to_string(nd) + " drives, the task " +
                                 std::to_string(na) + " commands");
+}
+
+/// Configures and activates the attached hardware and brings it to the start pose: a
+/// simulation is put there, real drives are moved there (a joint-space move at half
+/// the kernel's velocity limits). The cart's odometry starts at the start pose.
+template <class Task>
+void LoopCore<Task>::start_hardware(const VectorQ& q_start, const typename Kernel::Settings& ks) {
+  const int nd = hw->drive_count();
   if (!hw->configure() || !hw->activate())  // each stops the drives itself on a failure
     throw std::runtime_error("run: the hardware did not start: " + hw->fault().text());
   const std::int64_t t0 = monotonic ? clock.now_ns() : 0;

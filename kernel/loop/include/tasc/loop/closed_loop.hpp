@@ -116,8 +116,9 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
   drive_cmd.assign(static_cast<size_t>(na), 0.0);
   health.assign(static_cast<size_t>(nz), MeasurementHealthCounter{});
 
+  attach_hardware(open);
   if (before_hardware) before_hardware(*this);
-  start_hardware(open, q_start, ks);
+  start_hardware(q_start, ks);
   q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);
   if (!world->measure_now(q, in.z, in.valid))
     throw std::runtime_error("run: the true features cannot be computed");

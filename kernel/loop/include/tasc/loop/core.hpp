@@ -2,7 +2,8 @@
 // Each job defines its members in its own header:
 //
 //   kernel_defaults.hpp  the kernel's settings for the run
-//   bring_up.hpp         hardware bring-up: start_hardware(), hand_over(), stop_hardware()
+//   bring_up.hpp         hardware bring-up: attach_hardware(), start_hardware(), hand_over(),
+//                        stop_hardware()
 //   phases.hpp           the cycle's phases: read(), control(), write()
 //   progress.hpp         progress lines on stderr
 //   rows.hpp             the time series and the summary: columns, row(), finish()
@@ -68,8 +69,9 @@ struct LoopCore {
     std::array<double, nz> z_age{};
   };
 
-  /// before_hardware: called once the kernel and the logging are set up, right before the
-  /// hardware starts (run_realtime: the runner's set-up). A failure after the hardware
+  /// before_hardware: called once the kernel and the logging are set up and the hardware is
+  /// attached (opened and bound, not started), right before the hardware starts (run_realtime:
+  /// the runner's set-up). A failure after the hardware
   /// started stops it (safe_stop) before the exception leaves (closed_loop.hpp).
   LoopCore(const RunSettings& settings, OpenHardware open,
            const std::function<void(LoopCore&)>& before_hardware = {});
@@ -112,7 +114,8 @@ struct LoopCore {
   void bind_sensors(const BoundHardware& b);
   /// The hardware's time of the simulated time t (the sim backend advances by differences).
   static std::int64_t sim_time_ns(double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
-  void start_hardware(OpenHardware open, const VectorQ& q_start, const typename Kernel::Settings& ks);
+  void attach_hardware(OpenHardware open);
+  void start_hardware(const VectorQ& q_start, const typename Kernel::Settings& ks);
   std::int64_t hand_over();
   void stop_hardware();
 
