@@ -55,7 +55,7 @@ struct MonitorOptions {
 /// Copies of the strings the interactive display needs.
 struct Names {
   std::string task;
-  std::vector<std::string> outputs, units;
+  std::vector<std::string> outputs, units, measurements;
   std::vector<double> weights;
   bool known = false;
 };
@@ -165,6 +165,19 @@ int monitor(const MonitorOptions& o) {
                     valid ? "" : "not seen ", off ? "constraint off" : "");
       out << line;
     }
+    std::snprintf(line, sizeof line, "%-16s %14s %10s  %u stale (valid, too old for the kernel)\n",
+                  "measurement", "value", "age ms", s.stale);
+    out << line;
+    for (std::uint32_t i = 0; i < s.z._length; ++i) {
+      const std::string name =
+          i < names.measurements.size() ? names.measurements[i] : "z[" + std::to_string(i) + "]";
+      const bool valid = i < s.z_valid._length && s.z_valid._buffer[i];
+      char age[32] = "-";
+      if (valid && i < s.z_age._length) std::snprintf(age, sizeof age, "%.1f", s.z_age._buffer[i] * 1e3);
+      std::snprintf(line, sizeof line, "%-16s %14.6g %10s  %s\n", name.c_str(), s.z._buffer[i], age,
+                    valid ? "" : "not valid");
+      out << line;
+    }
     std::fputs(out.str().c_str(), stdout);
     std::fflush(stdout);
   };
@@ -178,6 +191,9 @@ int monitor(const MonitorOptions& o) {
       names.units.clear();
       for (std::uint32_t i = 0; i < d.outputs._length; ++i) names.outputs.emplace_back(d.outputs._buffer[i]);
       for (std::uint32_t i = 0; i < d.units._length; ++i) names.units.emplace_back(d.units._buffer[i]);
+      names.measurements.clear();
+      for (std::uint32_t i = 0; i < d.measurements._length; ++i)
+        names.measurements.emplace_back(d.measurements._buffer[i]);
       names.weights.assign(d.weights._buffer, d.weights._buffer + d.weights._length);
       if (o.json || o.diagnostics_only)
         std::printf(
@@ -337,18 +353,7 @@ void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
 }
 
 loop::SourceFactory dds_sensor_sources(const DdsRunOptions& o) {
-  const dds::NetworkSettings network = o.bridge.network;
-  return [network](const hal::SensorConfig& sc) -> std::unique_ptr<hal::MeasurementSource> {
-    if (sc.value_names.empty())
-      throw std::invalid_argument("sensor '" + sc.name +
-                                  "' (kind dds) lists no values (values: [name, ...])");
-    dds::DdsMeasurementInput::Settings in;
-    in.stream.network = network;
-    in.stream.sensor = sc.name;
-    in.stream.topic = sc.topic;
-    in.stream.values = sc.value_names;
-    return std::make_unique<dds::DdsMeasurementInput>(in);
-  };
+  return dds::measurement_input_factory(o.bridge.network, o.inputs);
 }
 
 std::unique_ptr<dds::DdsBridge> make_dds_bridge(const DdsRunOptions& o) {
@@ -356,7 +361,9 @@ std::unique_ptr<dds::DdsBridge> make_dds_bridge(const DdsRunOptions& o) {
     if (o.bridge.commands) throw std::invalid_argument("run: --dds-commands needs --dds");
     return nullptr;
   }
-  return std::make_unique<dds::DdsBridge>(o.bridge);
+  dds::BridgeSettings b = o.bridge;
+  b.input_registry = o.inputs;  // the inputs dds_sensor_sources() makes, owned by the hardware
+  return std::make_unique<dds::DdsBridge>(b);
 }
 
 std::string dds_summary(const dds::DdsBridge& b, const DdsRunOptions& o) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <tasc/dds/bridge.hpp>
+#include <tasc/dds/measurement.hpp>
 #include <tasc/loop/settings.hpp>
 
 #include <CLI/CLI.hpp>
@@ -14,12 +15,16 @@ namespace tasc::cli {
 struct DdsRunOptions {
   bool enabled = false;
   dds::BridgeSettings bridge;
+  /// The DDS measurement inputs of the run (made by dds_sensor_sources(), owned by the
+  /// hardware), whose counters the bridge's diagnostics report.
+  std::shared_ptr<dds::MeasurementInputRegistry> inputs = std::make_shared<dds::MeasurementInputRegistry>();
 };
 void add_dds_run_options(CLI::App& run, DdsRunOptions& o);
 /// The bridge of a run (nullptr without --dds).
 std::unique_ptr<dds::DdsBridge> make_dds_bridge(const DdsRunOptions& o);
 /// The hal configuration's `kind: dds` sensors as DDS measurement inputs on the run's DDS
-/// network (--dds-domain, --dds-interface, --dds-namespace): RunSettings::sensor_sources.
+/// network (--dds-domain, --dds-interface, --dds-namespace): RunSettings::sensor_sources; each
+/// in o.inputs, for the bridge's diagnostics.
 loop::SourceFactory dds_sensor_sources(const DdsRunOptions& o);
 /// One line on the bridge after the run; throws if its publisher thread failed.
 std::string dds_summary(const dds::DdsBridge& b, const DdsRunOptions& o);

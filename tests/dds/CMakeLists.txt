@@ -8,7 +8,7 @@ gtest_discover_tests(test_dds_bridge TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
                      PROPERTIES TIMEOUT 120 LABELS dds ENVIRONMENT TASC_TEST_DDS_DOMAIN=150)
 
 set(domain 160)
-foreach(case state_matches_csv late_diagnostics commands_reference commands_constraint_off_on commands_rejected
+foreach(case state_matches_csv measurements_in_state late_diagnostics commands_reference commands_constraint_off_on commands_rejected
              commands_mode_rate_parameter no_delay_from_dds readme_example)
   add_test(NAME dds.cli.${case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/dds_cli_test.py $<TARGET_FILE:tasc> ${domain}

@@ -139,6 +139,64 @@ def state_matches_csv():
     check(summary["converged"], "the run converged")
 
 
+def measurements_in_state():
+    """Every measurement's value, validity and age in the state, its health in the diagnostics,
+    and the monitor's table: a blackout of the laser from 1 s to 2 s."""
+    out = os.path.join(WORK, "run")
+    run = start_run(out, "--seconds", "3", "--log-rate", "1000", "--blackout", "d:1:2",
+                    "--dds-diagnostics-period", "0.1")
+    wait_running()
+    d = diagnostics()
+    text = tasc("monitor", "--count", "200", "--refresh", "0", "--timeout", "10", *NET)
+    mon = subprocess.run([TASC, "monitor", "--count", "1500", "--json", "--timeout", "10"] + NET,
+                         capture_output=True, text=True, timeout=60)
+    summary, _ = finish_run(run)
+    names = d["measurements"]
+    check(len(names) == 11 and names[7] == "d.range", "diagnostics name the 11 measurements: %r" % names)
+    health = d["measurement_health"]
+    check([h["name"] for h in health] == names and all(h["source"] == "world." + h["name"] for h in health),
+          "each measurement's health names its source (the built-in world)")
+    check(all(h["states"] >= 0 and (h["states"] == 0 or 0 <= h["valid_fraction"] <= 1) for h in health),
+          "valid fractions since the previous diagnostics: %r" % [h["valid_fraction"] for h in health])
+    states = [json.loads(l)["state"] for l in mon.stdout.splitlines() if l.startswith('{"state"')]
+    check(mon.returncode == 0 and len(states) == 1500, "monitor got 1500 states (%s)" % mon.stderr.strip())
+    head, rows = read_csv(os.path.join(out, "run.csv"))
+    col = {n: i for i, n in enumerate(head)}
+    by_period = {round(r[0] * 1000): r for r in rows}
+    blind = seen = matched = 0
+    for s in states:
+        if len(s["z"]) != 11 or len(s["z_valid"]) != 11 or len(s["z_age"]) != 11:
+            fail("period %d: %d measurements in the state" % (s["period"], len(s["z"])))
+        # rosta measures each output by the measurement of the same name, in the same order
+        for i in range(11):
+            if s["z_valid"][i] != s["valid"][i] or not close(s["z"][i], s["y"][i]):
+                fail("period %d measurement %s: z %r/%r vs output %r/%r" % (
+                    s["period"], names[i], s["z"][i], s["z_valid"][i], s["y"][i], s["valid"][i]))
+            if s["z_age"][i] != 0:
+                fail("period %d measurement %s: age %r (the built-in world has no latency)" % (
+                    s["period"], names[i], s["z_age"][i]))
+        if 1.0 <= s["t"] < 2.0:
+            blind += 1
+            if s["z_valid"][7] or s["z"][7] != 0:
+                fail("period %d: d.range valid in the blackout" % s["period"])
+        elif s["t"] >= 2.0:
+            seen += 1
+            if not s["z_valid"][7]:
+                fail("period %d: d.range invalid after the blackout" % s["period"])
+        r = by_period.get(s["period"])
+        if r is not None:
+            matched += 1
+            if s["stale"] != int(r[col["stale"]]):
+                fail("period %d: stale %d vs CSV %r" % (s["period"], s["stale"], r[col["stale"]]))
+    check(blind > 0 or seen > 0, "states in (%d) and after (%d) the blackout" % (blind, seen))
+    check(matched >= 1400, "%d states found in the CSV by period, the stale count equal" % matched)
+    m = summary["measurements"][7]
+    check(m["name"] == "d.range" and len(m["invalid"]) == 1 and close(m["invalid"][0][0], 1.0)
+          and close(m["invalid"][0][1], 2.0), "the run's summary has the blackout's interval: %r" % m["invalid"])
+    check(text.returncode == 0 and "age ms" in text.stdout and "d.range" in text.stdout,
+          "the monitor's display has the measurements' table")
+
+
 def late_diagnostics():
     out = os.path.join(WORK, "run")
     # Diagnostics every 60 s: a subscriber that joins after the first sample gets it only
@@ -368,7 +426,8 @@ def no_delay_from_dds():
         check(sum(per_run(kind, "ring_dropped")) == 0, "%s subscriber: the logging thread never fell behind" % kind)
 
 
-CASES = {f.__name__: f for f in (state_matches_csv, late_diagnostics, commands_reference, readme_example,
+CASES = {f.__name__: f for f in (state_matches_csv, measurements_in_state, late_diagnostics, commands_reference,
+                                  readme_example,
                                   commands_constraint_off_on, commands_rejected, commands_mode_rate_parameter,
                                   no_delay_from_dds)}
 if CASE not in CASES:

@@ -136,6 +136,100 @@ TEST(DdsBridge, EveryStateArrivesInOrderAndJointStateHasTheRosLayout) {
   EXPECT_EQ(bridge.stats().states_published, 200u);
 }
 
+// Every measurement in the state (value, valid, age, the stale count), and in the diagnostics
+// its valid fraction and largest age since the previous diagnostics sample.
+TEST(DdsBridge, StatesCarryTheMeasurementsAndDiagnosticsTheirHealth) {
+  const auto net = network();
+  dds::BridgeSettings bs;
+  bs.network = net;
+  bs.diagnostics_period = 3600;  // one at the start, one at the end (no change in between)
+  dds::DdsBridge bridge(bs);
+  dds::Participant sub(net);
+  dds::Reader<tasc_msgs_msg_dds__State_> states(sub, tasc_msgs_msg_dds__State__desc,
+                                                dds::topic_name(net, "state"), dds::TopicQos::state_all);
+  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(sub, tasc_msgs_msg_dds__Diagnostics__desc,
+                                                    dds::topic_name(net, "diagnostics"),
+                                                    dds::TopicQos::diagnostics);
+  loop::LoopLayout l = layout();
+  l.measurements = {"a.force_z", "b.u", "c.u"};
+  l.measurement_sources = {"ft.fz", "camera.b_u", "camera.c_u"};
+  bridge.begin(l);
+  for (int i = 0; i < 500 && (states.matched() < 1 || diag.matched() < 1); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(states.matched(), 1) << "no discovery on loopback";
+  // The start's diagnostics first (it counts no state), then the states.
+  for (int i = 0; i < 3000 && bridge.stats().diagnostics_published < 1; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_GE(bridge.stats().diagnostics_published, 1u);
+  constexpr std::uint64_t kStates = 100;
+  const auto make = [](std::uint64_t k) {
+    loop::LoopState s = state(k);
+    s.nz = 3;
+    s.z[0] = -static_cast<double>(k), s.z_valid[0] = true, s.z_age[0] = 0;
+    s.z_valid[1] = k % 4 != 0;  // b.u: valid 3 of 4, 40 ms + k us old
+    s.z[1] = s.z_valid[1] ? 0.001 * static_cast<double>(k) : 0.0;
+    s.z_age[1] = s.z_valid[1] ? 0.040 + 1e-6 * static_cast<double>(k) : 0.0;
+    s.z_valid[2] = false;  // c.u: never
+    s.stale = static_cast<int>(k % 3);
+    return s;
+  };
+  int received = 0;
+  for (std::uint64_t k = 0; k < kStates; ++k) {
+    bridge.state(make(k));
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
+  }
+  for (int i = 0; i < 3000 && bridge.stats().states_published < kStates; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  for (int i = 0; i < 300 && received < 90; ++i) {
+    states.wait(DDS_MSECS(10));
+    states.take([&](const tasc_msgs_msg_dds__State_& s) {
+      ++received;
+      const loop::LoopState want = make(s.cycle);
+      ASSERT_EQ(s.z._length, 3u);
+      ASSERT_EQ(s.z_valid._length, 3u);
+      ASSERT_EQ(s.z_age._length, 3u);
+      for (std::size_t m = 0; m < 3; ++m) {
+        EXPECT_EQ(s.z._buffer[m], want.z[m]) << s.cycle << " " << m;
+        EXPECT_EQ(s.z_valid._buffer[m], want.z_valid[m]) << s.cycle << " " << m;
+        EXPECT_EQ(s.z_age._buffer[m], want.z_age[m]) << s.cycle << " " << m;
+      }
+      EXPECT_EQ(s.stale, static_cast<std::uint32_t>(want.stale));
+    });
+  }
+  EXPECT_GE(received, 90) << "best effort on loopback lost more than 10 %";
+  bridge.end({});
+  EXPECT_EQ(bridge.error(), "");
+  ASSERT_EQ(bridge.stats().states_published, kStates);
+  bool last = false;  // the last diagnostics: all 100 states since the start's
+  for (int i = 0; i < 3000 && !last; ++i) {
+    diag.wait(DDS_MSECS(10));
+    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
+      if (!d.finished) return;
+      last = true;
+      ASSERT_EQ(d.measurements._length, 3u);
+      EXPECT_STREQ(d.measurements._buffer[1], "b.u");
+      ASSERT_EQ(d.measurement_health._length, 3u);
+      const auto& f = d.measurement_health._buffer[0];
+      const auto& b = d.measurement_health._buffer[1];
+      const auto& c = d.measurement_health._buffer[2];
+      EXPECT_STREQ(f.name, "a.force_z");
+      EXPECT_STREQ(f.source, "ft.fz");
+      EXPECT_EQ(f.states, kStates);
+      EXPECT_EQ(f.valid_fraction, 1.0);
+      EXPECT_EQ(f.max_age, 0.0);
+      EXPECT_STREQ(b.source, "camera.b_u");
+      EXPECT_EQ(b.states, kStates);
+      EXPECT_EQ(b.valid, 75u);
+      EXPECT_DOUBLE_EQ(b.valid_fraction, 0.75);
+      EXPECT_DOUBLE_EQ(b.max_age, 0.040 + 99e-6) << "the largest age of a valid reading";
+      EXPECT_EQ(c.valid, 0u);
+      EXPECT_EQ(c.valid_fraction, 0.0);
+      EXPECT_TRUE(std::isnan(c.max_age)) << "no valid reading: no age";
+    });
+  }
+  EXPECT_TRUE(last) << "no last diagnostics in 30 s";
+}
+
 TEST(DdsBridge, PublisherDoesNotLeakOver1e5Samples) {
   const auto net = network();
   dds::BridgeSettings bs;

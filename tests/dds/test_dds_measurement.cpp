@@ -12,6 +12,7 @@
 #include <tasc/dds/endpoint.hpp>
 #include <tasc/dds/latest_value.hpp>
 #include <tasc/dds/measurement.hpp>
+#include <tasc/hal/hal_config.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 
 #include <unistd.h>
@@ -380,6 +381,96 @@ TEST(DdsMeasurement, TheBridgeDiagnosticsCarryTheInputCounters) {
   bridge.end({});
   EXPECT_TRUE(seen) << "no diagnostics in 30 s";
   EXPECT_EQ(bridge.error(), "");
+}
+
+// `tasc run`: the inputs are made by measurement_input_factory() and owned by the hardware; the
+// bridge reads them through the registry they are in while they live.
+TEST(DdsMeasurement, TheRegistryHandsTheBridgeTheInputsTheHardwareOwns) {
+  const auto net = network();
+  auto registry = std::make_shared<dds::MeasurementInputRegistry>();
+  const loop::SourceFactory make = dds::measurement_input_factory(net, registry);
+  hal::SensorConfig sc;
+  sc.name = "camera";
+  sc.kind = hal::SensorKind::dds;
+  try {
+    (void)make(sc);
+    ADD_FAILURE() << "a dds sensor without values was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor 'camera' (kind dds) lists no values"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(registry->size(), 0u) << "a rejected sensor is not in it";
+  sc.value_names = {"u0"};
+  std::unique_ptr<hal::MeasurementSource> source = make(sc);  // what the hardware holds
+  ASSERT_EQ(registry->size(), 1u);
+  std::string error;
+  ASSERT_TRUE(source->start(error)) << error;
+  const std::string topic = registry->snapshot().at(0).topic;
+  EXPECT_EQ(topic, dds::topic_name(net, "measurements/camera"));
+
+  dds::Participant p(net);
+  dds::Writer<Sample> w(p, tasc_msgs_msg_dds__Measurement__desc, topic, dds::TopicQos::measurement);
+  std::uint64_t frame = 0;
+  auto write = [&](const char* name) {
+    Value v{const_cast<char*>(name), 1.0, true};
+    Sample x{};
+    x.source = const_cast<char*>("camera");
+    x.stamp_ns = realtime::monotonic_ns();
+    x.frame = ++frame;
+    x.values = {1, 1, &v, false};
+    w.write(x);
+  };
+  const auto counters = [&] { return registry->snapshot().at(0).stats; };
+  ASSERT_TRUE(send_until([&] { write("u0"); }, [&] { return counters().accepted >= 1; }));
+  ASSERT_TRUE(send_until([&] { write("nope"); },
+                         [&] { return counters().rejected_count(MeasurementRejection::unknown_name) >= 1; }));
+
+  dds::BridgeSettings bs;
+  bs.network = net;
+  bs.diagnostics_period = 0.05;
+  bs.input_registry = registry;
+  dds::DdsBridge bridge(bs);
+  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
+                                                    dds::topic_name(net, "diagnostics"),
+                                                    dds::TopicQos::diagnostics);
+  loop::LoopLayout layout;
+  layout.task = "demo";
+  layout.rate = 1000;
+  bridge.begin(layout);
+  bool seen = false;
+  for (int i = 0; i < 3000 && !seen; ++i) {  // 30 s
+    diag.wait(DDS_MSECS(10));
+    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
+      if (seen || d.measurement_inputs._length == 0) return;
+      seen = true;
+      ASSERT_EQ(d.measurement_inputs._length, 1u);
+      const auto& m = d.measurement_inputs._buffer[0];
+      EXPECT_STREQ(m.sensor, "camera");
+      EXPECT_EQ(std::string(m.topic), topic);
+      EXPECT_GE(m.accepted, 1u);
+      EXPECT_GE(m.unknown_name, 1u);
+      EXPECT_EQ(m.received, m.accepted + m.rejected);
+      EXPECT_NE(std::string(m.last_rejection).find("value 'nope' is not configured"), std::string::npos)
+          << m.last_rejection;
+    });
+  }
+  EXPECT_TRUE(seen) << "no diagnostics with the input in 30 s";
+  // The hardware lets go of its source: it leaves the registry, the bridge goes on without it.
+  source.reset();
+  EXPECT_EQ(registry->size(), 0u);
+  EXPECT_TRUE(registry->snapshot().empty());
+  bridge.end({});
+  EXPECT_EQ(bridge.error(), "");
+  bool last = false;  // the run's last diagnostics: the input is gone
+  for (int i = 0; i < 3000 && !last; ++i) {
+    diag.wait(DDS_MSECS(10));
+    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
+      if (!d.finished) return;
+      last = true;
+      EXPECT_EQ(d.measurement_inputs._length, 0u);
+    });
+  }
+  EXPECT_TRUE(last) << "no last diagnostics in 30 s";
 }
 
 // ----- latest wins, never torn -----------------------------------------------------------------

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <vector>
@@ -84,6 +85,9 @@ struct DdsBridge::Impl {
   std::array<double, kMaxTelemetrySize> q{}, command{}, y{}, y_d{}, f_hat{}, u_hat{};
   std::array<bool, kMaxTelemetrySize> valid{};
   loop::LoopState last;
+  // Each measurement in the states since the last diagnostics sample.
+  std::array<std::uint64_t, kMaxTelemetrySize> z_states{}, z_valid{};
+  std::array<double, kMaxTelemetrySize> z_max_age{};
   bool any_state = false;
   std::uint32_t kernel_faults = 0;  // all so far
   std::int64_t latency_max = 0, compute_max = 0;
@@ -157,6 +161,10 @@ struct DdsBridge::Impl {
     view(m.y, const_cast<double*>(s.y.data()), static_cast<size_t>(s.ny));
     view(m.y_d, const_cast<double*>(s.y_d.data()), static_cast<size_t>(s.ny));
     view(m.valid, const_cast<bool*>(s.valid.data()), static_cast<size_t>(s.ny));
+    view(m.z, const_cast<double*>(s.z.data()), static_cast<size_t>(s.nz));
+    view(m.z_valid, const_cast<bool*>(s.z_valid.data()), static_cast<size_t>(s.nz));
+    view(m.z_age, const_cast<double*>(s.z_age.data()), static_cast<size_t>(s.nz));
+    m.stale = static_cast<std::uint32_t>(s.stale);
     view(m.f_hat, const_cast<double*>(s.f_hat.data()), static_cast<size_t>(s.nf));
     view(m.u_hat, const_cast<double*>(s.u_hat.data()), static_cast<size_t>(s.ne));
     m.latency_ns = s.timing.latency_ns;
@@ -182,6 +190,12 @@ struct DdsBridge::Impl {
       diag_due = true;
     mode = s.mode;
     kernel_faults |= s.kernel_faults;
+    for (std::size_t i = 0; i < static_cast<std::size_t>(s.nz); ++i) {
+      ++z_states[i];
+      if (!s.z_valid[i]) continue;
+      ++z_valid[i];
+      z_max_age[i] = z_valid[i] == 1 ? s.z_age[i] : std::max(z_max_age[i], s.z_age[i]);
+    }
     latency_max = std::max(latency_max, s.timing.latency_ns);
     compute_max = std::max(compute_max, s.timing.compute_ns);
     last = s;
@@ -354,22 +368,40 @@ struct DdsBridge::Impl {
     view(d.parameters, parameters.data(), parameters.size());
     view(d.parameter_values, layout.parameter_values.data(), layout.parameter_values.size());
     d.finished = finished;
-    std::vector<MeasurementInputStats> input_stats;
+    std::vector<MeasurementInputRegistry::Entry> input_stats;
+    for (const DdsMeasurementInput* in : settings.measurement_inputs)
+      input_stats.push_back({std::string(in->name()), in->topic(), in->stats()});
+    if (settings.input_registry)
+      for (auto& e : settings.input_registry->snapshot()) input_stats.push_back(std::move(e));
     std::vector<tasc_msgs_msg_dds__MeasurementInput_> inputs;
-    for (const DdsMeasurementInput* in : settings.measurement_inputs) input_stats.push_back(in->stats());
-    for (std::size_t k = 0; k < input_stats.size(); ++k) {
-      const DdsMeasurementInput& in = *settings.measurement_inputs[k];
-      const MeasurementInputStats& m = input_stats[k];
+    for (const auto& e : input_stats) {
+      const MeasurementInputStats& m = e.stats;
       auto n = [&m](MeasurementRejection r) { return m.rejected_count(r); };
       using R = MeasurementRejection;
-      inputs.push_back({const_cast<char*>(in.name().data()), const_cast<char*>(in.topic().c_str()),
-                        m.received, m.accepted, m.rejected_total(), n(R::wrong_source), n(R::too_many_values),
+      inputs.push_back({const_cast<char*>(e.sensor.c_str()), const_cast<char*>(e.topic.c_str()), m.received,
+                        m.accepted, m.rejected_total(), n(R::wrong_source), n(R::too_many_values),
                         n(R::unknown_name), n(R::duplicate_name), n(R::not_finite), n(R::stamp_missing),
                         n(R::stamp_future), n(R::stamp_older), m.last_frame, m.last_stamp_ns,
                         const_cast<char*>(m.last_rejection.c_str())});
     }
     view(d.measurement_inputs, inputs.data(), inputs.size());
+    // Each measurement since the previous sample; then the counting starts again.
+    auto measurements = c_strings(layout.measurements);
+    view(d.measurements, measurements.data(), measurements.size());
+    std::vector<tasc_msgs_msg_dds__MeasurementHealth_> health;
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t i = 0; i < layout.measurements.size(); ++i) {
+      const char* source = i < layout.measurement_sources.size() ? layout.measurement_sources[i].c_str() : "";
+      health.push_back(
+          {const_cast<char*>(layout.measurements[i].c_str()), const_cast<char*>(source), z_states[i],
+           z_valid[i], z_states[i] ? static_cast<double>(z_valid[i]) / static_cast<double>(z_states[i]) : nan,
+           z_valid[i] ? z_max_age[i] : nan});
+    }
+    view(d.measurement_health, health.data(), health.size());
     diag_writer.write(d);
+    z_states.fill(0);
+    z_valid.fill(0);
+    z_max_age.fill(0);
     std::lock_guard lock(m);
     ++stats.diagnostics_published;
     (void)st;
@@ -393,8 +425,8 @@ DdsBridge::~DdsBridge() {
 void DdsBridge::begin(const loop::LoopLayout& layout) {
   Impl& i = *impl_;
   if (i.thread.joinable()) throw std::logic_error("dds: the bridge serves one run");
-  for (const auto* v :
-       {&layout.outputs, &layout.robot, &layout.features, &layout.actuators, &layout.estimated})
+  for (const auto* v : {&layout.outputs, &layout.robot, &layout.features, &layout.actuators,
+                        &layout.estimated, &layout.measurements})
     if (v->size() > static_cast<size_t>(kMaxTelemetrySize))
       throw std::invalid_argument("dds: the task is too large to publish");
   i.layout = layout;

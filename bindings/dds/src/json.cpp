@@ -37,6 +37,10 @@ std::string state_json(const tasc_msgs_msg_dds__State_& s, std::int64_t take_ns)
   o["y"] = seq(s.y);
   o["y_d"] = seq(s.y_d);
   o["valid"] = seq(s.valid);
+  o["z"] = seq(s.z);
+  o["z_valid"] = seq(s.z_valid);
+  o["z_age"] = seq(s.z_age);
+  o["stale"] = s.stale;
   o["q"] = seq(s.q);
   o["command"] = seq(s.command);
   o["f_hat"] = seq(s.f_hat);
@@ -90,6 +94,39 @@ std::string diagnostics_json(const tasc_msgs_msg_dds__Diagnostics_& d, double se
   o["parameters"] = seq(d.parameters);
   o["parameter_values"] = seq(d.parameter_values);
   o["finished"] = bool(d.finished);
+  o["measurements"] = seq(d.measurements);
+  Json health = Json::array();
+  for (std::uint32_t i = 0; i < d.measurement_health._length; ++i) {
+    const auto& h = d.measurement_health._buffer[i];
+    health.push_back(Json{{"name", text(h.name)},
+                          {"source", text(h.source)},
+                          {"states", h.states},
+                          {"valid", h.valid},
+                          {"valid_fraction", h.valid_fraction},
+                          {"max_age_s", h.max_age}});
+  }
+  o["measurement_health"] = health;
+  Json inputs = Json::array();
+  for (std::uint32_t i = 0; i < d.measurement_inputs._length; ++i) {
+    const auto& m = d.measurement_inputs._buffer[i];
+    inputs.push_back(Json{{"sensor", text(m.sensor)},
+                          {"topic", text(m.topic)},
+                          {"received", m.received},
+                          {"accepted", m.accepted},
+                          {"rejected", m.rejected},
+                          {"rejected_by", Json{{"wrong_source", m.wrong_source},
+                                               {"too_many_values", m.too_many_values},
+                                               {"unknown_name", m.unknown_name},
+                                               {"duplicate_name", m.duplicate_name},
+                                               {"not_finite", m.not_finite},
+                                               {"stamp_missing", m.stamp_missing},
+                                               {"stamp_future", m.stamp_future},
+                                               {"stamp_older", m.stamp_older}}},
+                          {"last_frame", m.last_frame},
+                          {"last_stamp_ns", m.last_stamp_ns},
+                          {"last_rejection", text(m.last_rejection)}});
+  }
+  o["measurement_inputs"] = inputs;
   o["received_after_s"] = seconds_after_start;
   return json::line(Json{{"diagnostics", o}});
 }

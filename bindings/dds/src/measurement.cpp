@@ -101,6 +101,7 @@ struct DdsMeasurementInput::Impl {
 
   Settings s;
   std::string topic;
+  std::shared_ptr<MeasurementInputRegistry> registry;  // the one it is in (or none)
   std::unique_ptr<Participant> participant;
   std::unique_ptr<Reader<Sample>> reader;
   std::unique_ptr<Listener> listener;
@@ -181,10 +182,56 @@ struct DdsMeasurementInput::Impl {
   }
 };
 
-DdsMeasurementInput::DdsMeasurementInput(const Settings& s) : impl_(std::make_unique<Impl>(s)) {}
+DdsMeasurementInput::DdsMeasurementInput(const Settings& s,
+                                         std::shared_ptr<MeasurementInputRegistry> registry)
+    : impl_(std::make_unique<Impl>(s)) {
+  impl_->registry = std::move(registry);
+  if (impl_->registry) impl_->registry->join(this);
+}
 
 DdsMeasurementInput::~DdsMeasurementInput() {
+  if (impl_->registry) impl_->registry->leave(this);  // first: no snapshot reads it from here on
   stop();
+}
+
+// ----- registry --------------------------------------------------------------------------------
+
+std::vector<MeasurementInputRegistry::Entry> MeasurementInputRegistry::snapshot() const {
+  std::lock_guard lock(m_);
+  std::vector<Entry> v;
+  for (const DdsMeasurementInput* in : inputs_)
+    v.push_back({std::string(in->name()), in->topic(), in->stats()});
+  return v;
+}
+
+std::size_t MeasurementInputRegistry::size() const {
+  std::lock_guard lock(m_);
+  return inputs_.size();
+}
+
+void MeasurementInputRegistry::join(const DdsMeasurementInput* in) {
+  std::lock_guard lock(m_);
+  inputs_.push_back(in);
+}
+
+void MeasurementInputRegistry::leave(const DdsMeasurementInput* in) noexcept {
+  std::lock_guard lock(m_);
+  inputs_.erase(std::remove(inputs_.begin(), inputs_.end(), in), inputs_.end());
+}
+
+loop::SourceFactory measurement_input_factory(const NetworkSettings& network,
+                                              std::shared_ptr<MeasurementInputRegistry> registry) {
+  return [network, registry](const hal::SensorConfig& sc) -> std::unique_ptr<hal::MeasurementSource> {
+    if (sc.value_names.empty())
+      throw std::invalid_argument("sensor '" + sc.name +
+                                  "' (kind dds) lists no values (values: [name, ...])");
+    DdsMeasurementInput::Settings in;
+    in.stream.network = network;
+    in.stream.sensor = sc.name;
+    in.stream.topic = sc.topic;
+    in.stream.values = sc.value_names;
+    return std::make_unique<DdsMeasurementInput>(in, registry);
+  };
 }
 
 std::string_view DdsMeasurementInput::name() const {

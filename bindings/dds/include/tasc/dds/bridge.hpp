@@ -1,5 +1,7 @@
 // The DDS face of a running loop (loop::LoopTelemetry): publishes every cycle's state,
-// the low-rate diagnostics and a sensor_msgs/JointState view; reads commands when enabled.
+// the low-rate diagnostics (with each measurement's valid fraction and largest age since the
+// previous sample, and the DDS measurement inputs' counters) and a sensor_msgs/JointState
+// view; reads commands when enabled.
 //
 // Threads: state() runs on the loop's logging thread and only copies into this bridge's
 // own lock-free ring (full: dropped and counted, never waits). A publisher thread drains
@@ -25,10 +27,13 @@ struct BridgeSettings {
   NetworkSettings network;
   bool commands = false;  // read rt/<ns>/command (off by default: an explicit setting)
   CommandLimits limits;
-  std::size_t ring_capacity = 1024;  // states between the logging thread and the publisher (~3.7 KB each)
+  std::size_t ring_capacity = 1024;  // states between the logging thread and the publisher (~4.8 KB each)
   double diagnostics_period = 0.5;   // s between diagnostics (and on every change)
   /// Measurement inputs whose counters go into the diagnostics (not owned: they outlive the bridge).
   std::vector<const DdsMeasurementInput*> measurement_inputs;
+  /// More of them, which come and go with the hardware that owns them (`tasc run`): the ones in
+  /// the registry when a diagnostics sample is made (after measurement_inputs).
+  std::shared_ptr<const MeasurementInputRegistry> input_registry;
 };
 
 struct BridgeStats {

@@ -16,10 +16,12 @@
 #pragma once
 
 #include <tasc/hal/measurement.hpp>
+#include <tasc/loop/settings.hpp>
 
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <string_view>
@@ -70,6 +72,32 @@ struct MeasurementInputStats {
   std::string error;               // a DDS failure on the receive thread ("" if none)
 };
 
+class DdsMeasurementInput;
+
+/// The DDS measurement inputs of a run, for the bridge's diagnostics (BridgeSettings::
+/// input_registry) where the bridge does not own them: `tasc run` makes its inputs through
+/// measurement_input_factory() and the hardware owns them. Non-owning: an input given a
+/// registry (DdsMeasurementInput's constructor) joins it when it is constructed and leaves
+/// it when it is destroyed, so a snapshot never sees one that is gone. Thread-safe; snapshot()
+/// locks and calls each input's stats() (which locks too): never from the cycle thread.
+class MeasurementInputRegistry {
+ public:
+  struct Entry {
+    std::string sensor, topic;
+    MeasurementInputStats stats;
+  };
+  /// Every input's sensor, topic and counters now, in the order they joined.
+  std::vector<Entry> snapshot() const;
+  std::size_t size() const;
+
+ private:
+  friend class DdsMeasurementInput;
+  void join(const DdsMeasurementInput* in);
+  void leave(const DdsMeasurementInput* in) noexcept;
+  mutable std::mutex m_;
+  std::vector<const DdsMeasurementInput*> inputs_;
+};
+
 class DdsMeasurementInput final : public hal::MeasurementSource {
  public:
   struct Settings {
@@ -78,8 +106,11 @@ class DdsMeasurementInput final : public hal::MeasurementSource {
     /// between hosts under PTP); later ones are rejected as stamp_future.
     std::int64_t max_future_ns = 1'000'000;
   };
-  /// Checks the settings (std::invalid_argument naming the field); no DDS entity yet.
-  explicit DdsMeasurementInput(const Settings& s);
+  /// Checks the settings (std::invalid_argument naming the field); no DDS entity yet. With a
+  /// `registry`, the input is in it from here to its destruction (its counters for the
+  /// diagnostics of a bridge that does not own it).
+  explicit DdsMeasurementInput(const Settings& s,
+                               std::shared_ptr<MeasurementInputRegistry> registry = nullptr);
   ~DdsMeasurementInput() override;
   DdsMeasurementInput(const DdsMeasurementInput&) = delete;
   DdsMeasurementInput& operator=(const DdsMeasurementInput&) = delete;
@@ -106,6 +137,13 @@ class DdsMeasurementInput final : public hal::MeasurementSource {
  private:
   std::unique_ptr<Impl> impl_;
 };
+
+/// The hal configuration's `kind: dds` sensors as DDS measurement inputs on `network`
+/// (loop::RunSettings::sensor_sources), each in `registry` (if not null) for the diagnostics.
+/// The factory throws std::invalid_argument naming the sensor when it lists no values or its
+/// stream is not valid (measurement_topic()).
+loop::SourceFactory measurement_input_factory(const NetworkSettings& network,
+                                              std::shared_ptr<MeasurementInputRegistry> registry);
 
 /// One thread at a time publishes (it reuses its sample's storage).
 class DdsMeasurementPublisher {
