@@ -4,6 +4,7 @@
 #include <tasc/tasc.h>
 #include <tasc/realtime/allocation_counter.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -206,11 +207,112 @@ TEST(CApi, StateAndSetters) {
   for (double c : l.cmd) EXPECT_NEAR(c, 0.0, 1e-12);
 }
 
+// tasc_kernel_step_aged: each reading's age and whether it is new. A reading older than the
+// kernel's max measurement age (0.2 s) is not used; the report's stale count says so.
+TEST(CApi, AnOldMeasurementIsNotUsedAndTheReportSaysSo) {
+  Loop l("rosta");
+  tasc_cycle_report r;
+  for (int k = 0; k < 50; ++k) ASSERT_EQ(l.cycle(&r), 0) << tasc_last_error();
+  const auto nz = static_cast<size_t>(l.d.nz);
+  int cu = -1, cv = -1;
+  ASSERT_EQ(tasc_kernel_index(l.k, TASC_MEASUREMENT, "c.u", &cu), TASC_OK);
+  ASSERT_EQ(tasc_kernel_index(l.k, TASC_MEASUREMENT, "c.v", &cv), TASC_OK);
+  std::vector<double> age(nz, 0.0);
+  std::vector<unsigned char> fresh(nz, 1);
+  const auto step = [&](const double* a, const unsigned char* f) {
+    EXPECT_EQ(tasc_sim_read(l.sim, l.q.data(), l.z.data(), l.valid.data()), TASC_OK);
+    r.stale = -1;  // written by every step
+    const tasc_status st =
+        tasc_kernel_step_aged(l.k, l.q.data(), l.z.data(), l.valid.data(), a, f, 1e-3, l.cmd.data(), &r);
+    EXPECT_EQ(tasc_sim_write(l.sim, l.cmd.data(), 1e-3), TASC_OK);
+    return st;
+  };
+  // No ages (NULL) and ages 0: every reading new and used.
+  ASSERT_EQ(step(nullptr, nullptr), TASC_OK) << tasc_last_error();
+  EXPECT_EQ(r.stale, 0);
+  ASSERT_EQ(step(age.data(), fresh.data()), TASC_OK) << tasc_last_error();
+  EXPECT_EQ(r.stale, 0);
+  const int all_active = r.active_outputs;
+  ASSERT_TRUE(l.valid[static_cast<size_t>(cu)] && l.valid[static_cast<size_t>(cv)]) << "c in view";
+  // The camera point c half a second old: older than 0.2 s, its two outputs drop out.
+  age[static_cast<size_t>(cu)] = age[static_cast<size_t>(cv)] = 0.5;
+  for (int k = 0; k < 300; ++k) {  // also once the history is long (256 cycles)
+    ASSERT_EQ(step(age.data(), fresh.data()), TASC_OK) << tasc_last_error();
+    ASSERT_EQ(r.stale, 2) << "cycle " << k;
+    ASSERT_EQ(r.faults, 0u) << "too old is not a fault";
+  }
+  EXPECT_EQ(r.active_outputs, all_active - 2);
+  // 20 ms old: used once the kernel's history reaches back that far (it starts with the first
+  // aged reading; the half-second ones were never within reach).
+  age[static_cast<size_t>(cu)] = age[static_cast<size_t>(cv)] = 0.020;
+  int used_from = -1;
+  for (int k = 0; k < 300 && used_from < 0; ++k) {
+    ASSERT_EQ(step(age.data(), fresh.data()), TASC_OK) << tasc_last_error();
+    if (r.stale == 0) used_from = k;
+  }
+  EXPECT_GE(used_from, 0) << "a 20 ms old reading is used";
+  EXPECT_LE(used_from, 25);
+  EXPECT_EQ(r.active_outputs, all_active);
+  // The old call: no ages, nothing stale (its report's stale is written too).
+  ASSERT_EQ(tasc_sim_read(l.sim, l.q.data(), l.z.data(), l.valid.data()), TASC_OK);
+  r.stale = -1;
+  ASSERT_EQ(tasc_kernel_step(l.k, l.q.data(), l.z.data(), l.valid.data(), 1e-3, l.cmd.data(), &r), TASC_OK);
+  EXPECT_EQ(r.stale, 0);
+  // Held samples (not new): the controller uses them, the estimator does not.
+  std::fill(age.begin(), age.end(), 0.0);
+  ASSERT_EQ(step(age.data(), fresh.data()), TASC_OK);
+  EXPECT_GT(r.estimator_used, 0);
+  std::fill(fresh.begin(), fresh.end(), 0);
+  ASSERT_EQ(step(age.data(), fresh.data()), TASC_OK);
+  EXPECT_EQ(r.estimator_used, 0) << "no new sample";
+  EXPECT_EQ(r.active_outputs, all_active) << "held samples still control";
+}
+
+TEST(CApi, ABadAgeIsRefusedNamingItsMeasurement) {
+  Loop l("rosta");
+  tasc_cycle_report r;
+  for (int k = 0; k < 20; ++k) ASSERT_EQ(l.cycle(&r), 0) << tasc_last_error();
+  std::vector<double> age(static_cast<size_t>(l.d.nz), 0.0);
+  struct Case {
+    double age;
+    tasc_status status;
+    const char* text;
+  };
+  for (const Case& c : {Case{std::nan(""), TASC_ERROR_NON_FINITE, "age[5] (measurement c.u) is nan"},
+                        Case{INFINITY, TASC_ERROR_NON_FINITE, "age[5] (measurement c.u) is inf"},
+                        Case{-0.001, TASC_ERROR_INVALID_ARGUMENT, "age[5] (measurement c.u) is -0.001"}}) {
+    age[5] = c.age;
+    std::fill(l.cmd.begin(), l.cmd.end(), 1.0);
+    EXPECT_EQ(tasc_kernel_step_aged(l.k, l.q.data(), l.z.data(), l.valid.data(), age.data(), nullptr, 1e-3,
+                                    l.cmd.data(), &r),
+              c.status);
+    EXPECT_NE(std::string(tasc_last_error())
+                  .find(std::string("tasc_kernel_step_aged: ") + c.text + ": an age is finite seconds >= 0"),
+              std::string::npos)
+        << tasc_last_error();
+    for (double v : l.cmd) EXPECT_EQ(v, 0.0) << "commands zero";
+  }
+  // Refused before the kernel ran: nothing latched, the next good cycle runs.
+  age[5] = 0;
+  ASSERT_EQ(tasc_sim_read(l.sim, l.q.data(), l.z.data(), l.valid.data()), TASC_OK);
+  EXPECT_EQ(tasc_kernel_step_aged(l.k, l.q.data(), l.z.data(), l.valid.data(), age.data(), nullptr, 1e-3,
+                                  l.cmd.data(), &r),
+            TASC_OK)
+      << tasc_last_error();
+  EXPECT_EQ(r.latched, 0u);
+  EXPECT_EQ(tasc_kernel_step_aged(nullptr, l.q.data(), l.z.data(), l.valid.data(), age.data(), nullptr, 1e-3,
+                                  l.cmd.data(), &r),
+            TASC_ERROR_INVALID_ARGUMENT);
+  EXPECT_STREQ(tasc_last_error(), "tasc_kernel_step_aged: NULL argument");
+}
+
 TEST(CApi, StepDoesNotAllocate) {
   for (const char* task : {"rosta", "tripod_laser"}) {
     Loop l(task);
     tasc_cycle_report r;
     for (int k = 0; k < 100; ++k) ASSERT_EQ(l.cycle(&r), 0) << tasc_last_error();  // warm up
+    std::vector<double> age(static_cast<size_t>(l.d.nz), 0.0);
+    for (int i = 0; i < std::min(4, l.d.nz); ++i) age[static_cast<size_t>(i)] = 0.020;
     long bad = 0;
     tasc::realtime::AllocationCounts n;
     {
@@ -218,8 +320,12 @@ TEST(CApi, StepDoesNotAllocate) {
       for (int k = 0; k < 5000; ++k) {
         bad += tasc_sim_read(l.sim, l.q.data(), l.z.data(), l.valid.data()) != TASC_OK;
         tasc::realtime::AllocationGuard step_only;
-        bad +=
-            tasc_kernel_step(l.k, l.q.data(), l.z.data(), l.valid.data(), 1e-3, l.cmd.data(), &r) != TASC_OK;
+        if (k % 2)  // every other cycle with ages (20 ms, the camera's)
+          bad += tasc_kernel_step_aged(l.k, l.q.data(), l.z.data(), l.valid.data(), age.data(), nullptr, 1e-3,
+                                       l.cmd.data(), &r) != TASC_OK;
+        else
+          bad += tasc_kernel_step(l.k, l.q.data(), l.z.data(), l.valid.data(), 1e-3, l.cmd.data(), &r) !=
+                 TASC_OK;
         n.allocations += step_only.counts().allocations;
         n.deallocations += step_only.counts().deallocations;
         bad += tasc_sim_write(l.sim, l.cmd.data(), 1e-3) != TASC_OK;

@@ -133,3 +133,24 @@ def test_kernel_period_fault_and_reset():
     assert cmd.any()
     with pytest.raises(ValueError, match=r"period must be in \(0, 1\] s"):
         tasc.Kernel("rosta", period=0.0)
+
+
+def test_kernel_ages_are_checked_naming_the_measurement():
+    """age and fresh are per measurement; an age is finite seconds >= 0 (ValueError naming it)."""
+    cell = tasc.SimulatedCell("rosta")
+    k = tasc.Kernel("rosta")
+    q, z, valid = cell.read()
+    k.start(q, cell.targets)
+    age = np.zeros(11)
+    for bad, text in ((np.nan, r"age\[5\] is not finite \(nan\)"), (np.inf, r"age\[5\] is not finite \(inf\)"),
+                      (-0.001, r"age\[5\] \(measurement c\.u\) is -0\.001: an age is finite seconds >= 0")):
+        age[5] = bad
+        with pytest.raises(ValueError, match=text):
+            k.step(q, z, valid, 1e-3, age=age)
+    with pytest.raises(ValueError, match=r"age must have shape \(11,\) for task 'rosta', got shape \(3,\)"):
+        k.step(q, z, valid, 1e-3, age=np.zeros(3))
+    with pytest.raises(ValueError, match=r"fresh must have shape \(11,\) for task 'rosta', got shape \(2,\)"):
+        k.step(q, z, valid, 1e-3, fresh=[True, False])
+    # Refused before the kernel ran: nothing latched.
+    cmd, rep = k.step(q, z, valid, 1e-3, age=np.zeros(11), fresh=np.ones(11, dtype=bool))
+    assert rep["latched"] == 0 and rep["stale"] == 0

@@ -101,6 +101,49 @@ def test_kernel_stepped_with_measurements_from_python():
     assert np.max(np.abs(t.evaluate(q, f, u_true, jacobians=False)["l"])) < 1e-9
 
 
+def test_kernel_with_ages_leaves_an_old_measurement_unused():
+    """An age beyond the kernel's max measurement age (0.2 s): the reading is not used, the
+    report's stale count says so; the old call (no ages) and age=None are unchanged."""
+    cell = tasc.SimulatedCell("rosta")
+    k = tasc.Kernel("rosta")
+    names = tasc.Task("rosta").measurement_names
+    cu, cv = names.index("c.u"), names.index("c.v")
+    q, z, valid = cell.read()
+    k.start(q, cell.targets)
+    for _ in range(20):
+        q, z, valid = cell.read()
+        cmd, rep = k.step(q, z, valid, 1e-3)
+        assert rep["stale"] == 0
+        cell.write(cmd, 1e-3)
+    assert valid[cu] and valid[cv]
+    cmd, rep = k.step(q, z, valid, 1e-3, age=np.zeros(11))
+    active = rep["active_outputs"]
+    age = np.zeros(11)
+    age[[cu, cv]] = 0.5
+    for _ in range(300):  # before and after the kernel's history (256 cycles) is full
+        q, z, valid = cell.read()
+        cmd, rep = k.step(q, z, valid, 1e-3, age=age)
+        assert rep["stale"] == 2 and rep["faults"] == 0, rep
+        cell.write(cmd, 1e-3)
+    assert rep["active_outputs"] == active - 2
+    # Held (not new) samples: the controller uses them, the estimator does not.
+    cmd, rep = k.step(q, z, valid, 1e-3, fresh=np.zeros(11, dtype=bool))
+    assert rep["estimator_used"] == 0 and rep["active_outputs"] == active and rep["stale"] == 0
+
+
+def test_run_reports_each_measurements_health():
+    """The run's summary has each measurement's health: a blackout is its invalid interval."""
+    r = tasc.run("rosta", seconds=4, blackouts=[("d", 1.0, 2.0)])
+    m = {x["name"]: x for x in r.measurements}
+    assert list(m) == tasc.Task("rosta").measurement_names
+    d = m["d.range"]
+    assert d["source"] == "world.d.range"
+    assert d["invalid_cycles"] == 1000 and d["valid_cycles"] + d["invalid_cycles"] == r.cycles
+    assert d["invalid"] == [[pytest.approx(1.0), pytest.approx(2.0)]]
+    assert "measurement d.range (world.d.range): invalid 1.000-2.000 s;" in r.text
+    assert r["stale"].shape == r["t"].shape and not r["stale"].any()
+
+
 def test_kernel_drives_the_simulated_cell():
     cell = tasc.SimulatedCell("rosta", disturbance=0.005, seed=1)
     k = tasc.Kernel("rosta")

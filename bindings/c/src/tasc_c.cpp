@@ -272,15 +272,27 @@ tasc_status tasc_kernel_start(tasc_kernel* k, const double* q, const double* y_r
   });
 }
 
-tasc_status tasc_kernel_step(tasc_kernel* k, const double* q, const double* z, const unsigned char* valid,
-                             double dt, double* command, tasc_cycle_report* report) {
+namespace {
+tasc_status step_cycle(const char* call, tasc_kernel* k, const double* q, const double* z,
+                       const unsigned char* valid, const double* age, const unsigned char* fresh, double dt,
+                       double* command, tasc_cycle_report* report) noexcept {
   if (!k || !q || !z || !valid || !command)
-    return fail(TASC_ERROR_INVALID_ARGUMENT, "tasc_kernel_step: NULL argument");
-  if (!k->started) {
+    return fail(TASC_ERROR_INVALID_ARGUMENT, "%s: NULL argument", call);
+  const auto zero = [&] {
     for (int j = 0; j < k->dims.na; ++j) command[j] = 0.0;
-    return fail(TASC_ERROR_NOT_STARTED, "tasc_kernel_step: call tasc_kernel_start first");
+  };
+  if (!k->started) {
+    zero();
+    return fail(TASC_ERROR_NOT_STARTED, "%s: call tasc_kernel_start first", call);
   }
-  const tasc::embed::CycleOutcome r = k->kernel->step(q, z, valid, dt, command);
+  for (int i = 0; age && i < k->dims.nz; ++i) {
+    if (std::isfinite(age[i]) && age[i] >= 0) continue;
+    zero();
+    return fail(std::isfinite(age[i]) ? TASC_ERROR_INVALID_ARGUMENT : TASC_ERROR_NON_FINITE,
+                "%s: age[%d] (measurement %s) is %g: an age is finite seconds >= 0", call, i,
+                tasc_kernel_name(k, TASC_MEASUREMENT, i), age[i]);
+  }
+  const tasc::embed::CycleOutcome r = k->kernel->step_aged(q, z, valid, age, fresh, dt, command);
   if (report) {
     report->faults = r.faults;
     report->latched = r.latched;
@@ -290,6 +302,7 @@ tasc_status tasc_kernel_step(tasc_kernel* k, const double* q, const double* z, c
     report->active_outputs = r.active_outputs;
     report->sigma_min = r.sigma_min;
     report->damping = r.damping;
+    report->stale = r.stale;
   }
   if (r.latched) {
     char text[256];
@@ -298,6 +311,18 @@ tasc_status tasc_kernel_step(tasc_kernel* k, const double* q, const double* z, c
                 task_of(k), text);
   }
   return TASC_OK;
+}
+}  // namespace
+
+tasc_status tasc_kernel_step(tasc_kernel* k, const double* q, const double* z, const unsigned char* valid,
+                             double dt, double* command, tasc_cycle_report* report) {
+  return step_cycle("tasc_kernel_step", k, q, z, valid, nullptr, nullptr, dt, command, report);
+}
+
+tasc_status tasc_kernel_step_aged(tasc_kernel* k, const double* q, const double* z,
+                                  const unsigned char* valid, const double* age, const unsigned char* fresh,
+                                  double dt, double* command, tasc_cycle_report* report) {
+  return step_cycle("tasc_kernel_step_aged", k, q, z, valid, age, fresh, dt, command, report);
 }
 
 tasc_status tasc_kernel_reset_faults(tasc_kernel* k) {

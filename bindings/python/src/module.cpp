@@ -12,6 +12,7 @@
 #include <tasc/task_kernel.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -270,6 +271,7 @@ class PyKernel {
     na_ = t.na();
     cmd_.assign(static_cast<size_t>(na_), 0.0);
     valid_.assign(static_cast<size_t>(model().nz()), 0);
+    fresh_.assign(static_cast<size_t>(model().nz()), 1);
   }
   const tasc::TaskModel& model() const { return k_->model(); }
   std::string task() const { return model().name(); }
@@ -282,23 +284,42 @@ class PyKernel {
     started_ = true;
   }
 
-  py::tuple step(const py::handle& q, const py::handle& z, const py::object& valid, double dt) {
+  /// One flag per measurement into `out` (None: all set), or ValueError naming `what`.
+  void flags_in(const py::object& obj, const char* what, std::vector<unsigned char>& out) const {
+    const int nz = model().nz();
+    if (obj.is_none()) {
+      std::fill(out.begin(), out.end(), 1);
+      return;
+    }
+    const auto v = py::cast<py::array_t<bool, py::array::c_style | py::array::forcecast>>(obj);
+    if (v.ndim() != 1 || v.shape(0) != nz)
+      throw py::value_error(std::string(what) + " must have shape (" + std::to_string(nz) + ",) for task '" +
+                            task() + "', got shape " + shape_text(v));
+    for (int i = 0; i < nz; ++i) out[static_cast<size_t>(i)] = v.data()[i] ? 1 : 0;
+  }
+
+  py::tuple step(const py::handle& q, const py::handle& z, const py::object& valid, double dt,
+                 const py::object& age, const py::object& fresh) {
     if (!started_) throw std::runtime_error("kernel: call start(q, y_ref) before step()");
     if (!(dt > 0) || !std::isfinite(dt))
       throw py::value_error("dt must be finite and > 0, got " + std::to_string(dt));
     const Eigen::VectorXd qv = vector_in(q, model().nq(), "chi_q", task());
     const Eigen::VectorXd zv = vector_in(z, model().nz(), "z", task());
-    const int nz = model().nz();
-    if (valid.is_none()) {
-      std::fill(valid_.begin(), valid_.end(), 1);
-    } else {
-      const auto v = py::cast<py::array_t<bool, py::array::c_style | py::array::forcecast>>(valid);
-      if (v.ndim() != 1 || v.shape(0) != nz)
-        throw py::value_error("valid must have shape (" + std::to_string(nz) + ",) for task '" + task() +
-                              "', got shape " + shape_text(v));
-      for (int i = 0; i < nz; ++i) valid_[static_cast<size_t>(i)] = v.data()[i] ? 1 : 0;
+    flags_in(valid, "valid", valid_);
+    flags_in(fresh, "fresh", fresh_);
+    Eigen::VectorXd ages;
+    if (!age.is_none()) {
+      ages = vector_in(age, model().nz(), "age", task());  // shape, finite
+      for (int i = 0; i < model().nz(); ++i)
+        if (ages[i] < 0) {
+          char b[160];
+          std::snprintf(b, sizeof b, "age[%d] (measurement %s) is %g: an age is finite seconds >= 0", i,
+                        model().info().measurements[static_cast<size_t>(i)].name, ages[i]);
+          throw py::value_error(b);
+        }
     }
-    const auto r = k_->step(qv.data(), zv.data(), valid_.data(), dt, cmd_.data());
+    const auto r = k_->step_aged(qv.data(), zv.data(), valid_.data(), age.is_none() ? nullptr : ages.data(),
+                                 fresh_.data(), dt, cmd_.data());
     py::dict rep;
     rep["faults"] = r.faults;
     rep["latched"] = r.latched;
@@ -308,6 +329,7 @@ class PyKernel {
     rep["active_outputs"] = r.active_outputs;
     rep["sigma_min"] = r.sigma_min;
     rep["damping"] = r.damping;
+    rep["stale"] = r.stale;
     return py::make_tuple(vector_out(cmd_.data(), na_), rep);
   }
 
@@ -372,7 +394,7 @@ class PyKernel {
   std::unique_ptr<tasc::embed::KernelInstance> k_;
   int na_ = 0;
   std::vector<double> cmd_;
-  std::vector<unsigned char> valid_;
+  std::vector<unsigned char> valid_, fresh_;
   bool started_ = false;
 };
 
@@ -566,7 +588,11 @@ PYBIND11_MODULE(_tasc, m) {
       .def_property_readonly("task", &PyKernel::task)
       .def("start", &PyKernel::start, py::arg("q"), py::arg("y_ref"))
       .def("step", &PyKernel::step, py::arg("q"), py::arg("z"), py::arg("valid") = py::none(), py::arg("dt"),
-           "one cycle; returns (commands, report)")
+           py::arg("age") = py::none(), py::arg("fresh") = py::none(),
+           "one cycle; returns (commands, report). valid: per measurement (None: all); age: s per "
+           "measurement, finite and >= 0 (None: all 0); fresh: per measurement, a new sample (None: all). "
+           "A valid reading older than the kernel's max measurement age (0.2 s) or its history is not "
+           "used: report['stale'] counts them")
       .def("set_reference", &PyKernel::set_reference, py::arg("y_ref"))
       .def("set_gain", &PyKernel::set_gain, py::arg("output"), py::arg("kp"))
       .def("set_output_weight", &PyKernel::set_output_weight, py::arg("output"), py::arg("weight"))

@@ -43,6 +43,9 @@ class RunResult:
     r.data         (rows, columns) float64 array
     r["name"]      one column as a 1-D array (r["t"], r["b.u"], r["q.x_r"], ...)
     r.summary      the summary dict, the same content as `tasc run --json`
+    r.measurements each measurement's health over the loop's cycles (r.summary["measurements"]):
+                   name, source, valid/invalid/stale cycles, max and median age (s), the
+                   intervals it was invalid ([from, to], to None: still at the end)
     """
 
     def __init__(self, raw):
@@ -56,6 +59,7 @@ class RunResult:
         self.faults = int(raw["faults"])
         self.outputs = list(raw["outputs"])
         self.estimated = list(raw["estimated"])
+        self.measurements = list(self.summary["measurements"])
 
     def __getitem__(self, name):
         try:

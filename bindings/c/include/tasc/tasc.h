@@ -7,6 +7,8 @@
  *   if (tasc_kernel_create("rosta", &s, &k) != TASC_OK) puts(tasc_last_error());
  *   tasc_kernel_start(k, q, y_ref);
  *   every period: tasc_kernel_step(k, q, z, valid, dt, command, &report);
+ *     (or, with each reading's age and whether it is new:
+ *      tasc_kernel_step_aged(k, q, z, valid, age, fresh, dt, command, &report))
  *   tasc_kernel_destroy(k);
  *
  * Every call returns a tasc_status; on failure tasc_last_error() tells what was wrong
@@ -26,7 +28,8 @@
 extern "C" {
 #endif
 
-#define TASC_C_API_VERSION 1
+/* 2: tasc_kernel_step_aged and tasc_cycle_report.stale (the report grew: rebuild callers). */
+#define TASC_C_API_VERSION 2
 
 typedef enum tasc_status {
   TASC_OK = 0,
@@ -85,6 +88,9 @@ typedef struct tasc_cycle_report {
   int estimator_used;         /* measurements used by the estimator */
   int active_outputs;
   double sigma_min, damping; /* of the weighted least-squares solve */
+  int stale; /* valid measurements not used in this cycle: older than the kernel's max measurement
+                age (0.2 s) or its history (256 cycles); 0 unless readings have an age
+                (tasc_kernel_step_aged) */
 } tasc_cycle_report;
 
 typedef enum tasc_name_kind {
@@ -136,6 +142,22 @@ tasc_status tasc_kernel_start(tasc_kernel* k, const double* q, const double* y_r
  * commands are zero (non-finite or implausible inputs raise one). */
 tasc_status tasc_kernel_step(tasc_kernel* k, const double* q, const double* z, const unsigned char* valid,
                              double dt, double* command, tasc_cycle_report* report);
+/* One cycle, as tasc_kernel_step, with each reading's age and whether it is a new sample:
+ *   age   (nz) s, how old each reading is at this cycle's time (captured at now - age);
+ *         every entry finite and >= 0 (0 for one captured now; an invalid reading's age is not
+ *         used but must be a number too); NULL: all 0.
+ *   fresh (nz bytes) non-zero: a new sample this cycle; zero: the last sample, held between the
+ *         frames of a slower sensor (the controller uses it, the estimator does not); NULL: all new.
+ * A valid reading older than the kernel's max measurement age (0.2 s) or than its model history
+ * reaches (256 cycles; it starts with the first aged reading) is not used in this cycle: its
+ * outputs drop out as with an occlusion, report->stale counts it; not a fault. One with an age
+ * is compensated for the robot's own motion since its capture (docs/kernel.md).
+ * An age that is NaN or infinite (TASC_ERROR_NON_FINITE) or negative (TASC_ERROR_INVALID_ARGUMENT)
+ * is refused before the kernel runs: the message names its index and measurement, the commands
+ * are zero and no fault is latched. */
+tasc_status tasc_kernel_step_aged(tasc_kernel* k, const double* q, const double* z,
+                                  const unsigned char* valid, const double* age, const unsigned char* fresh,
+                                  double dt, double* command, tasc_cycle_report* report);
 tasc_status tasc_kernel_reset_faults(tasc_kernel* k);
 
 /* Run-time changes, applied from the next cycle. */

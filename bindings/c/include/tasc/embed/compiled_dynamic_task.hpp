@@ -70,11 +70,16 @@ class CompiledKernelInstance final : public KernelInstance {
     return ok;
   }
 
-  CycleOutcome step(const double* q, const double* z, const unsigned char* valid, double dt,
-                    double* command) noexcept override {
+  CycleOutcome step_aged(const double* q, const double* z, const unsigned char* valid, const double* age,
+                         const unsigned char* fresh, double dt, double* command) noexcept override {
     in_.q = Eigen::Map<const typename Task::VectorQ>(q);
     in_.z = Eigen::Map<const typename Task::VectorZ>(z);
-    for (int i = 0; i < nz; ++i) in_.valid[static_cast<size_t>(i)] = valid[i] != 0;
+    for (int i = 0; i < nz; ++i) {
+      const auto k = static_cast<size_t>(i);
+      in_.valid[k] = valid[i] != 0;
+      in_.age[k] = age ? age[i] : 0.0;
+      in_.fresh[k] = fresh ? fresh[i] != 0 : true;
+    }
     const auto r = kernel_->step(in_, dt, cmd_);
     Eigen::Map<typename Kernel::VectorA>{command} = cmd_;
     CycleOutcome out;
@@ -86,6 +91,7 @@ class CompiledKernelInstance final : public KernelInstance {
     out.active_outputs = r.active_outputs;
     out.sigma_min = r.solve.sigma_min;
     out.damping = r.solve.damping;
+    out.stale = r.stale;
     return out;
   }
 

@@ -44,6 +44,7 @@ struct CycleOutcome {
   int estimator_used = 0;
   int active_outputs = 0;
   double sigma_min = 0, damping = 0;
+  int stale = 0;  // valid measurements not used: older than the kernel's max measurement age or its history
 };
 
 /// One controller solve at a point (eq. in task_controller.hpp).
@@ -65,9 +66,20 @@ class KernelInstance {
   /// Resolves chi_f at chi_q (from the directly computed features at nominal chi_u) and
   /// sets the references (start and target) to y_ref. False: chi_f did not resolve.
   virtual bool start(const double* q, const double* y_ref) = 0;
-  /// One cycle; q (nq), z (nz), valid (nz, non-zero = valid), command (na) out.
-  virtual CycleOutcome step(const double* q, const double* z, const unsigned char* valid, double dt,
-                            double* command) noexcept = 0;
+  /// One cycle; q (nq), z (nz), valid (nz, non-zero = valid), command (na) out. Every reading
+  /// captured now and new.
+  CycleOutcome step(const double* q, const double* z, const unsigned char* valid, double dt,
+                    double* command) noexcept {
+    return step_aged(q, z, valid, nullptr, nullptr, dt, command);
+  }
+  /// One cycle with each reading's age (nz, s, finite and >= 0: checked by the caller; nullptr:
+  /// all 0) and whether it is a new sample (nz, non-zero = new; nullptr: all new). A valid
+  /// reading older than the kernel's max measurement age (0.2 s) or its history is not used
+  /// (CycleOutcome::stale); an aged one is compensated for the robot's motion since
+  /// (docs/kernel.md).
+  virtual CycleOutcome step_aged(const double* q, const double* z, const unsigned char* valid,
+                                 const double* age, const unsigned char* fresh, double dt,
+                                 double* command) noexcept = 0;
 
   virtual void set_reference(const double* y_target) noexcept = 0;
   virtual void set_gain(int output, double kp) noexcept = 0;
