@@ -137,3 +137,34 @@ tasc_cli_test(set_timeout_nan nonzero MATCH "^--timeout: must be a finite number
   COMMAND ${tasc} set --timeout nan --gain a.force_z=1)
 tasc_cli_test(set_value_shape nonzero MATCH "^--gain: expected a number, got '1=2' in 'a\\.force_z=1=2'$"
   COMMAND ${tasc} set --timeout 1 --gain a.force_z=1=2)
+
+# ----- tasc run: the measurements' health (docs/cli.md) -------------------------------------------
+set(health_out ${CMAKE_CURRENT_BINARY_DIR}/health)
+# A blackout of the laser from 2 s to 3 s: its interval, the share of valid cycles, the line for all.
+tasc_cli_test(run_measurement_blackout zero
+  MATCH "^measurement d\\.range \\(world\\.d\\.range\\): invalid 2\\.000-3\\.000 s; valid 83\\.3 % of cycles, max age 0\\.000 s$"
+        "^measurement b\\.u \\(world\\.b\\.u\\): invalid 0\\.000-0\\.137 s; valid 97\\.7 % of cycles"
+        "^measurements: 11 bound \\(a\\.force_z <- world\\.a\\.force_z, a\\.torque_x <- world\\.a\\.torque_x, .*, d\\.range <- world\\.d\\.range, .*\\), 3 invalid at times \\(b\\.u, b\\.v, d\\.range\\)$"
+  COMMAND ${tasc} run --fast --no-plots --seconds 6 --blackout d:2:3 --out ${health_out}/blackout)
+tasc_cli_test(run_measurement_blackout_json zero
+  MATCH "\"measurements\": .\\{\"name\": \"a\\.force_z\", \"source\": \"world\\.a\\.force_z\""
+        "\\{\"name\": \"d\\.range\", \"source\": \"world\\.d\\.range\", \"valid_cycles\": 5001, \"invalid_cycles\": 1000, \"stale_cycles\": 0, \"max_age_s\": 0\\.0, \"median_age_s\": 0\\.0, \"invalid\": \\[\\[2\\.0, 3\\.0\\]\\], \"more_intervals\": 0\\}"
+  COMMAND ${tasc} run --fast --no-plots --seconds 6 --blackout d:2:3 --json --out ${health_out}/blackout_json)
+# Still invalid at the end: "-end" (JSON: null); the output did not converge.
+tasc_cli_test(run_measurement_invalid_at_the_end nonzero
+  MATCH "^measurement d\\.range \\(world\\.d\\.range\\): invalid 5\\.000-end; valid 83\\.3 % of cycles"
+        "^rosta: NOT converged"
+  COMMAND ${tasc} run --fast --no-plots --seconds 6 --blackout d:5:100 --out ${health_out}/at_the_end)
+tasc_cli_test(run_measurement_invalid_at_the_end_json nonzero
+  MATCH "\"name\": \"d\\.range\", [^}]*\"invalid\": \\[\\[5\\.0, null\\]\\]"
+  COMMAND ${tasc} run --fast --no-plots --seconds 6 --blackout d:5:100 --json --out ${health_out}/at_the_end_json)
+# Nothing ever invalid: no measurement line, the line for all says so.
+tasc_cli_test(run_measurement_all_valid zero
+  MATCH "^measurements: 4 bound \\(a\\.force_z <- world\\.a\\.force_z, a\\.torque_x <- world\\.a\\.torque_x, a\\.torque_y <- world\\.a\\.torque_y, d\\.range <- world\\.d\\.range\\), all valid throughout$"
+  COMMAND bash -c "out=$(\"$0\" run --fast --no-plots --task tripod_laser --seconds 8 --out \"$1\") || exit $?; echo \"$out\"; ! echo \"$out\" | grep -q '^measurement '"
+          ${tasc} ${health_out}/all_valid)
+# run.csv's last column: the kernel's stale count of the cycle (a 1 s run does not converge: its
+# exit status is not the point here).
+tasc_cli_test(run_csv_stale_column zero MATCH "^t,a\\.force_z,a\\.force_z\\.ref,a\\.force_z\\.valid,.*,faults,stale$"
+  COMMAND bash -c "\"$0\" run --fast --no-plots --seconds 1 --out \"$1\" >/dev/null; head -1 \"$1/run.csv\""
+          ${tasc} ${health_out}/csv)
