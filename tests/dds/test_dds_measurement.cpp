@@ -82,6 +82,52 @@ std::string start(dds::DdsMeasurementInput& in) {
   return "";
 }
 
+/// A raw writer on a measurement topic: one value `name` = 1 per frame from "camera", stamped now.
+struct OneValueWriter {
+  OneValueWriter(dds::Participant& p, const std::string& topic)
+      : w(p, tasc_msgs_msg_dds__Measurement__desc, topic, dds::TopicQos::measurement) {}
+  void write(const char* name) {
+    Value v{const_cast<char*>(name), 1.0, true};
+    Sample x{};
+    x.source = const_cast<char*>("camera");
+    x.stamp_ns = realtime::monotonic_ns();
+    x.frame = ++frame;
+    x.values = {1, 1, &v, false};
+    w.write(x);
+  }
+  dds::Writer<Sample> w;
+  std::uint64_t frame = 0;
+};
+
+using Diagnostics = tasc_msgs_msg_dds__Diagnostics_;
+
+/// A bridge of a "demo" task (diagnostics every 50 ms) and a reader of its diagnostics on `p`.
+struct DiagnosticsBridge {
+  DiagnosticsBridge(dds::BridgeSettings bs, dds::Participant& p)
+      : bridge([&bs] {
+          bs.diagnostics_period = 0.05;
+          return bs;
+        }()),
+        diag(p, tasc_msgs_msg_dds__Diagnostics__desc, dds::topic_name(bs.network, "diagnostics"),
+             dds::TopicQos::diagnostics) {
+    loop::LoopLayout layout;
+    layout.task = "demo";
+    layout.rate = 1000;
+    bridge.begin(layout);
+  }
+  /// Takes diagnostics samples for up to 30 s until `use` returns true for one; false if none did.
+  bool until(const std::function<bool(const Diagnostics&)>& use) {
+    bool done = false;
+    for (int i = 0; i < 3000 && !done; ++i) {
+      diag.wait(DDS_MSECS(10));
+      diag.take([&](const Diagnostics& d) { done = done || use(d); });
+    }
+    return done;
+  }
+  dds::DdsBridge bridge;
+  dds::Reader<Diagnostics> diag;
+};
+
 // ----- configuration ---------------------------------------------------------------------------
 
 void expect_invalid(const dds::MeasurementStream& s, const std::string& fragment) {
@@ -327,60 +373,38 @@ TEST(DdsMeasurement, TheBridgeDiagnosticsCarryTheInputCounters) {
   dds::DdsMeasurementInput in({s});
   ASSERT_EQ(start(in), "");
   dds::Participant p(s.network);
-  dds::Writer<Sample> w(p, tasc_msgs_msg_dds__Measurement__desc, in.topic(), dds::TopicQos::measurement);
-  std::uint64_t frame = 0;
-  auto write = [&](const char* name) {
-    Value v{const_cast<char*>(name), 1.0, true};
-    Sample x{};
-    x.source = const_cast<char*>("camera");
-    x.stamp_ns = realtime::monotonic_ns();
-    x.frame = ++frame;
-    x.values = {1, 1, &v, false};
-    w.write(x);
-  };
-  ASSERT_TRUE(send_until([&] { write("u0"); }, [&] { return in.stats().accepted >= 1; }));
-  ASSERT_TRUE(send_until([&] { write("w9"); },
+  OneValueWriter w(p, in.topic());
+  ASSERT_TRUE(send_until([&] { w.write("u0"); }, [&] { return in.stats().accepted >= 1; }));
+  ASSERT_TRUE(send_until([&] { w.write("w9"); },
                          [&] { return in.stats().rejected_count(MeasurementRejection::unknown_name) >= 1; }));
 
   dds::BridgeSettings bs;
   bs.network = s.network;
-  bs.diagnostics_period = 0.05;
   bs.measurement_inputs = {&in};
-  dds::DdsBridge bridge(bs);
-  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
-                                                    dds::topic_name(s.network, "diagnostics"),
-                                                    dds::TopicQos::diagnostics);
-  loop::LoopLayout layout;
-  layout.task = "demo";
-  layout.rate = 1000;
-  bridge.begin(layout);
+  DiagnosticsBridge b(bs, p);
   // A sample still on its way may be counted after any snapshot: the counts are compared with
   // what the test sent (at least one each) and with each other (one snapshot), not with a copy.
-  bool seen = false;
-  for (int i = 0; i < 3000 && !seen; ++i) {  // 30 s
-    diag.wait(DDS_MSECS(10));
-    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
-      if (seen) return;
-      ASSERT_EQ(d.measurement_inputs._length, 1u);
-      const auto& m = d.measurement_inputs._buffer[0];
-      seen = true;
-      EXPECT_STREQ(m.sensor, "camera");
-      EXPECT_EQ(std::string(m.topic), in.topic());
-      EXPECT_GE(m.accepted, 1u);
-      EXPECT_GE(m.unknown_name, 1u);
-      EXPECT_EQ(m.rejected, m.unknown_name);
-      EXPECT_EQ(m.not_finite + m.stamp_future + m.stamp_older + m.wrong_source, 0u);
-      EXPECT_EQ(m.received, m.accepted + m.rejected);
-      EXPECT_GE(m.last_frame, 1u);
-      EXPECT_LE(m.received, frame) << "more received than the test sent";
-      EXPECT_GT(m.last_stamp_ns, 0);
-      EXPECT_NE(std::string(m.last_rejection).find("value 'w9' is not configured"), std::string::npos)
-          << m.last_rejection;
-    });
-  }
-  bridge.end({});
+  const bool seen = b.until([&](const Diagnostics& d) {
+    EXPECT_EQ(d.measurement_inputs._length, 1u);
+    if (d.measurement_inputs._length != 1) return true;
+    const auto& m = d.measurement_inputs._buffer[0];
+    EXPECT_STREQ(m.sensor, "camera");
+    EXPECT_EQ(std::string(m.topic), in.topic());
+    EXPECT_GE(m.accepted, 1u);
+    EXPECT_GE(m.unknown_name, 1u);
+    EXPECT_EQ(m.rejected, m.unknown_name);
+    EXPECT_EQ(m.not_finite + m.stamp_future + m.stamp_older + m.wrong_source, 0u);
+    EXPECT_EQ(m.received, m.accepted + m.rejected);
+    EXPECT_GE(m.last_frame, 1u);
+    EXPECT_LE(m.received, w.frame) << "more received than the test sent";
+    EXPECT_GT(m.last_stamp_ns, 0);
+    EXPECT_NE(std::string(m.last_rejection).find("value 'w9' is not configured"), std::string::npos)
+        << m.last_rejection;
+    return true;
+  });
+  b.bridge.end({});
   EXPECT_TRUE(seen) << "no diagnostics in 30 s";
-  EXPECT_EQ(bridge.error(), "");
+  EXPECT_EQ(b.bridge.error(), "");
 }
 
 // `tasc run`: the inputs are made by measurement_input_factory() and owned by the hardware; the
@@ -409,67 +433,41 @@ TEST(DdsMeasurement, TheRegistryHandsTheBridgeTheInputsTheHardwareOwns) {
   EXPECT_EQ(topic, dds::topic_name(net, "measurements/camera"));
 
   dds::Participant p(net);
-  dds::Writer<Sample> w(p, tasc_msgs_msg_dds__Measurement__desc, topic, dds::TopicQos::measurement);
-  std::uint64_t frame = 0;
-  auto write = [&](const char* name) {
-    Value v{const_cast<char*>(name), 1.0, true};
-    Sample x{};
-    x.source = const_cast<char*>("camera");
-    x.stamp_ns = realtime::monotonic_ns();
-    x.frame = ++frame;
-    x.values = {1, 1, &v, false};
-    w.write(x);
-  };
+  OneValueWriter w(p, topic);
   const auto counters = [&] { return registry->snapshot().at(0).stats; };
-  ASSERT_TRUE(send_until([&] { write("u0"); }, [&] { return counters().accepted >= 1; }));
-  ASSERT_TRUE(send_until([&] { write("nope"); },
+  ASSERT_TRUE(send_until([&] { w.write("u0"); }, [&] { return counters().accepted >= 1; }));
+  ASSERT_TRUE(send_until([&] { w.write("nope"); },
                          [&] { return counters().rejected_count(MeasurementRejection::unknown_name) >= 1; }));
 
   dds::BridgeSettings bs;
   bs.network = net;
-  bs.diagnostics_period = 0.05;
   bs.input_registry = registry;
-  dds::DdsBridge bridge(bs);
-  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
-                                                    dds::topic_name(net, "diagnostics"),
-                                                    dds::TopicQos::diagnostics);
-  loop::LoopLayout layout;
-  layout.task = "demo";
-  layout.rate = 1000;
-  bridge.begin(layout);
-  bool seen = false;
-  for (int i = 0; i < 3000 && !seen; ++i) {  // 30 s
-    diag.wait(DDS_MSECS(10));
-    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
-      if (seen || d.measurement_inputs._length == 0) return;
-      seen = true;
-      ASSERT_EQ(d.measurement_inputs._length, 1u);
-      const auto& m = d.measurement_inputs._buffer[0];
-      EXPECT_STREQ(m.sensor, "camera");
-      EXPECT_EQ(std::string(m.topic), topic);
-      EXPECT_GE(m.accepted, 1u);
-      EXPECT_GE(m.unknown_name, 1u);
-      EXPECT_EQ(m.received, m.accepted + m.rejected);
-      EXPECT_NE(std::string(m.last_rejection).find("value 'nope' is not configured"), std::string::npos)
-          << m.last_rejection;
-    });
-  }
+  DiagnosticsBridge b(bs, p);
+  const bool seen = b.until([&](const Diagnostics& d) {
+    if (d.measurement_inputs._length == 0) return false;
+    EXPECT_EQ(d.measurement_inputs._length, 1u);
+    const auto& m = d.measurement_inputs._buffer[0];
+    EXPECT_STREQ(m.sensor, "camera");
+    EXPECT_EQ(std::string(m.topic), topic);
+    EXPECT_GE(m.accepted, 1u);
+    EXPECT_GE(m.unknown_name, 1u);
+    EXPECT_EQ(m.received, m.accepted + m.rejected);
+    EXPECT_NE(std::string(m.last_rejection).find("value 'nope' is not configured"), std::string::npos)
+        << m.last_rejection;
+    return true;
+  });
   EXPECT_TRUE(seen) << "no diagnostics with the input in 30 s";
   // The hardware lets go of its source: it leaves the registry, the bridge goes on without it.
   source.reset();
   EXPECT_EQ(registry->size(), 0u);
   EXPECT_TRUE(registry->snapshot().empty());
-  bridge.end({});
-  EXPECT_EQ(bridge.error(), "");
-  bool last = false;  // the run's last diagnostics: the input is gone
-  for (int i = 0; i < 3000 && !last; ++i) {
-    diag.wait(DDS_MSECS(10));
-    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
-      if (!d.finished) return;
-      last = true;
-      EXPECT_EQ(d.measurement_inputs._length, 0u);
-    });
-  }
+  b.bridge.end({});
+  EXPECT_EQ(b.bridge.error(), "");
+  const bool last = b.until([](const Diagnostics& d) {  // the run's last diagnostics: the input is gone
+    if (!d.finished) return false;
+    EXPECT_EQ(d.measurement_inputs._length, 0u);
+    return true;
+  });
   EXPECT_TRUE(last) << "no last diagnostics in 30 s";
 }
 
