@@ -2,6 +2,7 @@
 
 #include <tasc/dds/bridge.hpp>
 #include <tasc/dds/measurement.hpp>
+#include <tasc/dds/run_inputs.hpp>
 #include <tasc/loop/settings.hpp>
 
 #include <CLI/CLI.hpp>

@@ -12,6 +12,7 @@
 #include <tasc/dds/endpoint.hpp>
 #include <tasc/dds/latest_value.hpp>
 #include <tasc/dds/measurement.hpp>
+#include <tasc/dds/run_inputs.hpp>
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 

@@ -219,21 +219,6 @@ void MeasurementInputRegistry::leave(const DdsMeasurementInput* in) noexcept {
   inputs_.erase(std::remove(inputs_.begin(), inputs_.end(), in), inputs_.end());
 }
 
-loop::SourceFactory measurement_input_factory(const NetworkSettings& network,
-                                              std::shared_ptr<MeasurementInputRegistry> registry) {
-  return [network, registry](const hal::SensorConfig& sc) -> std::unique_ptr<hal::MeasurementSource> {
-    if (sc.value_names.empty())
-      throw std::invalid_argument("sensor '" + sc.name +
-                                  "' (kind dds) lists no values (values: [name, ...])");
-    DdsMeasurementInput::Settings in;
-    in.stream.network = network;
-    in.stream.sensor = sc.name;
-    in.stream.topic = sc.topic;
-    in.stream.values = sc.value_names;
-    return std::make_unique<DdsMeasurementInput>(in, registry);
-  };
-}
-
 std::string_view DdsMeasurementInput::name() const {
   return impl_->s.stream.sensor;
 }

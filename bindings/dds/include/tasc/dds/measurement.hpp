@@ -16,7 +16,6 @@
 #pragma once
 
 #include <tasc/hal/measurement.hpp>
-#include <tasc/loop/settings.hpp>
 
 #include <array>
 #include <cstdint>
@@ -76,7 +75,7 @@ class DdsMeasurementInput;
 
 /// The DDS measurement inputs of a run, for the bridge's diagnostics (BridgeSettings::
 /// input_registry) where the bridge does not own them: `tasc run` makes its inputs through
-/// measurement_input_factory() and the hardware owns them. Non-owning: an input given a
+/// measurement_input_factory() (run_inputs.hpp) and the hardware owns them. Non-owning: an input given a
 /// registry (DdsMeasurementInput's constructor) joins it when it is constructed and leaves
 /// it when it is destroyed, so a snapshot never sees one that is gone. Thread-safe; snapshot()
 /// locks and calls each input's stats() (which locks too): never from the cycle thread.
@@ -137,13 +136,6 @@ class DdsMeasurementInput final : public hal::MeasurementSource {
  private:
   std::unique_ptr<Impl> impl_;
 };
-
-/// The hal configuration's `kind: dds` sensors as DDS measurement inputs on `network`
-/// (loop::RunSettings::sensor_sources), each in `registry` (if not null) for the diagnostics.
-/// The factory throws std::invalid_argument naming the sensor when it lists no values or its
-/// stream is not valid (measurement_topic()).
-loop::SourceFactory measurement_input_factory(const NetworkSettings& network,
-                                              std::shared_ptr<MeasurementInputRegistry> registry);
 
 /// One thread at a time publishes (it reuses its sample's storage).
 class DdsMeasurementPublisher {
