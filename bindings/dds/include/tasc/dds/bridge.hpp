@@ -27,7 +27,7 @@ struct BridgeSettings {
   NetworkSettings network;
   bool commands = false;  // read rt/<ns>/command (off by default: an explicit setting)
   CommandLimits limits;
-  std::size_t ring_capacity = 1024;  // states between the logging thread and the publisher (~4.8 KB each)
+  std::size_t ring_capacity = 1024;  // states between the logging thread and the publisher (~4.4 KB each)
   double diagnostics_period = 0.5;   // s between diagnostics (and on every change)
   /// Measurement inputs whose counters go into the diagnostics (not owned: they outlive the bridge).
   std::vector<const DdsMeasurementInput*> measurement_inputs;
