@@ -190,9 +190,12 @@ def measurements_in_state():
                 fail("period %d: stale %d vs CSV %r" % (s["period"], s["stale"], r[col["stale"]]))
     check(blind > 0 or seen > 0, "states in (%d) and after (%d) the blackout" % (blind, seen))
     check(matched >= 1400, "%d states found in the CSV by period, the stale count equal" % matched)
+    # The interval runs from the first cycle that ran in the blackout to the first after it (a
+    # loaded machine skips periods: not necessarily the cycles at 1.000 and 2.000 s).
     m = summary["measurements"][7]
-    check(m["name"] == "d.range" and len(m["invalid"]) == 1 and close(m["invalid"][0][0], 1.0)
-          and close(m["invalid"][0][1], 2.0), "the run's summary has the blackout's interval: %r" % m["invalid"])
+    check(m["name"] == "d.range" and len(m["invalid"]) == 1 and 1.0 <= m["invalid"][0][0] < 2.0
+          and m["invalid"][0][1] is not None and 2.0 <= m["invalid"][0][1] <= 3.0,
+          "the run's summary has the blackout's interval: %r" % m["invalid"])
     check(text.returncode == 0 and "age ms" in text.stdout and "d.range" in text.stdout,
           "the monitor's display has the measurements' table")
 
