@@ -12,6 +12,8 @@
 #include <tasc/dds/endpoint.hpp>
 #include <tasc/dds/latest_value.hpp>
 #include <tasc/dds/measurement.hpp>
+#include <tasc/dds/run_inputs.hpp>
+#include <tasc/hal/hal_config.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 
 #include <unistd.h>
@@ -80,6 +82,52 @@ std::string start(dds::DdsMeasurementInput& in) {
   if (!in.start(error)) return error.empty() ? "start failed without a reason" : error;
   return "";
 }
+
+/// A raw writer on a measurement topic: one value `name` = 1 per frame from "camera", stamped now.
+struct OneValueWriter {
+  OneValueWriter(dds::Participant& p, const std::string& topic)
+      : w(p, tasc_msgs_msg_dds__Measurement__desc, topic, dds::TopicQos::measurement) {}
+  void write(const char* name) {
+    Value v{const_cast<char*>(name), 1.0, true};
+    Sample x{};
+    x.source = const_cast<char*>("camera");
+    x.stamp_ns = realtime::monotonic_ns();
+    x.frame = ++frame;
+    x.values = {1, 1, &v, false};
+    w.write(x);
+  }
+  dds::Writer<Sample> w;
+  std::uint64_t frame = 0;
+};
+
+using Diagnostics = tasc_msgs_msg_dds__Diagnostics_;
+
+/// A bridge of a "demo" task (diagnostics every 50 ms) and a reader of its diagnostics on `p`.
+struct DiagnosticsBridge {
+  DiagnosticsBridge(dds::BridgeSettings bs, dds::Participant& p)
+      : bridge([&bs] {
+          bs.diagnostics_period = 0.05;
+          return bs;
+        }()),
+        diag(p, tasc_msgs_msg_dds__Diagnostics__desc, dds::topic_name(bs.network, "diagnostics"),
+             dds::TopicQos::diagnostics) {
+    loop::LoopLayout layout;
+    layout.task = "demo";
+    layout.rate = 1000;
+    bridge.begin(layout);
+  }
+  /// Takes diagnostics samples for up to 30 s until `use` returns true for one; false if none did.
+  bool until(const std::function<bool(const Diagnostics&)>& use) {
+    bool done = false;
+    for (int i = 0; i < 3000 && !done; ++i) {
+      diag.wait(DDS_MSECS(10));
+      diag.take([&](const Diagnostics& d) { done = done || use(d); });
+    }
+    return done;
+  }
+  dds::DdsBridge bridge;
+  dds::Reader<Diagnostics> diag;
+};
 
 // ----- configuration ---------------------------------------------------------------------------
 
@@ -326,60 +374,102 @@ TEST(DdsMeasurement, TheBridgeDiagnosticsCarryTheInputCounters) {
   dds::DdsMeasurementInput in({s});
   ASSERT_EQ(start(in), "");
   dds::Participant p(s.network);
-  dds::Writer<Sample> w(p, tasc_msgs_msg_dds__Measurement__desc, in.topic(), dds::TopicQos::measurement);
-  std::uint64_t frame = 0;
-  auto write = [&](const char* name) {
-    Value v{const_cast<char*>(name), 1.0, true};
-    Sample x{};
-    x.source = const_cast<char*>("camera");
-    x.stamp_ns = realtime::monotonic_ns();
-    x.frame = ++frame;
-    x.values = {1, 1, &v, false};
-    w.write(x);
-  };
-  ASSERT_TRUE(send_until([&] { write("u0"); }, [&] { return in.stats().accepted >= 1; }));
-  ASSERT_TRUE(send_until([&] { write("w9"); },
+  OneValueWriter w(p, in.topic());
+  ASSERT_TRUE(send_until([&] { w.write("u0"); }, [&] { return in.stats().accepted >= 1; }));
+  ASSERT_TRUE(send_until([&] { w.write("w9"); },
                          [&] { return in.stats().rejected_count(MeasurementRejection::unknown_name) >= 1; }));
 
   dds::BridgeSettings bs;
   bs.network = s.network;
-  bs.diagnostics_period = 0.05;
   bs.measurement_inputs = {&in};
-  dds::DdsBridge bridge(bs);
-  dds::Reader<tasc_msgs_msg_dds__Diagnostics_> diag(p, tasc_msgs_msg_dds__Diagnostics__desc,
-                                                    dds::topic_name(s.network, "diagnostics"),
-                                                    dds::TopicQos::diagnostics);
-  loop::LoopLayout layout;
-  layout.task = "demo";
-  layout.rate = 1000;
-  bridge.begin(layout);
+  DiagnosticsBridge b(bs, p);
   // A sample still on its way may be counted after any snapshot: the counts are compared with
   // what the test sent (at least one each) and with each other (one snapshot), not with a copy.
-  bool seen = false;
-  for (int i = 0; i < 3000 && !seen; ++i) {  // 30 s
-    diag.wait(DDS_MSECS(10));
-    diag.take([&](const tasc_msgs_msg_dds__Diagnostics_& d) {
-      if (seen) return;
-      ASSERT_EQ(d.measurement_inputs._length, 1u);
-      const auto& m = d.measurement_inputs._buffer[0];
-      seen = true;
-      EXPECT_STREQ(m.sensor, "camera");
-      EXPECT_EQ(std::string(m.topic), in.topic());
-      EXPECT_GE(m.accepted, 1u);
-      EXPECT_GE(m.unknown_name, 1u);
-      EXPECT_EQ(m.rejected, m.unknown_name);
-      EXPECT_EQ(m.not_finite + m.stamp_future + m.stamp_older + m.wrong_source, 0u);
-      EXPECT_EQ(m.received, m.accepted + m.rejected);
-      EXPECT_GE(m.last_frame, 1u);
-      EXPECT_LE(m.received, frame) << "more received than the test sent";
-      EXPECT_GT(m.last_stamp_ns, 0);
-      EXPECT_NE(std::string(m.last_rejection).find("value 'w9' is not configured"), std::string::npos)
-          << m.last_rejection;
-    });
-  }
-  bridge.end({});
+  const bool seen = b.until([&](const Diagnostics& d) {
+    EXPECT_EQ(d.measurement_inputs._length, 1u);
+    if (d.measurement_inputs._length != 1) return true;
+    const auto& m = d.measurement_inputs._buffer[0];
+    EXPECT_STREQ(m.sensor, "camera");
+    EXPECT_EQ(std::string(m.topic), in.topic());
+    EXPECT_GE(m.accepted, 1u);
+    EXPECT_GE(m.unknown_name, 1u);
+    EXPECT_EQ(m.rejected, m.unknown_name);
+    EXPECT_EQ(m.not_finite + m.stamp_future + m.stamp_older + m.wrong_source, 0u);
+    EXPECT_EQ(m.received, m.accepted + m.rejected);
+    EXPECT_GE(m.last_frame, 1u);
+    EXPECT_LE(m.received, w.frame) << "more received than the test sent";
+    EXPECT_GT(m.last_stamp_ns, 0);
+    EXPECT_NE(std::string(m.last_rejection).find("value 'w9' is not configured"), std::string::npos)
+        << m.last_rejection;
+    return true;
+  });
+  b.bridge.end({});
   EXPECT_TRUE(seen) << "no diagnostics in 30 s";
-  EXPECT_EQ(bridge.error(), "");
+  EXPECT_EQ(b.bridge.error(), "");
+}
+
+// `tasc run`: the inputs are made by measurement_input_factory() and owned by the hardware; the
+// bridge reads them through the registry they are in while they live.
+TEST(DdsMeasurement, TheRegistryHandsTheBridgeTheInputsTheHardwareOwns) {
+  const auto net = network();
+  auto registry = std::make_shared<dds::MeasurementInputRegistry>();
+  const loop::SourceFactory make = dds::measurement_input_factory(net, registry);
+  hal::SensorConfig sc;
+  sc.name = "camera";
+  sc.kind = hal::SensorKind::dds;
+  try {
+    (void)make(sc);
+    ADD_FAILURE() << "a dds sensor without values was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("sensor 'camera' (kind dds) lists no values"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_EQ(registry->size(), 0u) << "a rejected sensor is not in it";
+  sc.value_names = {"u0"};
+  std::unique_ptr<hal::MeasurementSource> source = make(sc);  // what the hardware holds
+  ASSERT_EQ(registry->size(), 1u);
+  std::string error;
+  ASSERT_TRUE(source->start(error)) << error;
+  const std::string topic = registry->snapshot().at(0).topic;
+  EXPECT_EQ(topic, dds::topic_name(net, "measurements/camera"));
+
+  dds::Participant p(net);
+  OneValueWriter w(p, topic);
+  const auto counters = [&] { return registry->snapshot().at(0).stats; };
+  ASSERT_TRUE(send_until([&] { w.write("u0"); }, [&] { return counters().accepted >= 1; }));
+  ASSERT_TRUE(send_until([&] { w.write("nope"); },
+                         [&] { return counters().rejected_count(MeasurementRejection::unknown_name) >= 1; }));
+
+  dds::BridgeSettings bs;
+  bs.network = net;
+  bs.input_registry = registry;
+  DiagnosticsBridge b(bs, p);
+  const bool seen = b.until([&](const Diagnostics& d) {
+    if (d.measurement_inputs._length == 0) return false;
+    EXPECT_EQ(d.measurement_inputs._length, 1u);
+    const auto& m = d.measurement_inputs._buffer[0];
+    EXPECT_STREQ(m.sensor, "camera");
+    EXPECT_EQ(std::string(m.topic), topic);
+    EXPECT_GE(m.accepted, 1u);
+    EXPECT_GE(m.unknown_name, 1u);
+    EXPECT_EQ(m.received, m.accepted + m.rejected);
+    EXPECT_NE(std::string(m.last_rejection).find("value 'nope' is not configured"), std::string::npos)
+        << m.last_rejection;
+    return true;
+  });
+  EXPECT_TRUE(seen) << "no diagnostics with the input in 30 s";
+  // The hardware lets go of its source: it leaves the registry, the bridge goes on without it.
+  source.reset();
+  EXPECT_EQ(registry->size(), 0u);
+  EXPECT_TRUE(registry->snapshot().empty());
+  b.bridge.end({});
+  EXPECT_EQ(b.bridge.error(), "");
+  const bool last = b.until([](const Diagnostics& d) {  // the run's last diagnostics: the input is gone
+    if (!d.finished) return false;
+    EXPECT_EQ(d.measurement_inputs._length, 0u);
+    return true;
+  });
+  EXPECT_TRUE(last) << "no last diagnostics in 30 s";
 }
 
 // ----- latest wins, never torn -----------------------------------------------------------------
