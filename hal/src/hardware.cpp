@@ -357,6 +357,10 @@ bool move_drives_to(RobotHardware& hw, Clock& clock, std::span<const double> tar
   };
   for (;;) {
     const std::int64_t now = clock.now_ns();
+    if (m.stop_requests && m.stop_requests->load(std::memory_order_acquire) > 0) {
+      hw.request_stop();  // this cycle's write is the quick stop
+      return fail(now, "move: stopped by request");
+    }
     if (!hw.read(now)) return fail(now, "move: " + hw.fault().text());
     double worst = 0;
     bool fresh = true;  // a bus may not have answered this cycle's SYNC yet: hold the command

@@ -135,6 +135,12 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
     }
   }
   b.bindings = c.measurement_bindings();
+  for (const auto& d : c.drives)
+    b.drive_labels.push_back(d.name + " (" +
+                             (d.kind == hal::DriveKind::joint   ? d.coordinate
+                              : d.wheel == hal::WheelSide::left ? std::string("left wheel")
+                                                                : std::string("right wheel")) +
+                             (d.node_id > 0 ? ", node " + std::to_string(d.node_id) : std::string()) + ")");
   b.hw = hal::make_hardware(c);
   for (auto& src : made) {
     std::string error;

@@ -45,6 +45,18 @@ void validate(const RunSettings& s, SettingNames names) {
   in(limits::disturbance, s.disturbance, "disturbance", "--disturbance");
   in(limits::noise, s.noise, "noise", "--noise");
   in(limits::watchdog, s.watchdog_deadline, "watchdog_deadline", "--watchdog");
+  in(limits::stop_ramp, s.stop.ramp_seconds, "stop.ramp_seconds", "--stop-ramp");
+  if (s.require_rt) {
+    const char* what = cli ? "--require-rt" : "require_rt";
+    if (!s.realtime)
+      fail(std::string(what) + " needs the real-time loop" + (cli ? " (not --fast)" : " (realtime)"));
+    if (!s.rt.enabled || s.rt.priority == 0)
+      fail(std::string(what) + " needs SCHED_FIFO: " + (cli ? "--priority" : "rt.priority") +
+           " must be in [1, 99], got " + std::to_string(s.rt.enabled ? s.rt.priority : 0));
+    if (!s.rt.lock_memory)
+      fail(std::string(what) +
+           " needs the memory lock: " + (cli ? "not --no-mlock" : "rt.lock_memory = false"));
+  }
   if (s.log_rate > s.rate)
     fail(cli ? "--log-rate " + g(s.log_rate) + " Hz is above --rate " + g(s.rate) + " Hz"
              : "log_rate " + g(s.log_rate) + " Hz is above rate " + g(s.rate) + " Hz");
@@ -298,7 +310,16 @@ std::string summary_json(const RunResult& r) {
                        {"config", h.config},
                        {"start_move_seconds", h.start_move_seconds},
                        {"drive_positions", h.drive_positions},
-                       {"fault", h.fault.empty() ? Json() : Json(h.fault)}};
+                       {"fault", h.fault.empty() ? Json() : Json(h.fault)},
+                       {"stop_sequence_ok", h.stop_sequence_ok}};
+  const auto& st = r.stop;
+  o["stop"] = st.requested ? Json{{"by", st.by},
+                                  {"t", st.t},
+                                  {"ramp_seconds", st.ramp},
+                                  {"quick", st.quick},
+                                  {"quick_t", st.quick_t >= 0 ? Json(st.quick_t) : Json()},
+                                  {"ended", st.ended}}
+                           : Json();
   return json::line(o);
 }
 
@@ -343,6 +364,7 @@ std::string summary_text(const RunResult& r) {
     o << "\n";
   }
   if (!r.hardware.fault.empty()) o << "hardware fault: " << r.hardware.fault << "\n";
+  if (!r.hardware.stop_sequence_ok) o << "hardware: the stop sequence did NOT complete\n";
   return o.str();
 }
 

@@ -248,6 +248,10 @@ struct MoveSettings {
   double tolerance = 1e-4;  // rad
   double timeout_s = 30;
   std::array<double, kMaxDrives> max_velocity{};  // rad/s per drive
+  /// Stop requests (a signal handler's counter; nullptr: none): above zero, the move ends in
+  /// the cycle that sees it with quick stop to every drive (request_stop()), error "move:
+  /// stopped by request".
+  const std::atomic<int>* stop_requests = nullptr;
 };
 /// False with `error` set on a hardware fault, an invalid reading or the timeout.
 /// last_write_ns (optional): the clock time of the move's last write(), for the caller to

@@ -121,7 +121,8 @@ struct CycleRecord {
 
 /// The phases of one cycle. read/compute/write/snapshot run on the cycle thread and must
 /// not allocate, lock or block; command_zero() may run on the watchdog thread while read()
-/// or write() hangs.
+/// or write() hangs. An App may also end the run itself: `bool done() const noexcept`, asked
+/// on the cycle thread after each cycle (true: that cycle was the last one).
 template <class A>
 concept CycleApp = requires(A& a, const CycleTiming& t, typename A::State& s) {
   { a.read(t) } -> std::convertible_to<bool>;
@@ -329,6 +330,15 @@ class PeriodicRunner {
     app_.command_zero();
   }
 
+  bool app_done() const noexcept {
+    if constexpr (requires(const App& a) {
+                    { a.done() } -> std::convertible_to<bool>;
+                  })
+      return app_.done();
+    else
+      return false;
+  }
+
   static void* cycle_entry(void* self) {
     static_cast<PeriodicRunner*>(self)->cycle_thread();
     return nullptr;
@@ -360,7 +370,7 @@ class PeriodicRunner {
     t0_.store(t0, std::memory_order_release);
     std::uint64_t k = 0, cycle = 0, previous = 0;
     CycleTiming& t = timing_;
-    while (!stop_.load(std::memory_order_acquire)) {
+    while (!stop_.load(std::memory_order_acquire) && !app_done()) {
       if (s_.periods != 0 && k >= s_.periods) break;
       if (s_.cycles != 0 && cycle >= s_.cycles) break;
       const std::int64_t scheduled = t0 + static_cast<std::int64_t>(k) * T;

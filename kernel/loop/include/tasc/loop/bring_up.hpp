@@ -8,11 +8,17 @@
 #include <tasc/differential_drive.hpp>
 #include <tasc/hal/sim_backend.hpp>
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/stop.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
 #include <limits>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace tasc::loop {
@@ -91,6 +97,7 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
   }
   hw = std::move(b.hw);
   drive_of = b.drive_of_actuator;
+  drive_labels = b.drive_labels;
   bind_sensors(b);
   result.hardware.config = s.hal_config;
   monotonic = hw->needs_monotonic_time();
@@ -99,6 +106,7 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
   if (nd != na)
     throw std::invalid_argument("run: the hardware has " + std::to_string(nd) + " drives, the task " +
                                 std::to_string(na) + " commands");
+  stop_if_requested(0, "before the hardware started");
   if (!hw->configure() || !hw->activate())  // each stops the drives itself on a failure
     throw std::runtime_error("run: the hardware did not start: " + hw->fault().text());
   const std::int64_t t0 = monotonic ? clock.now_ns() : 0;
@@ -111,6 +119,7 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
   };
   last_write_ns = t0;  // activate() cycled until now
   if (!hw->read(t0)) fail(t0, "run: hardware: " + hw->fault().text());
+  stop_if_requested(t0, "the drives enabled");
   std::vector<double> target(static_cast<size_t>(nd), 0.0);  // by drive
   const std::vector<int>& free = world->free();
   const auto drive = [&](std::size_t actuator) { return static_cast<size_t>(drive_of[actuator]); };
@@ -121,9 +130,17 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
     hal::MoveSettings m;
     m.period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.rate));
     for (int j = 0; j < nd; ++j) m.max_velocity[drive(static_cast<size_t>(j))] = 0.5 * ks.max_velocity[j];
+    m.stop_requests = s.stop_requests;
+    // Real drives move: the operator confirms what will move (the bus cycles zero meanwhile).
+    if (s.confirm_start_move && !confirm_start_move(start_move_plan(target, m), period))
+      throw RunNotStarted(RunNotStarted::Reason::not_confirmed, "run: the start move was not confirmed");
     std::string error;
-    if (!hal::move_drives_to(*hw, clock, target, m, error, &last_write_ns))
+    if (!hal::move_drives_to(*hw, clock, target, m, error, &last_write_ns)) {
+      if (stop_requested_now())  // it wrote quick stop
+        throw RunNotStarted(RunNotStarted::Reason::stop_requested,
+                            "run: stopped by " + stop_by() + " during the start move");
       throw std::runtime_error("run: moving to the start pose: " + error);  // it wrote zero / quick stop
+    }
     result.hardware.start_move_seconds = static_cast<double>(clock.now_ns() - t0) * 1e-9;
   }
   // A bus answers each SYNC a little later: cycle (zero) until a fresh reading of every
@@ -137,6 +154,7 @@ void LoopCore<Task>::start_hardware(OpenHardware open, const VectorQ& q_start,
     for (int j = 0; j < nd; ++j) fresh = fresh && hw->drive(j).valid;
     if (fresh && !monotonic) break;
     if (!fresh && k == 50) fail(now_ns, "run: the hardware gave no valid drive positions in 50 periods");
+    stop_if_requested(now_ns, "waiting for fresh drive readings");
     hw->write(now_ns, zero);
     last_write_ns = now_ns;
     if (fresh) break;
@@ -176,8 +194,91 @@ template <class Task>
 void LoopCore<Task>::stop_hardware() {
   for (int i = 0; i < hw->drive_count(); ++i)
     result.hardware.drive_positions.push_back(hw->drive(i).position);
-  if (hw->fault().active) result.hardware.fault = hw->fault().text();
-  hw->safe_stop();
+  // A requested quick stop puts the hardware in error on purpose: that is no fault.
+  const bool asked = stopping == Stopping::quick && hw->fault().text().rfind("stop requested", 0) == 0;
+  if (hw->fault().active && !asked) result.hardware.fault = hw->fault().text();
+  result.hardware.stop_sequence_ok = hw->safe_stop();
+}
+
+template <class Task>
+void LoopCore<Task>::stop_if_requested(std::int64_t now, const char* where) {
+  if (!stop_requested_now()) return;
+  if (hw && (hw->state() == hal::LifecycleState::active || hw->state() == hal::LifecycleState::error)) {
+    hw->request_stop();  // this write is the quick stop
+    const std::vector<double> zero(static_cast<size_t>(hw->drive_count()), 0.0);
+    hw->write(now, zero);
+    last_write_ns = now;
+  }
+  throw RunNotStarted(RunNotStarted::Reason::stop_requested,
+                      "run: stopped by " + stop_by() + " during the bring-up (" + where + ")");
+}
+
+/// What the start move will do, one line per drive: from, to, how far, about how long at the
+/// move's speed (its velocity limit, slowing down proportionally at the end), and a total.
+template <class Task>
+std::string LoopCore<Task>::start_move_plan(const std::vector<double>& target,
+                                            const hal::MoveSettings& m) const {
+  std::string plan = "the start move (every drive at once, to the task's start pose):\n";
+  char b[256];
+  double longest = 0, farthest = 0;
+  int moving = 0;
+  for (int i = 0; i < hw->drive_count(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    const double from = hw->drive(i).position, to = target[k], d = std::abs(to - from), v = m.max_velocity[k];
+    // Full speed down to v / gain of the way, then exponential to the tolerance.
+    const double slow = v / m.gain;
+    double secs = 0;
+    if (d > m.tolerance && v > 0)
+      secs = d > slow ? (d - slow) / v + std::log(slow / m.tolerance) / m.gain
+                      : std::log(d / m.tolerance) / m.gain;
+    const std::string label =
+        k < drive_labels.size() && !drive_labels[k].empty() ? drive_labels[k] : "drive " + std::to_string(i);
+    if (d > m.tolerance) {
+      ++moving;
+      std::snprintf(b, sizeof b, "  %s: %.3f -> %.3f rad (%.3f rad, about %.1f s at %.2g rad/s)\n",
+                    label.c_str(), from, to, d, secs, v);
+    } else {
+      std::snprintf(b, sizeof b, "  %s: stays at %.3f rad\n", label.c_str(), from);
+    }
+    plan += b;
+    longest = std::max(longest, secs);
+    farthest = std::max(farthest, d);
+  }
+  std::snprintf(b, sizeof b, "  total: %d of %d drives move, the farthest %.3f rad, about %.1f s\n", moving,
+                hw->drive_count(), farthest, longest);
+  return plan + b;
+}
+
+template <class Task>
+bool LoopCore<Task>::confirm_start_move(const std::string& plan, std::int64_t period) {
+  // The question may take minutes (an operator at a terminal): it runs on a thread of its own
+  // while this one keeps the bus cycling (zero; SYNC and heartbeat go on, the drives stay
+  // enabled and watched). Not joined if the bring-up ends meanwhile (a stop request).
+  auto answer = std::make_shared<std::atomic<int>>(-1);
+  std::thread([answer, ask = s.confirm_start_move, plan] {
+    bool yes = false;
+    try {
+      yes = ask(plan);
+    } catch (...) {
+    }
+    answer->store(yes ? 1 : 0, std::memory_order_release);
+  }).detach();
+  const std::vector<double> zero(static_cast<size_t>(hw->drive_count()), 0.0);
+  while (answer->load(std::memory_order_acquire) < 0) {
+    std::int64_t now = 0;
+    if (monotonic)
+      clock.sleep_until_ns(now = hal::skip_missed_periods(last_write_ns + period, clock.now_ns(), period));
+    else
+      clock.sleep_ns(period), now = clock.now_ns();
+    if (!hw->read(now)) {
+      hw->write(now, zero);
+      throw std::runtime_error("run: hardware: " + hw->fault().text());
+    }
+    stop_if_requested(now, "waiting for the start move's confirmation");
+    hw->write(now, zero);
+    last_write_ns = now;
+  }
+  return answer->load(std::memory_order_acquire) == 1;
 }
 
 }  // namespace tasc::loop

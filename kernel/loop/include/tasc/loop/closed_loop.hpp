@@ -24,6 +24,7 @@
 #include <tasc/loop/phases.hpp>
 #include <tasc/loop/progress.hpp>
 #include <tasc/loop/rows.hpp>
+#include <tasc/loop/stop.hpp>
 #include <tasc/names.hpp>
 #include <tasc/realtime/periodic_runner.hpp>
 #include <tasc/sim/world.hpp>
@@ -82,6 +83,9 @@ LoopCore<Task>::LoopCore(const RunSettings& settings, OpenHardware open,
     : s(settings) {
   try {
     build(open, before_hardware);
+  } catch (RunNotStarted& e) {
+    e.stop_sequence_ok = !hw || hw->safe_stop();
+    throw;
   } catch (...) {
     if (hw) hw->safe_stop();
     throw;
@@ -158,20 +162,26 @@ class ClosedLoop {
   /// The simulated time as fast as possible (RunSettings::realtime = false).
   RunResult run_fast() {
     Core w(s_, open_);
+    w.result.cycles = w.cycles + 1;
     for (int k = 0; k <= w.cycles; ++k) {
       const double t = k * w.dt;
       if (!w.read(t, w.sim_time_ns(t)))
         throw std::runtime_error(w.hw_ok ? "run: the true features cannot be computed"
                                          : "run: hardware: " + w.hw->fault().text());
       w.control(t, w.dt);
-      const bool due = w.progress_due(t) || k == w.cycles;
-      if (k % w.decimation == 0 || k == w.cycles || due) w.row(t, row_);
-      if (k % w.decimation == 0 || k == w.cycles)
-        w.result.data.insert(w.result.data.end(), row_.begin(), row_.begin() + w.columns);
-      if (due) w.progress(row_, -1, k == w.cycles);
       if (!w.write(false)) throw std::runtime_error("run: hardware: " + w.hw->fault().text());
+      // The row after the write: the commands as written (zero, or a stop's ramp).
+      const bool last = k == w.cycles || w.stop_done;
+      const bool due = w.progress_due(t) || last;
+      if (k % w.decimation == 0 || last || due) w.row(t, row_);
+      if (k % w.decimation == 0 || last)
+        w.result.data.insert(w.result.data.end(), row_.begin(), row_.begin() + w.columns);
+      if (due) w.progress(row_, -1, last);
+      if (w.stop_done) {
+        w.result.cycles = k + 1;
+        break;
+      }
     }
-    w.result.cycles = w.cycles + 1;
     w.stop_hardware();
     w.finish();
     return std::move(w.result);
@@ -198,6 +208,7 @@ class ClosedLoop {
       runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(*app, rs);
       if (s_.telemetry) s_.telemetry->begin(world.loop_layout());
       runner->prepare();
+      if (s_.require_rt) refuse_without_realtime(runner->grant());
     });
 
     // The non-real-time consumer: time-series rows from the ring, decimated by period.
@@ -269,6 +280,8 @@ class ClosedLoop {
       w_.control(time(t), static_cast<double>(t.periods_elapsed) * w_.dt);
     }
     bool write(const realtime::CycleTiming& t) { return w_.write(t.faults != 0); }
+    /// A stop on request is complete (stop.hpp): that cycle was the last.
+    bool done() const noexcept { return w_.stop_done; }
     /// From the watchdog thread too: the hardware's lock-free stop request, honoured by
     /// this thread's next read() or write() (zero / quick stop until recover()).
     void command_zero() noexcept { w_.hw->request_stop(); }
@@ -291,6 +304,24 @@ class ClosedLoop {
     realtime::SpscRing<LoopCommand>* commands_;
     realtime::SpscRing<LoopCommandApplied>* applied_;
   };
+
+  /// RunSettings::require_rt: SCHED_FIFO and the memory lock granted, or the run does not
+  /// start (before the hardware is opened: nothing is enabled, nothing moves).
+  static void refuse_without_realtime(const realtime::RealtimeGrant& g) {
+    std::string missing;
+    if (!g.scheduler.granted)
+      missing += "SCHED_FIFO " + g.scheduler.detail + " (" +
+                 (g.scheduler.error.empty() ? "" : g.scheduler.error + "; ") +
+                 "allow it: RLIMIT_RTPRIO, e.g. LimitRTPRIO=99 in the systemd unit, or run as root)";
+    if (!g.memory_lock.granted)
+      missing += std::string(missing.empty() ? "" : " and ") + "the memory lock (mlockall" +
+                 (g.memory_lock.error.empty() ? "" : ": " + g.memory_lock.error) +
+                 "; allow it: RLIMIT_MEMLOCK unlimited, e.g. LimitMEMLOCK=infinity in the systemd unit, or "
+                 "CAP_IPC_LOCK)";
+    if (missing.empty()) return;
+    throw RunNotStarted(RunNotStarted::Reason::realtime_denied,
+                        "run: --require-rt: not granted: " + missing + "; `tasc doctor` checks the set-up");
+  }
 
   template <class H>
   static void bins(const H& h, std::vector<std::array<std::int64_t, 3>>& out) {

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/stop.hpp>
 
 #include <limits>
 #include <memory>
@@ -35,7 +36,11 @@ void LoopCore<Task>::apply(const LoopCommand& c, double t) {
       case LoopChange::parameter: kernel->set_parameter(ch.index, ch.value); break;
     }
   }
-  if (c.mode != 0) mode = static_cast<LoopMode>(c.mode);
+  if (c.mode != 0 && stopping == Stopping::no) mode = static_cast<LoopMode>(c.mode);
+  if (mode == LoopMode::stop && stopping == Stopping::no) {  // the controlled stop of a request (stop.hpp)
+    stop_by_command = true;
+    begin_stop(s.stop.quick_stop);
+  }
 }
 
 template <class Task>
@@ -74,7 +79,8 @@ LoopLayout LoopCore<Task>::loop_layout() const {
   return l;
 }
 
-/// One record to the telemetry (the logging thread). Mode stop ends the run.
+/// One record to the telemetry (the logging thread). (Mode stop ends the run through the
+/// cycle: apply(), stop.hpp.)
 template <class Task, class Runner>
 void publish(LoopTelemetry& tel, Runner& runner, const LoopCore<Task>& w, const realtime::CycleTiming& t,
              const typename LoopCore<Task>::Row& r, LoopState& s) {
@@ -99,7 +105,6 @@ void publish(LoopTelemetry& tel, Runner& runner, const LoopCore<Task>& w, const 
   s.missed_periods = runner.missed_periods();
   s.ring_dropped = runner.ring().dropped();
   tel.state(s);
-  if (r.mode == LoopMode::stop) runner.request_stop();
   static_assert(kMaxColumns > 0 && nq <= kMaxTelemetrySize && na <= kMaxTelemetrySize &&
                     ny <= kMaxTelemetrySize && Task::nf <= kMaxTelemetrySize && nu <= kMaxTelemetrySize,
                 "the task is too large for LoopState (kMaxTelemetrySize)");

@@ -7,6 +7,7 @@
 //   progress.hpp         progress lines on stderr
 //   rows.hpp             the time series and the summary: columns, row(), finish()
 //   commands.hpp         telemetry and commands: apply(), loop_layout(), publish()
+//   stop.hpp             the stop on request: poll_stop(), the ramp to zero, quick stop
 //   logger.hpp           the logging thread: consume()
 //   closed_loop.hpp      composes them: build(), run_fast(), run_realtime()
 //
@@ -108,14 +109,40 @@ struct LoopCore {
   void start_hardware(OpenHardware open, const VectorQ& q_start, const typename Kernel::Settings& ks);
   std::int64_t hand_over();
   void stop_hardware();
+  std::vector<std::string> drive_labels;  // by drive, for the start move's plan
+  /// The start move's plan: one line per drive, from its position to its target, and a total.
+  std::string start_move_plan(const std::vector<double>& target, const hal::MoveSettings& m) const;
+  /// Asks settings.confirm_start_move (on a thread of its own) while the bus cycles zero on
+  /// the period's schedule; false: not confirmed, or a stop request came meanwhile.
+  bool confirm_start_move(const std::string& plan, std::int64_t period);
+  /// During the bring-up (not real-time): a stop request ends it, quick stop to every drive
+  /// in this cycle's write, RunNotStarted thrown (the stop sequence follows, build()).
+  void stop_if_requested(std::int64_t now, const char* where);
 
   // ----- phases.hpp -------------------------------------------------------------------------
   std::vector<double> last_outside;
   std::vector<bool> ever_inside;
   std::uint32_t last_faults = 0;
+  double t_now = 0;  // this cycle's time (s), set by read()
   bool read(double t, std::int64_t now);
   void control(double t, double step_dt);
   bool write(bool zero);
+
+  // ----- stop.hpp ---------------------------------------------------------------------------
+  enum class Stopping : std::uint8_t { no, ramp, quick };
+  Stopping stopping = Stopping::no;
+  bool stop_done = false;  // the stop is complete: the loop ends after this cycle's write
+  int stop_seen = 0;       // stop requests seen so far
+  bool stop_by_command = false;
+  int stop_signo = 0;  // the signal of the first request (0: a request without a signal)
+  double stop_t0 = 0;  // the ramp's start: the last command before it
+  VectorA stop_from = VectorA::Zero(), last_cmd = VectorA::Zero();
+  bool stop_requested_now() const;  // any thread: a stop request is there
+  void poll_stop();                 // at the cycle boundary (write()): new requests
+  void begin_stop(bool quick);      // a ramp to zero or quick stop, from this cycle on
+  void stop_command(bool zero);     // write(): the command during a stop, and its end
+  void stop_note();                 // finish(): how the run was stopped
+  std::string stop_by() const;      // "signal (SIGTERM)", "command (mode stop)", "request"
 
   // ----- progress.hpp -----------------------------------------------------------------------
   double next_progress = 0, printed_t = -1;

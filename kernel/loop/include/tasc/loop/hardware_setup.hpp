@@ -42,6 +42,8 @@ struct BoundHardware {
   /// No configuration: the built-in sim backend, every measurement from the world.
   bool built_in = false;
   std::string config;  // the file
+  /// By drive: "joint3 (arm.q3, node 3)", for the start move's plan; empty: "drive <i>".
+  std::vector<std::string> drive_labels;
 };
 
 /// The built-in simulated robot of the layout (the default of `tasc run`).

@@ -5,11 +5,13 @@
 //            and z from the bound measurements with their ages and whether each is a new
 //            sample; a measurement that is a robot coordinate and bound to no sensor reads chi_q
 //   control  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping
-//   write    RobotHardware::write(now, commands) (zero after a runner fault or unless running)
+//   write    the stop requests (stop.hpp), then RobotHardware::write(now, commands) (zero after
+//            a runner fault or unless running; during a stop the ramp to zero or quick stop)
 // Real-time: no allocation, lock or blocking.
 #pragma once
 
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/stop.hpp>
 #include <tasc/sim/world_source.hpp>
 
 #include <algorithm>
@@ -21,7 +23,8 @@ namespace tasc::loop {
 /// command up to it), then drives and sensors are read at time t. False if the
 /// hardware read failed (hw_ok) or the true features cannot be computed.
 template <class Task>
-bool LoopCore<Task>::read(double /*t*/, std::int64_t now) {
+bool LoopCore<Task>::read(double t, std::int64_t now) {
+  t_now = t;
   now_ns = now;
   hw_ok = hw->read(now);
   q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);
@@ -67,13 +70,18 @@ void LoopCore<Task>::control(double t, double step_dt) {
   }
 }
 
-/// Zero unless running (a fault, mode hold or stop). False if the hardware refused the
-/// command (it is in error: zero / quick stop went out).
+/// Zero unless running (a fault, mode hold); during a stop the ramp to zero or quick stop
+/// (the stop requests are read here, at the cycle boundary: stop.hpp). False if the hardware
+/// refused the command (it is in error: zero / quick stop went out), except after a requested
+/// quick stop, which puts it in error on purpose.
 template <class Task>
 bool LoopCore<Task>::write(bool zero) {
+  poll_stop();
   if (zero || mode != LoopMode::run) cmd.setZero();
+  stop_command(zero);
+  last_cmd = cmd;
   for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(drive_of[static_cast<size_t>(j)])] = cmd[j];
-  return hw->write(now_ns, drive_cmd);
+  return hw->write(now_ns, drive_cmd) || stopping == Stopping::quick;
 }
 
 }  // namespace tasc::loop

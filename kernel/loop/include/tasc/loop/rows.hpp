@@ -5,6 +5,7 @@
 #pragma once
 
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/stop.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -72,6 +73,8 @@ void LoopCore<Task>::finish() {
     result.estimate_true.push_back(world->true_uncertainty()[k]);
   }
   explain_commanded_references();
+  if (result.stop.requested) result.seconds = result.stop.ended;  // the loop's last cycle
+  stop_note();
 }
 
 /// Why a run whose references were changed by command did not converge: for each output

@@ -77,6 +77,9 @@ struct RunSettings {
   /// Stop requests so far, set by a signal handler (lock-free): 1 = a controlled stop (`stop`),
   /// 2 or more = quick stop and exit at once. Read by the cycle at its boundary. nullptr: none.
   const std::atomic<int>* stop_requests = nullptr;
+  /// The signal of the first stop request (its number, stored by the same handler), for the
+  /// run's note ("stopped by signal (SIGTERM) at t = ..."); nullptr or 0: "stopped by request".
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 /// The range of a numeric setting: finite, lo <= v (lo < v if lo_open) and v <= hi, in `unit`.
@@ -104,6 +107,7 @@ inline constexpr SettingRange gain{0, 1e4, false, "1/s"};                 // gai
 inline constexpr SettingRange watchdog{0, 10, false, "s"};                // watchdog_deadline (0: off)
 inline constexpr SettingRange blackout{0, 1e6, false, "s"};               // Blackout::from, to
 inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
+inline constexpr SettingRange stop_ramp{0, 60, false, "s"};  // StopSettings::ramp_seconds (0: zero at once)
 // Teach values: within the feature coordinate's range (TaskInfo; default +-1e3 m or rad).
 inline constexpr double max_cycles = 1e9;    // seconds * rate
 inline constexpr double max_rows = 250'000;  // seconds * log_rate: rows of the time series in memory
@@ -117,7 +121,8 @@ enum class SettingNames { fields, options };
 
 /// Checks every numeric setting against `limits`: finite, in range, log_rate <= rate, and the
 /// products that size the run (seconds * rate cycles) and its time series (seconds * log_rate
-/// rows); teach values against the range of their feature coordinate. Throws
+/// rows); require_rt only with the real-time loop, SCHED_FIFO and the memory lock asked for;
+/// teach values against the range of their feature coordinate. Throws
 /// std::invalid_argument naming the setting and its value. run_simulation() calls it first
 /// (names in teach, gains, uncertainty, blackouts and estimate are checked by the loop).
 void validate(const RunSettings& settings, SettingNames names = SettingNames::fields);

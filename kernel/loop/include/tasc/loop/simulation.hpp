@@ -20,6 +20,7 @@
 #include <array>
 #include <cstdint>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,18 @@ struct HardwareSummary {
   std::vector<double> drive_positions;  // rad, the last reading of every drive (joints, wheels)
   double start_move_seconds = 0;        // moving the drives to the start pose (real hardware)
   std::string fault;                    // the hardware's fault at the end, empty if none
+  bool stop_sequence_ok = true;         // the stop sequence at the end completed (RobotHardware::safe_stop)
+};
+
+/// How a run ended on a stop request (RunSettings::stop_requests, `tasc set --mode stop`).
+struct StopSummary {
+  bool requested = false;  // the loop ended on a stop request, before its seconds were done
+  std::string by;          // "signal (SIGTERM)", "request", "command (mode stop)"
+  double t = 0;            // s: the cycle that saw the request
+  double ramp = 0;         // s: the ramp to zero (StopSettings::ramp_seconds); quick stop: 0
+  bool quick = false;      // ended with quick stop (StopSettings::quick_stop, or a second request)
+  double quick_t = -1;     // s: a second request turned the ramp into quick stop then; -1: it did not
+  double ended = 0;        // s: the loop's last cycle
 };
 
 struct OutputSummary {
@@ -68,12 +81,27 @@ struct RunResult {
   std::vector<std::string> notes;
   RealtimeRunSummary realtime;  // timing statistics of a real-time run
   HardwareSummary hardware;
+  StopSummary stop;
   size_t rows() const { return columns.empty() ? 0 : data.size() / columns.size(); }
   double at(size_t row, const std::string& column) const;
   std::vector<double> column(const std::string& name) const;
 };
 
-/// Runs the closed loop of `settings.task`; throws std::invalid_argument on bad settings.
+/// The run ended before its loop, nothing left moving: a stop request during the bring-up
+/// (configure, the start move, the wait for fresh readings: the start move stopped, zero /
+/// quick stop), the start move not confirmed (RunSettings::confirm_start_move), or the
+/// real-time set-up not granted with RunSettings::require_rt. The hardware's stop sequence
+/// ran before it was thrown (stop_sequence_ok: it completed).
+class RunNotStarted : public std::runtime_error {
+ public:
+  enum class Reason { stop_requested, not_confirmed, realtime_denied };
+  RunNotStarted(Reason r, const std::string& what) : std::runtime_error(what), reason(r) {}
+  Reason reason;
+  bool stop_sequence_ok = true;
+};
+
+/// Runs the closed loop of `settings.task`; throws std::invalid_argument on bad settings,
+/// RunNotStarted when it ended before its loop (above).
 RunResult run_simulation(const RunSettings& settings);
 
 void write_csv(const RunResult& r, const std::string& path);
