@@ -9,11 +9,16 @@
 #include <tasc/loop/simulation.hpp>
 #include <tasc/task.hpp>
 
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #ifndef TASC_PLOT_SCRIPT
 #define TASC_PLOT_SCRIPT ""
@@ -40,6 +45,54 @@ std::string plot_script() {
   return TASC_PLOT_SCRIPT;
 }
 
+// SIGTERM / SIGINT: the handler counts the request and keeps the first signal's number,
+// nothing else (lock-free atomics); the loop reads them at its cycle boundary (stop.hpp).
+std::atomic<int> g_stop_requests{0}, g_stop_signal{0};
+static_assert(std::atomic<int>::is_always_lock_free);
+
+extern "C" void on_stop_signal(int signo) {
+  int none = 0;
+  g_stop_signal.compare_exchange_strong(none, signo);
+  g_stop_requests.fetch_add(1);
+}
+
+void catch_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = SA_RESTART;
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+}
+
+// Exit codes of `tasc run` (docs/cli.md, the footer of `tasc run --help`).
+constexpr int kRcConverged = 0, kRcNotConverged = 1, kRcNotStarted = 3, kRcStopped = 4, kRcStopFailed = 5;
+
+const char* const kRunFooter =
+    "Exit status: 0 converged; 1 not converged (or a hardware or run error); 2 bad input; 3 did not\n"
+    "start, nothing moved (the start move not confirmed, or --require-rt and the real-time set-up not\n"
+    "granted); 4 stopped by request (SIGTERM, SIGINT, `tasc set --mode stop`), the stop sequence\n"
+    "completed; 5 stopped by request, the stop sequence did NOT complete.\n"
+    "Signals: the first SIGTERM / SIGINT ramps the commands to zero within --stop-ramp (or quick stop\n"
+    "with --stop-quick), then the drives' stop sequence; run.csv and the summary up to the stop. A\n"
+    "second one: quick stop at once.";
+
+// Before real drives move to the start pose (not with --yes): the plan on stderr, "yes" on
+// stdin to go on; EOF, anything else, or stdin not a terminal: no.
+bool ask_to_move(const std::string& plan) {
+  std::fprintf(stderr, "%s", plan.c_str());
+  if (::isatty(0) != 1) {
+    std::fprintf(stderr,
+                 "tasc run: the drives are about to move to the start pose, but stdin is not a terminal to "
+                 "confirm it: pass --yes to move them without asking\n");
+    return false;
+  }
+  std::fprintf(stderr, "move the drives? type 'yes' to go on: ");
+  std::fflush(stderr);
+  std::string line;
+  return static_cast<bool>(std::getline(std::cin, line)) && line == "yes";
+}
+
 struct RunOptions {
   loop::RunSettings settings;
   std::string out = "out/run";
@@ -49,6 +102,7 @@ struct RunOptions {
   std::string overrun = "skip";
   int cpu = realtime::kLastCpu;
   bool no_mlock = false;
+  bool yes = false;
   std::vector<std::string> teach, gains, blackouts, uncertainty;
 #if TASC_CLI_DDS
   DdsRunOptions dds;
@@ -80,7 +134,19 @@ int run(RunOptions& o) {
   o.settings.telemetry = bridge.get();
   o.settings.sensor_sources = dds_sensor_sources(o.dds);
 #endif
-  loop::RunResult r = loop::run_simulation(o.settings);
+  catch_stop_signals();
+  o.settings.stop_requests = &g_stop_requests;
+  o.settings.stop_signal = &g_stop_signal;
+  if (!o.yes) o.settings.confirm_start_move = ask_to_move;
+  loop::RunResult r;
+  try {
+    r = loop::run_simulation(o.settings);
+  } catch (const loop::RunNotStarted& e) {
+    std::fprintf(stderr, "tasc: %s%s\n", e.what(),
+                 e.stop_sequence_ok ? "" : "; the hardware's stop sequence did NOT complete");
+    if (e.reason != loop::RunNotStarted::Reason::stop_requested) return kRcNotStarted;
+    return e.stop_sequence_ok ? kRcStopped : kRcStopFailed;
+  }
 #if TASC_CLI_DDS
   const std::string dds_line = bridge ? dds_summary(*bridge, o.dds) : "";
 #else
@@ -111,7 +177,8 @@ int run(RunOptions& o) {
     std::printf("%s", loop::timing_text(r).c_str());
   }
   std::fprintf(o.json ? stderr : stdout, "%s", dds_line.c_str());
-  return r.converged ? 0 : 1;
+  if (r.stop.requested) return r.hardware.stop_sequence_ok ? kRcStopped : kRcStopFailed;
+  return r.converged ? kRcConverged : kRcNotConverged;
 }
 
 }  // namespace
@@ -188,11 +255,25 @@ void add_run_command(CLI::App& app) {
   cmd->add_option("--hal", o->settings.hal_config,
                   "hardware configuration file (YAML, docs/hal.md): drive the robot through its backend "
                   "(e.g. CiA 402 drives over SocketCAN) instead of the built-in simulation");
+  cmd->add_option("--stop-ramp", o->settings.stop.ramp_seconds,
+                  "on SIGTERM / SIGINT: the commands ramp linearly to zero within this, s (0: zero at once); "
+                  "then the drives' stop sequence")
+      ->transform(number(lim::stop_ramp))
+      ->capture_default_str();
+  cmd->add_flag("--stop-quick", o->settings.stop.quick_stop,
+                "on SIGTERM / SIGINT: quick stop at once instead of the ramp");
+  cmd->add_flag("--yes", o->yes,
+                "move real drives to the start pose without asking (else the plan is printed and 'yes' "
+                "read from the terminal)");
+  cmd->add_flag("--require-rt", o->settings.require_rt,
+                "refuse to start unless SCHED_FIFO and the memory lock are granted (before any drive is "
+                "enabled)");
   cmd->add_flag("--json", o->json, "print the summary as one JSON object");
 #if TASC_CLI_DDS
   add_dds_run_options(*cmd, o->dds);
 #endif
   cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");
+  cmd->footer(kRunFooter);
   cmd->callback([o] {
     const int rc = run(*o);
     if (rc != 0) throw CLI::RuntimeError(rc);
