@@ -137,3 +137,23 @@ tasc_cli_test(set_timeout_nan nonzero MATCH "^--timeout: must be a finite number
   COMMAND ${tasc} set --timeout nan --gain a.force_z=1)
 tasc_cli_test(set_value_shape nonzero MATCH "^--gain: expected a number, got '1=2' in 'a\\.force_z=1=2'$"
   COMMAND ${tasc} set --timeout 1 --gain a.force_z=1=2)
+
+# ----- tasc run: stopped by a signal (docs/cli.md "Stopping") ------------------------------------
+# Real time on the built-in sim backend; the signal comes after the first progress line.
+foreach(sig TERM INT)
+  add_test(NAME cli.run_stop_on_sig${sig} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop_on_signal.sh
+    ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/stop_${sig} ${sig})
+endforeach()
+add_test(NAME cli.run_stop_on_two_signals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop_on_signal.sh
+  ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/stop_two TERM TERM)
+set_tests_properties(cli.run_stop_on_sigTERM cli.run_stop_on_sigINT cli.run_stop_on_two_signals
+  PROPERTIES TIMEOUT 120 RESOURCE_LOCK realtime_timing)
+# --stop-ramp is checked as every number; --require-rt needs the real-time loop.
+bad_run(stop_ramp_negative "^--stop-ramp: must be a finite number in \\[0, 60\\] s, got '-1'$" --stop-ramp -1)
+bad_run(stop_ramp_inf "^--stop-ramp: must be a finite number in \\[0, 60\\] s, got 'inf'$" --stop-ramp inf)
+bad_run(require_rt_fast "^tasc: run: --require-rt needs the real-time loop \\(not --fast\\)$" --require-rt)
+tasc_cli_test(run_help_exit_codes zero MATCH "^Exit status: 0 converged; 1 not converged" "4 stopped by request"
+  COMMAND ${tasc} run --help)
+add_test(NAME cli.run_require_rt_refused COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/require_rt_refused.sh
+  ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/require_rt)
+set_tests_properties(cli.run_require_rt_refused PROPERTIES TIMEOUT 60)

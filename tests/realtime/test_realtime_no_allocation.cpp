@@ -15,6 +15,8 @@
 
 #include <tasc/realtime/allocation_counter.hpp>
 
+#include <support/stop_test_hardware.hpp>
+
 namespace {
 
 using tasc::loop::ClosedLoop;
@@ -83,6 +85,30 @@ TEST(RealtimeNoAllocation, ClosedLoopCyclesDoNotTouchTheHeap) {
   EXPECT_EQ(g_deallocations.load(), 0) << "the real-time cycle freed memory";
   EXPECT_EQ(r.faults, 0u);
   EXPECT_EQ(r.realtime.report.faults, 0u);
+}
+
+// The stop on request (kernel/loop stop.hpp) in the cycle: reading the requests, the ramp to
+// zero, then quick stop on a second request, the loop's end: no allocation either.
+TEST(RealtimeNoAllocation, StopRequestRampAndQuickStopDoNotTouchTheHeap) {
+  g_allocations = 0;
+  g_deallocations = 0;
+  g_counted_cycles = 0;
+  RunSettings s = realtime_settings();
+  tasc::test::StopTestSim::reset();
+  s.stop_requests = &tasc::test::StopTestSim::requests;
+  s.stop_signal = &tasc::test::StopTestSim::signal;
+  tasc::test::StopTestSim::raise[0] = {1.0, 1};  // simulated time: period 2000 at 2 kHz
+  tasc::test::StopTestSim::raise[1] = {1.4, 2};  // during the 0.5 s ramp
+  ClosedLoop<Rosta> loop(s, &tasc::test::open_stop_test_sim);
+  const RunResult r = loop.run_realtime<CountingHooks>();
+  ASSERT_TRUE(r.stop.requested);
+  EXPECT_TRUE(r.stop.quick);
+  EXPECT_TRUE(tasc::test::StopTestSim::quick_stop_seen);
+  EXPECT_LT(r.realtime.report.cycles, 13'001u) << "the loop did not end with the stop";
+  EXPECT_GE(g_counted_cycles.load(), 1u);
+  EXPECT_EQ(g_counted_cycles.load() + kWarmup, r.realtime.report.cycles);
+  EXPECT_EQ(g_allocations.load(), 0) << "the real-time cycle allocated";
+  EXPECT_EQ(g_deallocations.load(), 0) << "the real-time cycle freed memory";
 }
 
 TEST(RealtimeNoAllocation, TheCounterSeesAnAllocationInTheCycle) {
