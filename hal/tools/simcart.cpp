@@ -4,9 +4,12 @@
 // control socket (--control PATH). With --record it keeps every frame on the bus and, at
 // exit, checks what the master did: its heartbeat period, the largest SYNC gap, and after
 // each injected fault the stop sequence (quick stop to every drive within the deadline,
-// disable voltage, the NMT command, no EMCY 0x8130 afterwards).
+// disable voltage, the NMT command, no EMCY 0x8130 afterwards); after each `mark NAME` (a
+// reference time, e.g. a signal to the master) the same stop sequence, and with
+// --stop-ramp-ms that the targets ramped to zero before the quick stop.
 #include "control_socket.hpp"
 
+#include <tasc/hal/canopen/cia402.hpp>
 #include <tasc/hal/canopen/frame_recorder.hpp>
 #include <tasc/hal/canopen/protocol.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
@@ -21,8 +24,11 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <string>
+#include <vector>
 
 namespace {
 volatile std::sig_atomic_t stop_requested = 0;
@@ -78,6 +84,69 @@ class Tap : public canopen::CanBus {
   bool nonzero_ = false, zero_cycle_ = false;
   int rpdos_ = 0;
 };
+// `mark NAME` (--inject or the control socket): a reference time for the stop checks, with no
+// effect on the drives (e.g. right before the test sends the master SIGTERM).
+bool is_mark(const std::string& command) {
+  return command.rfind("mark ", 0) == 0 && command.size() > 5;
+}
+
+// After a mark: the master ramped every drive's target velocity to zero before its quick stop:
+// per drive, from its largest |target| after the mark on, |target| never grows, the last
+// target before the drive's first quick stop is 0, and every drive was at zero no sooner than
+// min_ramp_ns after the mark (a ramp, not a step to zero).
+canopen::CheckResult check_ramp_to_zero(const std::vector<canopen::RecordedFrame>& r, const HalConfig& c,
+                                        const std::string& name, std::int64_t t_mark,
+                                        std::int64_t min_ramp_ns) {
+  const std::size_t n = c.drives.size();
+  std::vector<std::int64_t> peak(n, 0), last(n, 0), t_zero(n, -1);
+  std::vector<bool> stopped(n, false);
+  std::vector<std::string> grew(n);
+  int nonzero = 0;
+  for (const auto& x : r) {
+    if (!x.from_master || x.t_ns < t_mark) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (stopped[i] || x.frame.id != c.drives[i].rpdo1_cob_id) continue;
+      const auto p = canopen::decode_rpdo1(x.frame);
+      if (!p) continue;
+      if (p->controlword == canopen::kCwQuickStop) {
+        stopped[i] = true;
+        continue;
+      }
+      const std::int64_t v = std::abs(static_cast<std::int64_t>(p->target_velocity));
+      if (v > peak[i])
+        peak[i] = v, grew[i].clear();  // before the signal the loop still ran
+      else if (v > last[i] && grew[i].empty())
+        grew[i] = std::to_string(last[i]) + " -> " + std::to_string(v);
+      if (v != 0)
+        ++nonzero, t_zero[i] = -1;
+      else if (t_zero[i] < 0)
+        t_zero[i] = x.t_ns;
+      last[i] = v;
+    }
+  }
+  canopen::CheckResult res{name, true, ""};
+  std::int64_t all_zero = t_mark;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string node = "node " + std::to_string(c.drives[i].node_id);
+    if (!stopped[i]) res.ok = false, res.detail += node + ": no quick stop after the mark; ";
+    if (!grew[i].empty())
+      res.ok = false, res.detail += node + ": |target| grew in the ramp (" + grew[i] + "); ";
+    if (last[i] != 0)
+      res.ok = false,
+      res.detail += node + ": last target before quick stop " + std::to_string(last[i]) + "; ";
+    if (t_zero[i] > all_zero) all_zero = t_zero[i];
+  }
+  const double ms = static_cast<double>(all_zero - t_mark) * 1e-6;
+  if (nonzero == 0) res.ok = false, res.detail += "no non-zero target after the mark: nothing ramped; ";
+  if (all_zero - t_mark < min_ramp_ns) res.ok = false, res.detail += "at zero too soon for a ramp; ";
+  char b[160];
+  std::snprintf(b, sizeof b,
+                "every drive's target at zero %.1f ms after the mark (at least %.1f ms), %d non-zero "
+                "targets on the way, then quick stop",
+                ms, static_cast<double>(min_ramp_ns) * 1e-6, nonzero);
+  res.detail += b;
+  return res;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -90,10 +159,10 @@ int main(int argc, char** argv) {
   bool no_control = false;
   app.add_option("--control", control, "fault-injection control socket (unix datagram)");
   app.add_flag("--no-control", no_control, "no control socket");
-  app.add_option(
-      "--inject", injections,
-      "COMMAND@SECONDS after start, e.g. 'heartbeat-stop 3@5' "
-      "(heartbeat-stop N, fault N CODE, tpdo-drop N [COUNT], tpdo-delay N MS, bus-off, clear [N])");
+  app.add_option("--inject", injections,
+                 "COMMAND@SECONDS after start, e.g. 'heartbeat-stop 3@5' "
+                 "(heartbeat-stop N, fault N CODE, tpdo-drop N [COUNT], tpdo-delay N MS, bus-off, clear [N], "
+                 "mark NAME)");
   app.add_option("--duration", duration, "exit after this many seconds (0 = until SIGINT/SIGTERM)");
   bool record = false;
   double heartbeat_tolerance = 0.03, max_sync_gap_ms = 0, stop_deadline_ms = -1;
@@ -108,6 +177,10 @@ int main(int argc, char** argv) {
       "--stop-deadline-ms", stop_deadline_ms,
       "--record: check the stop sequence after each injected fault; quick stop to every drive within "
       "this after an EMCY (after heartbeat_consumer_ms + this for heartbeat-stop)");
+  double stop_ramp_ms = 0;
+  app.add_option("--stop-ramp-ms", stop_ramp_ms,
+                 "--record: after each 'mark NAME', also check that the targets ramped to zero before the "
+                 "quick stop, taking at least this");
   CLI11_PARSE(app, argc, argv);
   if (no_control) control.clear();
 
@@ -177,7 +250,7 @@ int main(int argc, char** argv) {
                                                            : bus.loop_ns;
         if (base >= 0 && clock.now_ns() - base >= it->at_ns) {
           bus.now = clock.now_ns();
-          const std::string err = drives.command(it->command, bus.now);
+          const std::string err = is_mark(it->command) ? "" : drives.command(it->command, bus.now);
           std::cout << "tasc-simcart: inject '" << it->command << "' at " << (bus.now - t0) * 1e-9
                     << " s: " << (err.empty() ? "ok" : err) << std::endl;
           if (err.empty()) injected.push_back({it->command, bus.now});
@@ -194,7 +267,8 @@ int main(int argc, char** argv) {
             ::recvfrom(control_fd, buf, sizeof buf - 1, 0, reinterpret_cast<sockaddr*>(&from), &len);
         if (n > 0) {
           buf[n] = 0;
-          const std::string err = drives.command(buf, clock.now_ns());
+          const std::string err = is_mark(buf) ? "" : drives.command(buf, clock.now_ns());
+          if (err.empty() && is_mark(buf)) injected.push_back({buf, clock.now_ns()});
           std::cout << "tasc-simcart: control '" << buf << "': " << (err.empty() ? "ok" : err) << std::endl;
           const std::string answer = err.empty() ? "ok" : "error: " + err;
           if (len > sizeof(sa_family_t))
@@ -244,7 +318,11 @@ int main(int argc, char** argv) {
     }
     if (stop_deadline_ms >= 0)
       for (const auto& i : injected) {
-        if (i.command.rfind("fault", 0) != 0 && i.command.rfind("heartbeat-stop", 0) != 0) continue;
+        const bool mark = is_mark(i.command);
+        if (!mark && i.command.rfind("fault", 0) != 0 && i.command.rfind("heartbeat-stop", 0) != 0) continue;
+        if (mark && stop_ramp_ms > 0)
+          report(check_ramp_to_zero(frames, config, "ramp to zero after '" + i.command + "'", i.t_ns,
+                                    static_cast<std::int64_t>(stop_ramp_ms * 1e6)));
         const double deadline_ms =
             stop_deadline_ms + (i.command[0] == 'h' ? config.canopen.heartbeat_consumer_ms : 0);
         report(canopen::check_stop_sequence(frames, config, "stop sequence after '" + i.command + "'", i.t_ns,

@@ -113,3 +113,21 @@ if(TARGET tasc-simcart-static AND TARGET tasc-static)
 else()
   message(STATUS "hil.canopen_fault_exit not registered: no tasc-simcart-static and tasc-static")
 endif()
+
+# ----- issue 13: `tasc run --hal` stopped by SIGTERM -------------------------------------------
+# signal-guest.sh: without --yes and no terminal the start move is refused (exit status 3);
+# with --yes, SIGTERM 1 s into the loop (right after simcart's 'mark sigterm'): the commands
+# ramp to zero within --stop-ramp 0.5 s (on the bus: never growing, at zero no sooner than
+# 450 ms after the mark: one 20 ms period less, and the mark comes before the signal), then
+# quick stop to every drive within 800 ms of the mark (the ramp + 300 ms of VM slack and the
+# script's poll), disable voltage, the NMT command, no EMCY 0x8130; exit status 4.
+if(TARGET tasc-simcart-static AND TARGET tasc-static)
+  tasc_hil_test(stop_on_signal TIMEOUT 500 COMMAND bash ${hil_run} --timeout 400
+    --bin $<TARGET_FILE:tasc-simcart-static> --bin $<TARGET_FILE:tasc-static>
+    --bin ${CMAKE_CURRENT_SOURCE_DIR}/signal-guest.sh
+    --file ${CMAKE_CURRENT_SOURCE_DIR}/rosta-vm.yaml:/hil/rosta.yaml
+    -- signal-guest.sh /hil/rosta.yaml 0.5 450 800 --rate 50 --log-rate 50 --seconds 30 --watchdog 0.5)
+  set_tests_properties(hil.stop_on_signal PROPERTIES RUN_SERIAL TRUE)
+else()
+  message(STATUS "hil.stop_on_signal not registered: no tasc-simcart-static and tasc-static")
+endif()

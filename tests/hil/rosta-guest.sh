@@ -20,7 +20,7 @@ while [ ! -S "$sock" ]; do
 done
 echo "hil: tasc-simcart running (pid $sim)"
 
-tasc-static run --task rosta --hal "$config" --no-plots --out /tmp/run "$@" >/tmp/run.txt 2>&1
+tasc-static run --task rosta --hal "$config" --yes --no-plots --out /tmp/run "$@" >/tmp/run.txt 2>&1
 rc=$?
 cat /tmp/run.txt
 echo "hil: tasc run exit status $rc"

@@ -37,7 +37,7 @@ scenario() {
     sleep 0.1
   done
   # shellcheck disable=SC2086
-  tasc-static run --task rosta --hal "$config" --no-plots --out /tmp/run $run_opts >/tmp/run.txt 2>&1
+  tasc-static run --task rosta --hal "$config" --yes --no-plots --out /tmp/run $run_opts >/tmp/run.txt 2>&1
   trc=$?
   cat /tmp/run.txt
   echo "hil: tasc run exit status $trc"
