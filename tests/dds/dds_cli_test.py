@@ -192,7 +192,10 @@ def explained(summary):
     if summary["converged"]:
         check(not missed, "the run re-converged")
         return
-    notes = summary.get("notes", [])
+    stops = [n for n in summary.get("notes", []) if n.startswith("stopped by ")]
+    check(len(stops) == 1 and stops[0].startswith("stopped by command (mode stop) at t = "),
+          "the summary notes the stop by command (mode stop): %r" % stops)
+    notes = [n for n in summary.get("notes", []) if not n.startswith("stopped by ")]
     check(len(notes) == 1 and notes[0].startswith("references changed by command: a.force_z -10 -> -8 at t "),
           "the summary names the commanded change: %r" % notes)
     check(all(n in notes[0] for n in missed), "the note names every output that missed (%s)" % ", ".join(missed))
