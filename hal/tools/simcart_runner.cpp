@@ -2,6 +2,7 @@
 
 #include "control_socket.hpp"
 
+#include <tasc/hal/canopen/cia402.hpp>
 #include <tasc/hal/canopen/frame_recorder.hpp>
 #include <tasc/hal/canopen/protocol.hpp>
 #include <tasc/hal/canopen_backend.hpp>
@@ -14,6 +15,7 @@
 
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <sstream>
@@ -72,6 +74,70 @@ class Tap : public canopen::CanBus {
   int rpdos_ = 0;
 };
 
+// `mark NAME` (--inject or the control socket): a reference time for the stop checks, with no
+// effect on the drives (e.g. right before the test sends the master SIGTERM).
+bool is_mark(const std::string& command) {
+  return command.rfind("mark ", 0) == 0 && command.size() > 5;
+}
+
+// After a mark: the master ramped every drive's target velocity to zero before its quick stop:
+// per drive, from its largest |target| after the mark on, |target| never grows, the last
+// target before the drive's first quick stop is 0, and every drive was at zero no sooner than
+// min_ramp_ns after the mark (a ramp, not a step to zero).
+canopen::CheckResult check_ramp_to_zero(const std::vector<canopen::RecordedFrame>& r, const HalConfig& c,
+                                        const std::string& name, std::int64_t t_mark,
+                                        std::int64_t min_ramp_ns) {
+  const std::size_t n = c.drives.size();
+  std::vector<std::int64_t> peak(n, 0), last(n, 0), t_zero(n, -1);
+  std::vector<bool> stopped(n, false);
+  std::vector<std::string> grew(n);
+  int nonzero = 0;
+  for (const auto& x : r) {
+    if (!x.from_master || x.t_ns < t_mark) continue;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (stopped[i] || x.frame.id != c.drives[i].rpdo1_cob_id) continue;
+      const auto p = canopen::decode_rpdo1(x.frame);
+      if (!p) continue;
+      if (p->controlword == canopen::kCwQuickStop) {
+        stopped[i] = true;
+        continue;
+      }
+      const std::int64_t v = std::abs(static_cast<std::int64_t>(p->target_velocity));
+      if (v > peak[i])
+        peak[i] = v, grew[i].clear();  // before the signal the loop still ran
+      else if (v > last[i] && grew[i].empty())
+        grew[i] = std::to_string(last[i]) + " -> " + std::to_string(v);
+      if (v != 0)
+        ++nonzero, t_zero[i] = -1;
+      else if (t_zero[i] < 0)
+        t_zero[i] = x.t_ns;
+      last[i] = v;
+    }
+  }
+  canopen::CheckResult res{name, true, ""};
+  std::int64_t all_zero = t_mark;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string node = "node " + std::to_string(c.drives[i].node_id);
+    if (!stopped[i]) res.ok = false, res.detail += node + ": no quick stop after the mark; ";
+    if (!grew[i].empty())
+      res.ok = false, res.detail += node + ": |target| grew in the ramp (" + grew[i] + "); ";
+    if (last[i] != 0)
+      res.ok = false,
+      res.detail += node + ": last target before quick stop " + std::to_string(last[i]) + "; ";
+    if (t_zero[i] > all_zero) all_zero = t_zero[i];
+  }
+  const double ms = static_cast<double>(all_zero - t_mark) * 1e-6;
+  if (nonzero == 0) res.ok = false, res.detail += "no non-zero target after the mark: nothing ramped; ";
+  if (all_zero - t_mark < min_ramp_ns) res.ok = false, res.detail += "at zero too soon for a ramp; ";
+  char b[160];
+  std::snprintf(b, sizeof b,
+                "every drive's target at zero %.1f ms after the mark (at least %.1f ms), %d non-zero "
+                "targets on the way, then quick stop",
+                ms, static_cast<double>(min_ramp_ns) * 1e-6, nonzero);
+  res.detail += b;
+  return res;
+}
+
 // The node id of a command ("heartbeat-stop 20", "fault 3 0x2310"), or -1.
 int node_of(const std::string& command) {
   std::istringstream in(command);
@@ -94,7 +160,7 @@ void add_simcart_options(CLI::App& app, SimcartOptions& o, const std::string& ex
       "COMMAND@SECONDS after start, COMMAND@move+SECONDS or COMMAND@loop+SECONDS, e.g. "
       "'heartbeat-stop 3@5' (drives: heartbeat-stop N, fault N CODE, tpdo-drop N [COUNT], "
       "tpdo-delay N MS, bus-off, clear [N]; sensor nodes: heartbeat-stop N, fault N CODE, freeze N, "
-      "tpdo-drop N, value N NAME VALUE, clear [N]" +
+      "tpdo-drop N, value N NAME VALUE, clear [N]; mark NAME: a reference time for the stop checks" +
           (extra_commands.empty() ? std::string() : "; " + extra_commands) + ")");
   app.add_option("--duration", o.duration, "exit after this many seconds (0 = until SIGINT/SIGTERM)")
       ->check(CLI::Range(0.0, 1e7));
@@ -112,13 +178,17 @@ void add_simcart_options(CLI::App& app, SimcartOptions& o, const std::string& ex
                  "whose loss is a fault); quick stop to every drive within this after an EMCY (after the "
                  "heartbeat consumer time + this for heartbeat-stop)")
       ->check(CLI::Range(-1.0, 1e6));
+  app.add_option("--stop-ramp-ms", o.stop_ramp_ms,
+                 "--record: after each 'mark NAME', also check that the targets ramped to zero before the "
+                 "quick stop, taking at least this")
+      ->check(CLI::Range(0.0, 1e6));
 }
 
 int run_simcart(const SimcartOptions& o, SimcartWorld* world) {
   std::string interface = o.interface, control = o.no_control ? std::string() : o.control;
   const bool record = o.record;
   const double heartbeat_tolerance = o.heartbeat_tolerance, max_sync_gap_ms = o.max_sync_gap_ms,
-               stop_deadline_ms = o.stop_deadline_ms;
+               stop_deadline_ms = o.stop_deadline_ms, stop_ramp_ms = o.stop_ramp_ms;
   const std::vector<std::string>& injections = o.injections;
   const double duration = o.duration;
 
@@ -168,7 +238,8 @@ int run_simcart(const SimcartOptions& o, SimcartWorld* world) {
     const std::int64_t t0 = clock.now_ns();
     bus.now = t0;
     // One command: the world's own, else the drives' and sensor nodes'.
-    const auto run_command = [&](const std::string& line, std::int64_t now) {
+    const auto run_command = [&](const std::string& line, std::int64_t now) -> std::string {
+      if (is_mark(line)) return "";
       if (world)
         if (auto r = world->command(line, now)) return *r;
       return drives.command(line, now);
@@ -221,6 +292,7 @@ int run_simcart(const SimcartOptions& o, SimcartWorld* world) {
         if (n > 0) {
           buf[n] = 0;
           const std::string err = run_command(buf, clock.now_ns());
+          if (err.empty() && is_mark(buf)) injected.push_back({buf, clock.now_ns()});
           std::cout << "tasc-simcart: control '" << buf << "': " << (err.empty() ? "ok" : err) << std::endl;
           const std::string answer = err.empty() ? "ok" : "error: " + err;
           if (len > sizeof(sa_family_t))
@@ -271,8 +343,11 @@ int run_simcart(const SimcartOptions& o, SimcartWorld* world) {
     }
     if (stop_deadline_ms >= 0)
       for (const auto& i : injected) {
-        const bool heartbeat = i.command.rfind("heartbeat-stop", 0) == 0;
-        if (i.command.rfind("fault", 0) != 0 && !heartbeat) continue;
+        const bool heartbeat = i.command.rfind("heartbeat-stop", 0) == 0, mark = is_mark(i.command);
+        if (!mark && i.command.rfind("fault", 0) != 0 && !heartbeat) continue;
+        if (mark && stop_ramp_ms > 0)
+          report(check_ramp_to_zero(frames, config, "ramp to zero after '" + i.command + "'", i.t_ns,
+                                    static_cast<std::int64_t>(stop_ramp_ms * 1e6)));
         // A sensor node's fault or heartbeat loss stops the drives only where its loss is a
         // fault; its own heartbeat consumer time then.
         double consumer_ms = config.canopen.heartbeat_consumer_ms;

@@ -2,7 +2,8 @@
 // the CANopen sensor nodes of a hardware configuration, fault injection from the command line
 // (--inject "COMMAND@SECONDS", "COMMAND@move+SECONDS", "COMMAND@loop+SECONDS") or the control
 // socket (--control PATH), and with --record the checks of what the master did (its heartbeat
-// period, the largest SYNC gap, after each injected fault the stop sequence).
+// period, the largest SYNC gap, after each injected fault and each `mark NAME` (a reference
+// time, e.g. a signal to the master) the stop sequence, with --stop-ramp-ms the ramp to zero).
 //
 // The sensor nodes' values come from a SimcartWorld if one is given: `tasc simcart` computes
 // them from the drives' positions and the true world (kernel/sim), and adds the DDS sensors
@@ -28,7 +29,7 @@ struct SimcartOptions {
   std::vector<std::string> injections;
   double duration = 0;  // s, 0: until SIGINT / SIGTERM
   bool record = false;
-  double heartbeat_tolerance = 0.03, max_sync_gap_ms = 0, stop_deadline_ms = -1;
+  double heartbeat_tolerance = 0.03, max_sync_gap_ms = 0, stop_deadline_ms = -1, stop_ramp_ms = 0;
 };
 
 /// --config --interface --control --no-control --inject --duration --record and the checks'

@@ -57,7 +57,7 @@ stop_simcart() {
 # ----- 1. convergence ---------------------------------------------------------------------------
 echo "hil: run 1, convergence with every measurement external"
 simcart /tmp/sim1.log
-tasc run --task rosta --hal "$config" --no-plots --out /tmp/run1 "$@" --seconds 10 >/tmp/run1.txt 2>&1
+tasc run --task rosta --hal "$config" --yes --no-plots --out /tmp/run1 "$@" --seconds 10 >/tmp/run1.txt 2>&1
 run_rc=$?
 stop_simcart /tmp/sim1.log
 cat /tmp/run1.txt
@@ -80,7 +80,7 @@ simcart /tmp/sim2.log --record --stop-deadline-ms $((period + slack)) \
   --inject 'value 20 fz 1000@loop+12' --inject 'clear 20@loop+13' \
   --inject 'freeze 21@loop+14' --inject 'clear 21@loop+15.5' \
   --inject 'heartbeat-stop 20@loop+17'
-tasc run --task rosta --hal "$config" --no-plots --out /tmp/run2 "$@" --seconds 25 >/tmp/run2.txt 2>&1
+tasc run --task rosta --hal "$config" --yes --no-plots --out /tmp/run2 "$@" --seconds 25 >/tmp/run2.txt 2>&1
 run_rc=$?
 stop_simcart /tmp/sim2.log
 cat /tmp/run2.txt
@@ -120,7 +120,7 @@ react 'freeze 21' d.range $((500 + period + slack)) back
 # ----- 3. a sensor fault during the start move --------------------------------------------------
 echo "hil: run 3, the F/T heartbeat lost during the start move"
 simcart /tmp/sim3.log --record --stop-deadline-ms $((period + slack)) --inject 'heartbeat-stop 20@move+0.3'
-tasc run --task rosta --hal "$config" --no-plots --out /tmp/run3 "$@" --seconds 10 >/tmp/run3.txt 2>&1
+tasc run --task rosta --hal "$config" --yes --no-plots --out /tmp/run3 "$@" --seconds 10 >/tmp/run3.txt 2>&1
 run_rc=$?
 stop_simcart /tmp/sim3.log
 cat /tmp/run3.txt

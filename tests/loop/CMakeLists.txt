@@ -3,3 +3,4 @@
 tasc_test(test_closed_loop tasc::loop)
 tasc_test(test_loop_sensor_timing tasc::loop)
 tasc_test(test_measurement_health tasc::loop tasc::json)
+tasc_test(test_loop_stop tasc::loop tasc::task::rosta)

@@ -7,11 +7,13 @@
 //            each measurement's health (valid, age, the intervals it was invalid: health.hpp)
 //   control  TaskKernel::step (resolve chi_f, estimate, control), convergence bookkeeping,
 //            the measurements the kernel left unused (stale)
-//   write    RobotHardware::write(now, commands) (zero after a runner fault or unless running)
+//   write    the stop requests (stop.hpp), then RobotHardware::write(now, commands) (zero after
+//            a runner fault or unless running; during a stop the ramp to zero or quick stop)
 // Real-time: no allocation, lock or blocking.
 #pragma once
 
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/stop.hpp>
 #include <tasc/sim/world_source.hpp>
 
 #include <algorithm>
@@ -24,6 +26,7 @@ namespace tasc::loop {
 /// hardware read failed (hw_ok) or the true features cannot be computed.
 template <class Task>
 bool LoopCore<Task>::read(double t, std::int64_t now) {
+  t_now = t;
   now_ns = now;
   hw_ok = hw->read(now);
   q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);
@@ -74,13 +77,18 @@ void LoopCore<Task>::control(double t, double step_dt) {
   }
 }
 
-/// Zero unless running (a fault, mode hold or stop). False if the hardware refused the
-/// command (it is in error: zero / quick stop went out).
+/// Zero unless running (a fault, mode hold); during a stop the ramp to zero or quick stop
+/// (the stop requests are read here, at the cycle boundary: stop.hpp). False if the hardware
+/// refused the command (it is in error: zero / quick stop went out), except after a requested
+/// quick stop, which puts it in error on purpose.
 template <class Task>
 bool LoopCore<Task>::write(bool zero) {
+  poll_stop();
   if (zero || mode != LoopMode::run) cmd.setZero();
+  stop_command(zero);
+  last_cmd = cmd;
   for (int j = 0; j < na; ++j) drive_cmd[static_cast<size_t>(drive_of[static_cast<size_t>(j)])] = cmd[j];
-  return hw->write(now_ns, drive_cmd);
+  return hw->write(now_ns, drive_cmd) || stopping == Stopping::quick;
 }
 
 }  // namespace tasc::loop

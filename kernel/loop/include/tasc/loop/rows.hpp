@@ -6,6 +6,7 @@
 #pragma once
 
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/stop.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -82,6 +83,8 @@ void LoopCore<Task>::finish() {
     health[static_cast<size_t>(i)].summarize(h);
   }
   explain_commanded_references();
+  if (result.stop.requested) result.seconds = result.stop.ended;  // the loop's last cycle
+  stop_note();
 }
 
 /// Why a run whose references were changed by command did not converge: for each output

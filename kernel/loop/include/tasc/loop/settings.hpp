@@ -77,6 +77,9 @@ struct RunSettings {
   /// Stop requests so far, set by a signal handler (lock-free): 1 = a controlled stop (`stop`),
   /// 2 or more = quick stop and exit at once. Read by the cycle at its boundary. nullptr: none.
   const std::atomic<int>* stop_requests = nullptr;
+  /// The signal of the first stop request (its number, stored by the same handler), for the
+  /// run's note ("stopped by signal (SIGTERM) at t = ..."); nullptr or 0: "stopped by request".
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 /// The world of a run: RunSettings' world settings, errors beginning "run: " (the kernel's
@@ -125,6 +128,7 @@ inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
 // world keeps the frames in flight, latency x rate of them).
 inline constexpr SettingRange sensor_rate{0, 1e5, true, "Hz"};
 inline constexpr SettingRange sensor_latency{0, 1, false, "s"};
+inline constexpr SettingRange stop_ramp{0, 60, false, "s"};  // StopSettings::ramp_seconds (0: zero at once)
 // Teach values: within the feature coordinate's range (TaskInfo; default +-1e3 m or rad).
 inline constexpr double max_cycles = 1e9;    // seconds * rate
 inline constexpr double max_rows = 250'000;  // seconds * log_rate: rows of the time series in memory
@@ -138,7 +142,8 @@ enum class SettingNames { fields, options };
 
 /// Checks every numeric setting against `limits`: finite, in range, log_rate <= rate, and the
 /// products that size the run (seconds * rate cycles) and its time series (seconds * log_rate
-/// rows); teach values against the range of their feature coordinate; a sensor timing's rate
+/// rows); require_rt only with the real-time loop, SCHED_FIFO and the memory lock asked for;
+/// teach values against the range of their feature coordinate; a sensor timing's rate
 /// and latency, its rate at most `rate`, and no name in two sensor timings. Throws
 /// std::invalid_argument naming the setting and its value. run_simulation() calls it first
 /// (names in teach, gains, uncertainty, blackouts, sensor timings and estimate are checked
