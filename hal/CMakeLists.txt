@@ -9,6 +9,7 @@ set(tasc_hal_sources
   src/wheel_odometry.cpp
   src/hardware.cpp
   src/sim_backend.cpp
+  src/yaml_reader.cpp
   src/hal_config.cpp
   src/canopen_backend.cpp
   src/backend_factory.cpp

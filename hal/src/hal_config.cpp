@@ -1,19 +1,13 @@
 #include <tasc/hal/hal_config.hpp>
 #include <tasc/hal/simulated_robot.hpp>
+#include <tasc/hal/yaml_reader.hpp>
 
 #include <yaml-cpp/yaml.h>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -82,7 +76,7 @@ std::vector<MeasurementBinding> HalConfig::measurement_bindings() const {
 }
 
 std::string HalConfig::error_prefix(const std::string& field) const {
-  int line = 1;
+  int line = lines.count("") ? lines.at("") : 1;
   for (std::string f = field;; f = f.substr(0, f.rfind('.'))) {
     if (const auto it = lines.find(f); it != lines.end()) {
       line = it->second;
@@ -90,117 +84,15 @@ std::string HalConfig::error_prefix(const std::string& field) const {
     }
     if (f.find('.') == std::string::npos) break;
   }
-  return source + ":" + std::to_string(line) + ":1: error: field '" + field + "': ";
+  return source + ":" + std::to_string(line) + ":1: error: field '" +
+         yaml::Reader::join(field_prefix, field) + "': ";
 }
 
 namespace {
 
-class Parser {
+class Parser : public yaml::Reader {
  public:
-  explicit Parser(const std::string& source) : source_(source) {}
-
-  /// The key of a mapping entry as text; a non-scalar key (a list or mapping) is an error at
-  /// its line and column.
-  std::string key(const YAML::Node& k, const std::string& field) const {
-    if (!k.IsScalar()) {
-      const YAML::Mark m = k.Mark();
-      const char* what = k.IsSequence() ? "a list" : k.IsMap() ? "a mapping" : "empty";
-      throw ConfigError(
-          source_ + ':' + std::to_string(m.line + 1) + ':' + std::to_string(m.column + 1) +
-          ": error: " + (field.empty() ? std::string("a key") : "a key in field '" + field + "'") + " is " +
-          what + ", expected a name");
-    }
-    return k.Scalar();
-  }
-
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& field, const std::string& what) const {
-    std::ostringstream s;
-    const YAML::Mark m = n.Mark();
-    s << source_ << ':' << (m.line + 1) << ':' << (m.column + 1) << ": error: field '" << field
-      << "': " << what;
-    if (n.IsScalar()) s << " (value '" << n.Scalar() << "')";
-    throw ConfigError(s.str());
-  }
-
-  void require_map(const YAML::Node& n, const std::string& field,
-                   std::initializer_list<std::string_view> known) {
-    field_ = field;
-    if (!n.IsMap()) fail(n, field, "expected a mapping");
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      const std::string name = key(kv.first, field);
-      bool ok = false;
-      for (auto k : known) ok = ok || k == name;
-      if (!ok) {
-        std::string list;
-        for (auto k : known) list += (list.empty() ? "" : ", ") + std::string(k);
-        fail(kv.first, join(field, name), "unknown field (known: " + list + ")");
-      }
-      if (!seen.insert(name).second) fail(kv.first, join(field, name), "given twice");
-    }
-  }
-
-  static std::string join(const std::string& a, const std::string& b) { return a.empty() ? b : a + "." + b; }
-
-  long long integer(const YAML::Node& n, const std::string& field, long long lo, long long hi) {
-    field_ = field;
-    if (!n.IsScalar()) fail(n, field, "expected an integer");
-    const std::string& s = n.Scalar();
-    long long v = 0;
-    int base = 10;
-    std::size_t at = 0;
-    if (s.size() > 2 && s[0] == '0' && (s[1] == 'x' || s[1] == 'X')) base = 16, at = 2;
-    const auto r = std::from_chars(s.data() + at, s.data() + s.size(), v, base);
-    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size()) fail(n, field, "not an integer");
-    if (v < lo || v > hi) fail(n, field, "out of range " + std::to_string(lo) + ".." + std::to_string(hi));
-    return v;
-  }
-
-  double number(const YAML::Node& n, const std::string& field, double lo, double hi, bool open_lo = true) {
-    field_ = field;
-    if (!n.IsScalar()) fail(n, field, "expected a number");
-    const std::string& s = n.Scalar();
-    double v = 0;
-    const auto r = std::from_chars(s.data(), s.data() + s.size(), v);
-    if (s.empty() || r.ec != std::errc() || r.ptr != s.data() + s.size() || !std::isfinite(v))
-      fail(n, field, "not a finite number");
-    if ((open_lo ? !(v > lo) : !(v >= lo)) || !(v <= hi)) {
-      std::ostringstream b;
-      b << "out of range " << (open_lo ? "(" : "[") << lo << ", " << hi << "]";
-      fail(n, field, b.str());
-    }
-    return v;
-  }
-
-  std::string text(const YAML::Node& n, const std::string& field) {
-    field_ = field;
-    if (!n.IsScalar() || n.Scalar().empty()) fail(n, field, "expected a non-empty string");
-    return n.Scalar();
-  }
-
-  /// A name: letters, digits, '_', '.', '-', '[', ']' (a task coordinate, a sensor, a value).
-  std::string name(const YAML::Node& n, const std::string& field) {
-    std::string s = text(n, field);
-    for (const char ch : s)
-      if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.' || ch == '-' ||
-            ch == '[' || ch == ']'))
-        fail(n, field, "not a name (letters, digits, '_', '.', '-', '[', ']')");
-    return s;
-  }
-
-  template <class E>
-  E choice(const YAML::Node& n, const std::string& field,
-           std::initializer_list<std::pair<const char*, E>> options) {
-    const std::string v = text(n, field);
-    std::string list;
-    for (const auto& [k, e] : options) {
-      if (v == k) return e;
-      list += (list.empty() ? "'" : ", '") + std::string(k) + "'";
-    }
-    fail(n, field, "expected one of " + list);
-  }
-
-  static int line_of(const YAML::Node& n) { return n.Mark().line + 1; }
+  using yaml::Reader::Reader;
 
   std::vector<std::string> name_list(const YAML::Node& n, const std::string& field) {
     field_ = field;
@@ -467,33 +359,22 @@ class Parser {
            "exceeds the 32-bit target velocity at this encoder resolution and gear ratio");
   }
 
-  /// parse_fields(), with an exception of yaml-cpp (a structure the checks did not foresee)
-  /// turned into a ConfigError at its position, naming the field being read.
-  HalConfig parse(std::string_view text_in) {
-    try {
-      return parse_fields(text_in);
-    } catch (const YAML::Exception& e) {
-      std::ostringstream s;
-      s << source_ << ':' << (e.mark.is_null() ? 1 : e.mark.line + 1) << ':'
-        << (e.mark.is_null() ? 1 : e.mark.column + 1) << ": error: ";
-      if (!field_.empty()) s << "field '" << field_ << "': ";
-      s << e.msg;
-      throw ConfigError(s.str());
-    }
+  /// The document's fields (an exception of yaml-cpp becomes a ConfigError at its position).
+  HalConfig parse(const YAML::Node& root) {
+    return guard([&] { return parse_fields(root); });
   }
 
-  HalConfig parse_fields(std::string_view text_in) {
-    YAML::Node root;
-    try {
-      root = YAML::Load(std::string(text_in));
-    } catch (const YAML::Exception& e) {
-      throw ConfigError(source_ + ":" + std::to_string(e.mark.line + 1) + ":" +
-                        std::to_string(e.mark.column + 1) + ": error: " + e.msg);
-    }
+  HalConfig parse_fields(const YAML::Node& root) {
     HalConfig c;
-    c.source = source_;
-    if (!root.IsMap())
-      throw ConfigError(source_ + ":1:1: error: expected a mapping with 'backend' and 'drives'");
+    c.source = source();
+    c.field_prefix = prefix();
+    if (!prefix().empty())
+      c.lines[""] = line_of(root);  // an inline section: errors without a line name its own
+    if (!root.IsMap()) {
+      if (prefix().empty())
+        throw ConfigError(source() + ":1:1: error: expected a mapping with 'backend' and 'drives'");
+      fail(root, "", "expected a mapping with 'backend' and 'drives' (or the path of a hardware file)");
+    }
     require_map(root, "",
                 {"backend", "cart", "canopen", "drive_defaults", "drives", "sensors", "measurements"});
     for (const auto& kv : root) {
@@ -657,16 +538,18 @@ class Parser {
     s << std::hex << std::uppercase << v;
     return s.str();
   }
-
- private:
-  std::string source_;
-  std::string field_;  // the field being read, for an exception of yaml-cpp
 };
 
 }  // namespace
 
 HalConfig parse_hal_config(std::string_view text, const std::string& source) {
-  return Parser(source).parse(text);
+  Parser p(source);
+  return p.parse(p.load(text));
+}
+
+HalConfig parse_hal_config(const YAML::Node& root, const std::string& source,
+                           const std::string& field_prefix) {
+  return Parser(source, field_prefix).parse(root);
 }
 
 HalConfig load_hal_config(const std::string& path) {
@@ -674,34 +557,7 @@ HalConfig load_hal_config(const std::string& path) {
 }
 
 std::string read_config_file(const std::string& path, std::size_t max_bytes) {
-  const auto fail = [&](const std::string& what) {
-    throw ConfigError(path + ": error: cannot read the hardware configuration file: " + what);
-  };
-  // O_NONBLOCK: opening a FIFO without a writer must not wait; a regular file ignores it.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) fail(std::strerror(errno));
-  struct Closer {
-    int fd;
-    ~Closer() { ::close(fd); }
-  } closer{fd};
-  struct stat st {};
-  if (::fstat(fd, &st) != 0) fail(std::strerror(errno));
-  if (S_ISDIR(st.st_mode)) fail("it is a directory");
-  if (!S_ISREG(st.st_mode)) fail("not a regular file (a device, FIFO or socket)");
-  const std::string limit = std::to_string(max_bytes) + " bytes";
-  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
-    fail(std::to_string(st.st_size) + " bytes, more than the limit of " + limit);
-  std::string text;
-  char buf[65536];
-  for (;;) {  // the size may change while we read: never more than the limit
-    const ssize_t n = ::read(fd, buf, sizeof buf);
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) fail(std::strerror(errno));
-    if (n == 0) break;
-    if (text.size() + static_cast<std::size_t>(n) > max_bytes) fail("more than the limit of " + limit);
-    text.append(buf, static_cast<std::size_t>(n));
-  }
-  return text;
+  return yaml::read_file(path, "hardware configuration file", max_bytes);
 }
 
 }  // namespace tasc::hal

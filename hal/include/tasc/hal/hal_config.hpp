@@ -6,6 +6,7 @@
 // value. The format is documented in docs/hal.md.
 #pragma once
 
+#include <tasc/hal/config_error.hpp>  // ConfigError
 #include <tasc/hal/hardware.hpp>
 #include <tasc/hal/wheel_odometry.hpp>
 
@@ -17,13 +18,11 @@
 #include <string_view>
 #include <vector>
 
-namespace tasc::hal {
+namespace YAML {
+class Node;
+}
 
-/// A configuration error; what() is "file:line:column: error: field 'f': ... (value 'v')".
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+namespace tasc::hal {
 
 enum class BackendKind { sim, socketcan };
 enum class DriveKind { joint, wheel };
@@ -107,7 +106,8 @@ struct SensorConfig {
 };
 
 struct HalConfig {
-  std::string source;  // the file it came from
+  std::string source;        // the file it came from
+  std::string field_prefix;  // "hal" when inline in a cell file: fields are named 'hal.drives[0]...'
   BackendKind backend = BackendKind::sim;
   CartGeometry cart;  // the differential-drive cart's geometry (both backends' odometry)
   CanopenConfig canopen;
@@ -145,6 +145,10 @@ struct HalConfig {
 
 /// Parses a configuration; source names it in errors. Throws ConfigError.
 HalConfig parse_hal_config(std::string_view text, const std::string& source);
+/// Parses a configuration that is a node of another file (a cell file's inline `hal:`,
+/// tasc/hal/yaml_reader.hpp): errors name that file's lines and the fields with the prefix.
+HalConfig parse_hal_config(const YAML::Node& root, const std::string& source,
+                           const std::string& field_prefix);
 /// Reads and parses a file (read_config_file). Throws ConfigError (also when the file cannot be read).
 HalConfig load_hal_config(const std::string& path);
 
