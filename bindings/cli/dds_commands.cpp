@@ -26,16 +26,16 @@ namespace tasc::cli {
 
 namespace {
 
-// The ranges of the DDS options (the run's are loop::limits).
-constexpr loop::SettingRange kReferenceSpan{0, 1e6, true, "output tolerances"};
-constexpr loop::SettingRange kDiagnosticsPeriod{0.001, 3600, false, "s"};
+// The ranges of the monitor's and set's options (the run's, also its DDS ones, are loop::limits).
 constexpr loop::SettingRange kTimeout{0, 1e6, false, "s"};  // 0: never
 constexpr loop::SettingRange kSetTimeout{0, 1e6, true, "s"};
 constexpr loop::SettingRange kRefresh{0, 3600, false, "s"};
 constexpr long long kMaxCount = 10'000'000;  // --latency keeps one time stamp per state
 
 void add_network_options(CLI::App& cmd, dds::NetworkSettings& n) {
-  cmd.add_option("--domain", n.domain_id, "DDS domain id")->transform(integer(0, 232))->capture_default_str();
+  cmd.add_option("--domain", n.domain_id, "DDS domain id")
+      ->transform(integer(0, loop::limits::max_dds_domain))
+      ->capture_default_str();
   cmd.add_option("--namespace", n.ns, "topic namespace: rt/<namespace>/state, ...")->capture_default_str();
   cmd.add_option("--dds-interface", n.interface,
                  "network interface to use instead of loopback (multicast allowed on it)");
@@ -325,15 +325,27 @@ void add_dds_run_options(CLI::App& run, DdsRunOptions& o) {
                "read rt/<namespace>/command (references, gains, weights, parameters, mode) from the network");
   run.add_option("--dds-reference-span", o.bridge.limits.reference_span,
                  "commanded references stay within the start target +- this many output tolerances")
-      ->transform(number(kReferenceSpan))
+      ->transform(number(loop::limits::dds_reference_span))
       ->capture_default_str();
   run.add_option("--dds-gain-max", o.bridge.limits.gain_max, "largest commanded K_p, 1/s")
       ->transform(number(loop::limits::gain))
       ->capture_default_str();
   run.add_option("--dds-diagnostics-period", o.bridge.diagnostics_period,
                  "seconds between diagnostics samples (also sent on every change)")
-      ->transform(number(kDiagnosticsPeriod))
+      ->transform(number(loop::limits::dds_diagnostics_period))
       ->capture_default_str();
+}
+
+void apply_cell_dds(const loop::CellDds& d, DdsRunOptions& o) {
+  if (d.enabled) o.enabled = *d.enabled;
+  if (d.commands) o.bridge.commands = *d.commands;
+  if (d.domain) o.bridge.network.domain_id = *d.domain;
+  if (d.interface) o.bridge.network.interface = *d.interface;
+  if (d.ns) o.bridge.network.ns = *d.ns;
+  if (d.config) o.bridge.network.config = *d.config;
+  if (d.diagnostics_period) o.bridge.diagnostics_period = *d.diagnostics_period;
+  if (d.reference_span) o.bridge.limits.reference_span = *d.reference_span;
+  if (d.gain_max) o.bridge.limits.gain_max = *d.gain_max;
 }
 
 loop::SourceFactory dds_sensor_sources(const DdsRunOptions& o) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <tasc/dds/bridge.hpp>
+#include <tasc/loop/cell_config.hpp>
 #include <tasc/loop/settings.hpp>
 
 #include <CLI/CLI.hpp>
@@ -16,6 +17,8 @@ struct DdsRunOptions {
   dds::BridgeSettings bridge;
 };
 void add_dds_run_options(CLI::App& run, DdsRunOptions& o);
+/// A cell file's `dds:` section onto the options (the fields it gives).
+void apply_cell_dds(const loop::CellDds& d, DdsRunOptions& o);
 /// The bridge of a run (nullptr without --dds).
 std::unique_ptr<dds::DdsBridge> make_dds_bridge(const DdsRunOptions& o);
 /// The hal configuration's `kind: dds` sensors as DDS measurement inputs on the run's DDS

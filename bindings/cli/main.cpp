@@ -63,6 +63,7 @@ int main(int argc, char** argv) {
                        "print the version and the git commit it was built from");
   tasc::cli::add_task_commands(app);
   tasc::cli::add_run_command(app);
+  tasc::cli::add_config_command(app);
   tasc::cli::add_doctor_command(app);
 #if TASC_CLI_DDS
   tasc::cli::add_dds_commands(app);

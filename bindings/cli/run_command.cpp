@@ -6,6 +6,8 @@
 #include "dds_commands.hpp"
 #endif
 
+#include <tasc/json.hpp>
+#include <tasc/loop/cell_config.hpp>
 #include <tasc/loop/simulation.hpp>
 #include <tasc/task.hpp>
 
@@ -50,16 +52,63 @@ struct RunOptions {
   int cpu = realtime::kLastCpu;
   bool no_mlock = false;
   std::vector<std::string> teach, gains, blackouts, uncertainty;
+  std::string config;  // --config: the cell file, applied before the options given
+  /// start.confirm of a cell file (false: no question before the start move, `--yes`); the
+  /// question itself is RunSettings::confirm_start_move's.
+  bool confirm_start = true;
 #if TASC_CLI_DDS
   DdsRunOptions dds;
 #endif
 };
 
+/// A cell file's values onto the options (its settings replace o.settings; the face's own
+/// fields where given).
+void apply_cell(const loop::CellConfig& c, RunOptions& o) {
+  o.settings = c.settings;
+  if (c.paced) o.fast = !*c.paced;
+  o.overrun = c.settings.overrun == realtime::OverrunPolicy::immediate ? "immediate" : "skip";
+  o.cpu = c.settings.rt.cpu;
+  o.no_mlock = !c.settings.rt.lock_memory;
+  if (c.logging.out) o.out = *c.logging.out;
+  if (c.logging.plots) o.plots = *c.logging.plots;
+  if (c.logging.json) o.json = *c.logging.json;
+  if (c.confirm_start) o.confirm_start = *c.confirm_start;
+#if TASC_CLI_DDS
+  apply_cell_dds(c.dds, o.dds);
+#else
+  if (c.dds.enabled.value_or(false))
+    throw std::invalid_argument(c.error_prefix("dds.enabled") +
+                                "this build of tasc has no DDS (tasc-static)");
+#endif
+}
+
+/// --config: the file over the defaults, then every option given on the command line over
+/// the file (CLI11 runs each given option's conversion again, now onto the file's values).
+/// Named values (--gain, --teach, --uncertainty) override the file's of the same name;
+/// --blackout and --estimate replace the file's list; --hal the file's hardware.
+void apply_config(CLI::App& cmd, const RunOptions& defaults, RunOptions& o) {
+  if (o.config.empty()) return;
+  const std::string path = o.config;
+  o = defaults;
+  apply_cell(loop::load_cell_config(path, defaults.settings), o);
+  o.config = path;
+  for (CLI::Option* opt : cmd.get_options())
+    if (opt->count() > 0) opt->run_callback();
+  if (cmd.count("--hal") > 0) o.settings.hal.reset();
+  if (cmd.count("--blackout") > 0) o.settings.blackouts.clear();
+}
+
 int run(RunOptions& o) {
   // The texts passed the validators of add_run_command (options.hpp).
-  for (const auto& t : o.teach) o.settings.teach.insert(split_named(t));
-  for (const auto& g : o.gains) o.settings.gains.insert(split_named(g));
-  for (const auto& u : o.uncertainty) o.settings.uncertainty.insert(split_named(u));
+  // Over a cell file's values of the same name (the first of a name given twice on the line).
+  const auto set = [](std::map<std::string, double>& m, const std::vector<std::string>& items) {
+    std::map<std::string, double> given;
+    for (const auto& t : items) given.insert(split_named(t));
+    for (const auto& [k, v] : given) m[k] = v;
+  };
+  set(o.settings.teach, o.teach);
+  set(o.settings.gains, o.gains);
+  set(o.settings.uncertainty, o.uncertainty);
   for (const auto& b : o.blackouts) o.settings.blackouts.push_back(split_interval(b));
   o.settings.realtime = !o.fast;
   o.settings.overrun =
@@ -120,6 +169,9 @@ void add_run_command(CLI::App& app) {
   auto o = std::make_shared<RunOptions>();
   CLI::App* cmd = app.add_subcommand(
       "run", "run a task's closed loop on the built-in simulated robot (or --hal hardware)");
+  cmd->add_option("--config", o->config,
+                  "cell file (YAML, docs/cell-config.md): task, hardware, rates, real-time, gains, DDS, "
+                  "logging in one file; the options given here override it");
   namespace lim = loop::limits;
   cmd->add_option("--task", o->settings.task, "compiled task")->capture_default_str();
   cmd->add_option("--seconds", o->settings.seconds,
@@ -193,8 +245,82 @@ void add_run_command(CLI::App& app) {
   add_dds_run_options(*cmd, o->dds);
 #endif
   cmd->add_flag("!--no-plots", o->plots, "do not draw the plots");
-  cmd->callback([o] {
+  auto defaults = std::make_shared<const RunOptions>(*o);
+  cmd->callback([o, defaults, cmd] {
+    try {
+      apply_config(*cmd, *defaults, *o);
+    } catch (const hal::ConfigError& e) {
+      std::cerr << e.what() << "\n";
+      throw CLI::RuntimeError(2);
+    }
     const int rc = run(*o);
+    if (rc != 0) throw CLI::RuntimeError(rc);
+  });
+}
+
+namespace {
+
+struct ConfigCheckOptions {
+  std::string file;
+  bool json = false;
+};
+
+/// `tasc config check FILE`: the cell file, its hardware and the task's binding, as a run
+/// checks them before it moves anything; no bus is opened.
+int config_check(const ConfigCheckOptions& c, const RunOptions& defaults) {
+  json::Json j;
+  j["file"] = c.file;
+  try {
+    const loop::CellConfig cell = loop::load_cell_config(c.file, defaults.settings);
+    RunOptions o = defaults;
+    apply_cell(cell, o);
+    o.settings.realtime = !o.fast;
+#if TASC_CLI_DDS
+    o.settings.sensor_sources = dds_sensor_sources(o.dds);  // made by a run, not by the check
+#endif
+    const loop::CellCheck r = loop::check_cell(o.settings, &cell);
+    const std::string hal = r.hal == "built-in" ? r.backend : r.backend + " (" + r.hal + ")";
+    if (c.json) {
+      j["ok"] = true;
+      j["task"] = r.task;
+      j["rate"] = r.rate;
+      j["backend"] = r.backend;
+      j["hal"] = r.hal;
+      j["drives"] = r.drives;
+      j["measurements_bound"] = r.measurements_bound;
+      j["not_checked"] = r.not_checked;
+      std::printf("%s\n", json::line(j).c_str());
+    } else {
+      std::printf("%s: ok (task %s, %g Hz, hal %s, %d measurements bound)\n", c.file.c_str(), r.task.c_str(),
+                  r.rate, hal.c_str(), r.measurements_bound);
+      for (const auto& n : r.not_checked) std::printf("  not checked: %s\n", n.c_str());
+    }
+    return 0;
+  } catch (const std::exception& e) {  // hal::ConfigError, std::invalid_argument
+    if (c.json) {
+      j["ok"] = false;
+      j["error"] = e.what();
+      std::printf("%s\n", json::line(j).c_str());
+    } else {
+      std::fprintf(stderr, "%s\n", e.what());
+    }
+    return 2;
+  }
+}
+
+}  // namespace
+
+void add_config_command(CLI::App& app) {
+  CLI::App* config = app.add_subcommand("config", "cell files (docs/cell-config.md)");
+  auto c = std::make_shared<ConfigCheckOptions>();
+  CLI::App* check = config->add_subcommand(
+      "check",
+      "validate a cell file, its hardware file and the task's binding without running (no bus opened)");
+  check->add_option("file", c->file, "the cell file")->required();
+  check->add_flag("--json", c->json, "print the result as one JSON object");
+  auto defaults = std::make_shared<const RunOptions>();
+  check->callback([c, defaults] {
+    const int rc = config_check(*c, *defaults);
     if (rc != 0) throw CLI::RuntimeError(rc);
   });
 }

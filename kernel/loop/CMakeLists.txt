@@ -14,9 +14,9 @@ RunResult run_simulation(const RunSettings& s) {
 
 }  // namespace tasc::loop
 " @ONLY)
-add_library(tasc_loop STATIC src/simulation.cpp src/hardware_setup.cpp "${CMAKE_CURRENT_BINARY_DIR}/simulation_registry.cpp")
+add_library(tasc_loop STATIC src/simulation.cpp src/hardware_setup.cpp src/cell_config.cpp src/cell_check.cpp "${CMAKE_CURRENT_BINARY_DIR}/simulation_registry.cpp")
 add_library(tasc::loop ALIAS tasc_loop)
 target_include_directories(tasc_loop PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tasc_loop PUBLIC tasc::kernel tasc::sim tasc::hal tasc::tasks)
-target_link_libraries(tasc_loop PRIVATE tasc::json)
+target_link_libraries(tasc_loop PRIVATE tasc::json yaml-cpp)  # yaml-cpp: the cell file (hal/yaml_reader.hpp)
 tasc_warnings(tasc_loop)

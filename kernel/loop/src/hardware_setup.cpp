@@ -26,24 +26,26 @@ std::string list(const std::vector<std::string>& names) {
 
 }  // namespace
 
-BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
+HardwarePlan plan_hardware(const RunSettings& s, const RobotLayout& l) {
   const SourceFactory& external = s.sensor_sources;
-  BoundHardware b;
+  HardwarePlan b;
   const int na = l.joints + (l.cart ? 2 : 0);
-  if (s.hal_config.empty()) {
-    b.hw = simulated_hardware(l);
+  if (s.hal_config.empty() && !s.hal) {
     b.drive_of_actuator.resize(static_cast<size_t>(na));
     std::iota(b.drive_of_actuator.begin(), b.drive_of_actuator.end(), 0);
     b.built_in = true;
     return b;
   }
-  hal::HalConfig c;
-  try {
-    c = hal::load_hal_config(s.hal_config);
-  } catch (const hal::ConfigError& e) {
-    throw std::invalid_argument(e.what());
+  if (s.hal) {
+    b.config = *s.hal;
+  } else {
+    try {
+      b.config = hal::load_hal_config(s.hal_config);
+    } catch (const hal::ConfigError& e) {
+      throw std::invalid_argument(e.what());
+    }
   }
-  b.config = s.hal_config;
+  const hal::HalConfig& c = b.config;
   const auto fail = [&](const std::string& field, const std::string& what) {
     throw std::invalid_argument(c.error_prefix(field) + what);
   };
@@ -107,8 +109,6 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
                                "' is not bound to a sensor value (measurements: {" + name +
                                ": {sensor: ..., value: ...}})");
   }
-  // The sources hal does not make: dds through `external`, sim by the loop (the world).
-  std::vector<std::unique_ptr<hal::MeasurementSource>> made;
   for (size_t i = 0; i < c.sensors.size(); ++i) {
     const auto& sc = c.sensors[i];
     const std::string field = "sensors[" + std::to_string(i) + "]";
@@ -127,14 +127,35 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
         fail(field, "sensor '" + sc.name +
                         "' (kind dds) needs the DDS measurement input, which this build of " +
                         "tasc does not have (tasc-static has no DDS)");
-      try {
-        made.push_back(external(sc));
-      } catch (const std::invalid_argument& e) {
-        fail(field, e.what());
-      }
+      b.external_sensors.push_back(i);
     }
   }
   b.bindings = c.measurement_bindings();
+  return b;
+}
+
+BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
+  HardwarePlan p = plan_hardware(s, l);
+  BoundHardware b;
+  b.drive_of_actuator = p.drive_of_actuator;
+  b.built_in = p.built_in;
+  if (p.built_in) {
+    b.hw = simulated_hardware(l);
+    return b;
+  }
+  const hal::HalConfig& c = p.config;
+  b.config = s.hal_config.empty() ? c.source : s.hal_config;
+  b.world_sensors = p.world_sensors;
+  b.bindings = p.bindings;
+  // The sources hal does not make: dds through `external` (sim: the loop's world).
+  std::vector<std::unique_ptr<hal::MeasurementSource>> made;
+  for (const std::size_t i : p.external_sensors) {
+    try {
+      made.push_back(s.sensor_sources(c.sensors[i]));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(c.error_prefix("sensors[" + std::to_string(i) + "]") + e.what());
+    }
+  }
   b.hw = hal::make_hardware(c);
   for (auto& src : made) {
     std::string error;

@@ -143,7 +143,7 @@ class ClosedLoop {
   using OpenHardware = typename Core::OpenHardware;
 
   explicit ClosedLoop(const RunSettings& s, OpenHardware open = nullptr) : s_(s), open_(open) {
-    if (!s.hal_config.empty() && !open)
+    if ((!s.hal_config.empty() || s.hal) && !open)
       throw std::invalid_argument("run: this build of the loop has no hal configuration support (--hal)");
     if (!(s.rate > 0) || !(s.seconds > 0) || !(s.log_rate > 0))
       throw std::invalid_argument("run: rate, seconds and log rate must be > 0");

@@ -44,10 +44,21 @@ struct BoundHardware {
   std::string config;  // the file
 };
 
+/// What open_hardware() checks before it opens anything: the configuration and how the task
+/// binds to it (`tasc config check` stops here: no bus is opened, no DDS reader created).
+struct HardwarePlan {
+  bool built_in = false;  // no configuration: the built-in sim backend, every measurement from the world
+  hal::HalConfig config;  // the configuration (not built_in)
+  std::vector<int> drive_of_actuator;
+  std::vector<std::string> world_sensors;
+  std::vector<hal::MeasurementBinding> bindings;
+  std::vector<std::size_t> external_sensors;  // config.sensors made by settings.sensor_sources (kind dds)
+};
+
 /// The built-in simulated robot of the layout (the default of `tasc run`).
 std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& layout);
 
-/// settings.hal_config empty: simulated_hardware(layout), built_in. Otherwise the backend
+/// settings.hal_config empty and no settings.hal: simulated_hardware(layout), built_in. Otherwise the backend
 /// the file names, with its CANopen sensor nodes and (through `external`) its DDS inputs
 /// added (settings.sensor_sources); throws std::invalid_argument "file:line:1: error: field 'f': ..." when
 /// the file is wrong or does not fit the task (a drive for a coordinate the task does not have, a task joint
@@ -56,5 +67,8 @@ std::unique_ptr<hal::RobotHardware> simulated_hardware(const RobotLayout& layout
 /// real-time pacing, a dds sensor without settings.sensor_sources), and the bus's error when it cannot be
 /// opened.
 BoundHardware open_hardware(const RunSettings& settings, const RobotLayout& layout);
+/// open_hardware()'s checks, throwing the same errors, without opening the bus or making a
+/// source: settings.hal (parsed already) or else the file settings.hal_config.
+HardwarePlan plan_hardware(const RunSettings& settings, const RobotLayout& layout);
 
 }  // namespace tasc::loop

@@ -54,6 +54,9 @@ struct RunSettings {
   std::vector<Blackout> blackouts;      // sensors that cannot see for a while
   std::vector<sim::SensorTiming> sensor_timing;  // sensors with a frame rate and a latency (default: none)
   std::string hal_config;  // hal configuration file (YAML); empty: the built-in sim backend
+  /// The hal configuration parsed already (a cell file's inline `hal:` section), used instead
+  /// of reading hal_config (which then names the cell file); nullptr: none.
+  std::shared_ptr<const hal::HalConfig> hal;
 
   // ----- pacing -------------------------------------------------------------------------------
   bool realtime = false;  // true: paced in real time by the periodic runner (see above)
@@ -104,6 +107,16 @@ inline constexpr SettingRange gain{0, 1e4, false, "1/s"};                 // gai
 inline constexpr SettingRange watchdog{0, 10, false, "s"};                // watchdog_deadline (0: off)
 inline constexpr SettingRange blackout{0, 1e6, false, "s"};               // Blackout::from, to
 inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
+// SensorTiming::rate (and <= rate: a sensor faster than the loop is read once a cycle) and
+// ::latency (a reading older than the kernel's max_measurement_age, 0.2 s, is not used; the
+// world keeps the frames in flight, latency x rate of them).
+inline constexpr SettingRange sensor_rate{0, 1e5, true, "Hz"};
+inline constexpr SettingRange sensor_latency{0, 1, false, "s"};
+inline constexpr SettingRange stop_ramp{0, 10, false, "s"};  // StopSettings::ramp_seconds (0: zero at once)
+// The DDS face's (bindings/dds; `tasc run --dds-...` and a cell file's `dds:`).
+inline constexpr SettingRange dds_reference_span{0, 1e6, true, "output tolerances"};
+inline constexpr SettingRange dds_diagnostics_period{0.001, 3600, false, "s"};
+inline constexpr int max_dds_domain = 232;
 // Teach values: within the feature coordinate's range (TaskInfo; default +-1e3 m or rad).
 inline constexpr double max_cycles = 1e9;    // seconds * rate
 inline constexpr double max_rows = 250'000;  // seconds * log_rate: rows of the time series in memory
