@@ -2,3 +2,4 @@
 # (tests/hal/test_closed_loop_hardware: the loop on hal configurations; tests/realtime: paced.)
 tasc_test(test_closed_loop tasc::loop)
 tasc_test(test_loop_sensor_timing tasc::loop)
+tasc_test(test_cell_config tasc::loop)

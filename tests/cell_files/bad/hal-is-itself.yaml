@@ -1,0 +1,2 @@
+task: rosta
+hal: hal-is-itself.yaml

@@ -1,0 +1,2 @@
+task: rosta
+rate: .inf

@@ -1,0 +1,3 @@
+task: rosta
+realtime:
+  priorty: 80
