@@ -137,3 +137,62 @@ tasc_cli_test(set_timeout_nan nonzero MATCH "^--timeout: must be a finite number
   COMMAND ${tasc} set --timeout nan --gain a.force_z=1)
 tasc_cli_test(set_value_shape nonzero MATCH "^--gain: expected a number, got '1=2' in 'a\\.force_z=1=2'$"
   COMMAND ${tasc} set --timeout 1 --gain a.force_z=1=2)
+
+# ----- cell files: tasc config check, tasc run --config (docs/cell-config.md) --------------------
+set(cells ${PROJECT_SOURCE_DIR}/config/cells)
+set(cell_files ${PROJECT_SOURCE_DIR}/tests/cell_files)
+tasc_cli_test(config_check_sim_cell zero
+  MATCH "^${cells}/sim-cell\\.yaml: ok \\(task rosta, 1000 Hz, hal sim, 11 measurements bound\\)$"
+  COMMAND ${tasc} config check ${cells}/sim-cell.yaml)
+tasc_cli_test(config_check_can_cell zero
+  MATCH "can-cell\\.yaml: ok \\(task rosta, 500 Hz, hal socketcan \\(.*/config/hal/rosta-sensors\\.yaml\\), 8 measurements bound\\)$"
+  "not checked: the bus \\(vcan0\\) is not opened" "not checked: sensor 'camera' \\(kind dds"
+  COMMAND ${tasc} config check ${cells}/can-cell.yaml)
+tasc_cli_test(config_check_json zero
+  MATCH "^\\{\"file\": \".*inline-hal\\.yaml\", \"ok\": true, \"task\": \"rosta\", \"rate\": 500\\.0, \"backend\": \"sim\", \"hal\": \"inline\", \"drives\": 8, \"measurements_bound\": 8, \"not_checked\": \\[\\]\\}$"
+  COMMAND ${tasc} config check --json ${cell_files}/good/inline-hal.yaml)
+tasc_cli_test(config_check_json_error nonzero
+  MATCH "^\\{\"file\": .*\"ok\": false, \"error\": \".*rate-inf\\.yaml:2:7: error: field 'rate': not a finite number \\(value '\\.inf'\\)\"\\}$"
+  COMMAND ${tasc} config check --json ${cell_files}/bad/rate-inf.yaml)
+# A bad cell is exit status 2 (as every bad input of tasc), with the file:line:column of the field.
+function(bad_cell name regex)
+  add_test(NAME cli.config_check_bad_${name} COMMAND bash -c
+    "out=$(\"$0\" config check \"$1\" 2>&1); rc=$?; printf '%s\\n[exit status %s]\\n' \"$out\" $rc; [ $rc -eq 2 ] && printf '%s\\n' \"$out\" | grep -Eq -- \"$2\""
+    ${tasc} ${cell_files}/bad/${name}.yaml "${regex}")
+endfunction()
+bad_cell(unknown-key "unknown-key\\.yaml:3:3: error: field 'realtime\\.priorty': unknown field \\(known: paced, priority, cpu, mlock, watchdog, overrun, require, ring_capacity\\)")
+bad_cell(rate-inf "rate-inf\\.yaml:2:7: error: field 'rate': not a finite number \\(value '\\.inf'\\)$")
+bad_cell(gain-unknown-output "gain-unknown-output\\.yaml:4:3: error: field 'gains\\.a\\.forse_z': task 'rosta' has no output named 'a\\.forse_z'")
+bad_cell(hal-is-itself "hal-is-itself\\.yaml:2:6: error: field 'hal': is the cell file itself")
+bad_cell(hal-is-a-directory "hal-is-a-directory\\.yaml:2:6: error: field 'hal': .*: error: cannot read the hardware configuration file: it is a directory")
+bad_cell(inline-hal-unknown-key "inline-hal-unknown-key\\.yaml:5:54: error: field 'hal\\.drives\\[0\\]\\.speed': unknown field")
+bad_cell(socketcan-rate "rosta-sensors\\.yaml:8:1: error: field 'canopen\\.sync_period_ms': 2 ms \\(500 Hz\\) is the control period, but the run's rate is 1000 Hz")
+tasc_cli_test(config_check_missing nonzero
+  MATCH "^/nonexistent/cell\\.yaml: error: cannot read the cell configuration file: No such file or directory$"
+  COMMAND ${tasc} config check /nonexistent/cell.yaml)
+tasc_cli_test(config_check_dev_zero nonzero
+  MATCH "^/dev/zero: error: cannot read the cell configuration file: not a regular file"
+  COMMAND ${tasc} config check /dev/zero)
+
+# The shipped simulated cell runs (2 s of it: it need not converge); the file's rate and log
+# rate, the command line's seconds, fast and output folder.
+set(cell_out ${CMAKE_CURRENT_BINARY_DIR}/cell_out)
+tasc_cli_test(run_config_sim_cell 0or1
+  MATCH "^tasc run: task rosta, 1000 Hz, 2\\.0 s simulated as fast as possible \\(--fast\\)"
+  "^time series: ${cell_out}/sim/run\\.csv \\(201 rows\\)$"
+  COMMAND ${tasc} run --fast --config ${cells}/sim-cell.yaml --seconds 2 --no-plots --out ${cell_out}/sim)
+# The options given override the file (rate 500, 0.5 s, log rate 50, inline hardware): --rate,
+# --log-rate; the file's other values stay (its 0.5 s, its hardware).
+tasc_cli_test(run_config_flags_override 0or1
+  MATCH "^tasc run: task rosta, 250 Hz, 0\\.5 s simulated as fast as possible"
+  "^hardware: .*/inline-hal\\.yaml$" "\\(14 rows\\)$"
+  COMMAND ${tasc} run --config ${cell_files}/good/inline-hal.yaml --rate 250 --log-rate 25 --no-plots
+          --out ${cell_out}/override)
+# --hal replaces the file's hardware; --seconds its time.
+tasc_cli_test(run_config_hal_override 0or1
+  MATCH "^tasc run: task rosta, 500 Hz, 0\\.2 s simulated" "^hardware: ${PROJECT_SOURCE_DIR}/hal/config/sim\\.yaml$"
+  "\\(11 rows\\)$"
+  COMMAND ${tasc} run --config ${cell_files}/good/inline-hal.yaml --hal ${PROJECT_SOURCE_DIR}/hal/config/sim.yaml
+          --seconds 0.2 --no-plots --out ${cell_out}/hal_override)
+tasc_cli_test(run_config_bad nonzero MATCH "^.*rate-inf\\.yaml:2:7: error: field 'rate': not a finite number"
+  COMMAND ${tasc} run --fast --config ${cell_files}/bad/rate-inf.yaml --no-plots --out ${cell_out}/bad)
