@@ -57,6 +57,9 @@ endforeach()
 # The task templates (robots, sensors) a consumer's task file may include, and the hal configs.
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/tasks/templates/" DESTINATION ${CMAKE_INSTALL_DATADIR}/tasc/templates)
 install(DIRECTORY "${PROJECT_SOURCE_DIR}/hal/config/" DESTINATION ${CMAKE_INSTALL_DATADIR}/tasc/hal)
+# The example cell files (docs/cell-config.md) next to them: share/tasc/cells/can-cell.yaml names
+# ../hal/rosta-sensors.yaml, in the source tree through the link config/hal -> ../hal/config.
+install(DIRECTORY "${PROJECT_SOURCE_DIR}/config/cells/" DESTINATION ${CMAKE_INSTALL_DATADIR}/tasc/cells)
 install(FILES "${PROJECT_SOURCE_DIR}/bindings/c/examples/embed_kernel.c" DESTINATION ${CMAKE_INSTALL_DOCDIR}/examples)
 
 # The Python package: the module and the same plotting.py `tasc run` uses.

@@ -31,6 +31,12 @@ tail -3 "$work/run.log"
 grep -q "plots: $work/run/fig4_outputs.png" "$work/run.log"
 [ -s "$work/run/fig4_outputs.png" ]
 
+step "the installed cell files"
+# can-cell.yaml names ../hal/rosta-sensors.yaml: the installed hardware file next to it.
+"$prefix/bin/tasc" config check "$prefix/share/tasc/cells/can-cell.yaml" | tee "$work/cell.log"
+grep -q "hal socketcan ($prefix/share/tasc/hal/rosta-sensors.yaml), 8 measurements bound" "$work/cell.log"
+"$prefix/bin/tasc" config check "$prefix/share/tasc/cells/sim-cell.yaml" | grep -q ": ok (task rosta, 1000 Hz, hal sim"
+
 step "the installed Python package"
 PYTHONPATH="$prefix/lib/python3/dist-packages" /usr/bin/python3 - "$prefix" <<'PY'
 import sys, tasc
