@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <stdexcept>
 #include <tuple>
 
@@ -230,8 +231,14 @@ void add_world_options(CLI::App& cmd, loop::RunSettings& s, WorldOptions& w) {
 }
 
 void apply_world_options(const WorldOptions& w, loop::RunSettings& s) {
-  for (const auto& t : w.teach) s.teach.insert(split_named(t));
-  for (const auto& u : w.uncertainty) s.uncertainty.insert(split_named(u));
+  // Over values of the same name already there (a cell file's); the first of a name given twice wins.
+  const auto set = [](std::map<std::string, double>& m, const std::vector<std::string>& items) {
+    std::map<std::string, double> given;
+    for (const auto& t : items) given.insert(split_named(t));
+    for (const auto& [k, v] : given) m[k] = v;
+  };
+  set(s.teach, w.teach);
+  set(s.uncertainty, w.uncertainty);
   for (const auto& b : w.blackouts) s.blackouts.push_back(split_interval(b));
   for (const auto& t : w.sensor_timing) s.sensor_timing.push_back(split_timing(t));
 }
