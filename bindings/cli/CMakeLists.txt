@@ -1,21 +1,15 @@
-add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp doctor_command.cpp)
+add_executable(tasc main.cpp options.cpp task_commands.cpp run_command.cpp dds_commands.cpp doctor_command.cpp
+                    journal.cpp)
 target_link_libraries(tasc PRIVATE tasc::kernel tasc::tasks tasc::loop tasc::dds tasc::json CLI11::CLI11)
-
-# version.hpp (`tasc --version`): the project version and the source's git commit, written at
-# every build by version.cmake ("unknown" without git).
-set(tasc_version_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
-add_custom_target(tasc_cli_version
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${tasc_version_dir}/version.hpp
-          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
-  BYPRODUCTS ${tasc_version_dir}/version.hpp
-  VERBATIM)
-add_dependencies(tasc tasc_cli_version)
-target_include_directories(tasc PRIVATE ${tasc_version_dir})
+# The run's log to the journal under systemd (journal.cpp): libsystemd's sd-journal.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(TASC_LIBSYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
+target_link_libraries(tasc PRIVATE PkgConfig::TASC_LIBSYSTEMD)
 find_program(TASC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT TASC_PYTHON_EXECUTABLE)
   set(TASC_PYTHON_EXECUTABLE /usr/bin/python3)
 endif()
-target_compile_definitions(tasc PRIVATE TASC_CLI_DDS=1
+target_compile_definitions(tasc PRIVATE TASC_CLI_DDS=1 TASC_CLI_JOURNAL=1
   TASC_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/bindings/python/tasc/plotting.py"
   TASC_PYTHON="${TASC_PYTHON_EXECUTABLE}")
 tasc_warnings(tasc)
@@ -26,14 +20,14 @@ tasc_warnings(tasc)
 if(TASC_HAL_STATIC_TOOLS)
   add_executable(tasc-static main.cpp options.cpp task_commands.cpp run_command.cpp doctor_command.cpp
     $<TARGET_OBJECTS:tasc_loop> $<TARGET_OBJECTS:tasc_hal_objects>)
-  add_dependencies(tasc-static tasc_cli_version)
+  add_dependencies(tasc-static tasc_version)
   target_include_directories(tasc-static PRIVATE
     $<TARGET_PROPERTY:tasc_loop,INTERFACE_INCLUDE_DIRECTORIES> ${PROJECT_SOURCE_DIR}/kernel/sim/include ${PROJECT_SOURCE_DIR}/kernel/json/include
-    ${PROJECT_SOURCE_DIR}/hal/include
-    ${tasc_version_dir})
+    ${PROJECT_SOURCE_DIR}/hal/include)
   target_link_libraries(tasc-static PRIVATE tasc::kernel tasc::tasks CLI11::CLI11 tasc::json ${TASC_YAML_CPP_STATIC})
   target_link_options(tasc-static PRIVATE -static)
-  # No DDS in the VM (Debian ships Cyclone DDS as a shared library only): no --dds, monitor, set.
-  target_compile_definitions(tasc-static PRIVATE TASC_CLI_DDS=0 TASC_PLOT_SCRIPT="" TASC_PYTHON="/usr/bin/python3")
+  # No DDS in the VM (Debian ships Cyclone DDS as a shared library only): no --dds, monitor, set;
+  # no journal (libsystemd is a shared library only): the log goes to stderr.
+  target_compile_definitions(tasc-static PRIVATE TASC_CLI_DDS=0 TASC_CLI_JOURNAL=0 TASC_PLOT_SCRIPT="" TASC_PYTHON="/usr/bin/python3")
   tasc_warnings(tasc-static)
 endif()

@@ -10,9 +10,14 @@
 #include "dds_commands.hpp"
 #endif
 #include "doctor_command.hpp"
+#if TASC_CLI_JOURNAL
+#include "journal.hpp"
+#endif
 #include "run_command.hpp"
 #include "task_commands.hpp"
-#include "version.hpp"  // generated at build time: TASC_VERSION_STRING, TASC_GIT_COMMIT
+
+#include <tasc/loop/log.hpp>
+#include <tasc/loop/version.hpp>
 
 namespace {
 
@@ -53,17 +58,48 @@ int unexpected(const CLI::App& app) {
   return static_cast<int>(CLI::ExitCodes::ExtrasError);
 }
 
+bool g_log_to_journal = false;
+
+/// --log-level on `cmd` (`tasc` itself, before the command, and `tasc run`): the loop's log
+/// level, set while the command line is parsed, before the command runs.
+void add_log_level_option(CLI::App& cmd) {
+  using tasc::loop::LogLevel;
+  cmd.add_option_function<std::string>(
+         "--log-level",
+         [](const std::string& text) {
+           LogLevel level = LogLevel::info;
+           tasc::loop::parse_log_level(text, level);  // checked below
+           tasc::loop::set_log_level(level);
+           tasc::loop::log(LogLevel::debug, "%s: log level %s, to %s", tasc::loop::version_text(),
+                           text.c_str(), g_log_to_journal ? "the journal" : "stderr");
+         },
+         "messages up to this level on stderr (under systemd: to the journal, with their priority): error, "
+         "warn, info (default), debug")
+      ->type_name("LEVEL")
+      ->check(CLI::Validator(
+          [](std::string& text) -> std::string {
+            LogLevel level;
+            if (tasc::loop::parse_log_level(text, level)) return "";
+            return "must be one of error, warn, info, debug, got '" + text + "'";
+          },
+          "error|warn|info|debug"));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"tasc - constraint-based robot task specification, real-time control kernel"};
   app.name("tasc");
-  app.set_version_flag("--version",
-                       std::string("tasc ") + TASC_VERSION_STRING + " (git " + TASC_GIT_COMMIT + ")",
+  app.set_version_flag("--version", tasc::loop::version_text(),
                        "print the version and the git commit it was built from");
   tasc::cli::add_task_commands(app);
   tasc::cli::add_run_command(app);
   tasc::cli::add_doctor_command(app);
+  add_log_level_option(app);
+  add_log_level_option(*app.get_subcommand("run"));
+#if TASC_CLI_JOURNAL
+  g_log_to_journal = tasc::cli::log_to_journal_under_systemd();
+#endif
 #if TASC_CLI_DDS
   tasc::cli::add_dds_commands(app);
 #endif
@@ -90,7 +126,7 @@ int main(int argc, char** argv) {
     std::cerr << "tasc: " << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
-    std::cerr << "tasc: error: " << e.what() << "\n";
+    tasc::loop::log(tasc::loop::LogLevel::error, "%s", e.what());  // "tasc: error: ..." (or the journal)
     return 1;
   }
   return 0;

@@ -14,8 +14,20 @@ RunResult run_simulation(const RunSettings& s) {
 
 }  // namespace tasc::loop
 " @ONLY)
-add_library(tasc_loop STATIC src/simulation.cpp src/hardware_setup.cpp "${CMAKE_CURRENT_BINARY_DIR}/simulation_registry.cpp")
+add_library(tasc_loop STATIC src/simulation.cpp src/hardware_setup.cpp src/log.cpp src/version.cpp
+                             "${CMAKE_CURRENT_BINARY_DIR}/simulation_registry.cpp")
 add_library(tasc::loop ALIAS tasc_loop)
+# tasc_version.hpp (version.cpp: `tasc --version`, the run summary, the DDS diagnostics): the
+# project version and the source's git commit, written at every build by version.cmake
+# ("unknown" without git); rewritten only when its text changes.
+set(tasc_version_dir ${CMAKE_CURRENT_BINARY_DIR}/generated)
+add_custom_target(tasc_version
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${tasc_version_dir}/tasc_version.hpp
+          -DVERSION=${PROJECT_VERSION} -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+  BYPRODUCTS ${tasc_version_dir}/tasc_version.hpp
+  VERBATIM)
+add_dependencies(tasc_loop tasc_version)
+set_source_files_properties(src/version.cpp PROPERTIES INCLUDE_DIRECTORIES ${tasc_version_dir})
 target_include_directories(tasc_loop PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tasc_loop PUBLIC tasc::kernel tasc::sim tasc::hal tasc::tasks)
 target_link_libraries(tasc_loop PRIVATE tasc::json)

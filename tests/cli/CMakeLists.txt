@@ -22,6 +22,12 @@ tasc_cli_test(missing_task_command nonzero MATCH "^tasc task: a command is requi
 string(REPLACE "." "\\." version_regex "${PROJECT_VERSION}")
 tasc_cli_test(version zero MATCH "^tasc ${version_regex} \\(git ([0-9a-f]{12}(-dirty)?|unknown)\\)$"
   COMMAND ${tasc} --version)
+# ...and the same text heads the run summary and is its JSON's "version".
+tasc_cli_test(run_summary_version zero MATCH "^tasc ${version_regex} \\(git ([0-9a-f]{12}(-dirty)?|unknown)\\)$"
+  COMMAND ${tasc} run --fast --no-plots --task tripod_laser --seconds 6 --rate 500 --out ${CMAKE_CURRENT_BINARY_DIR}/version_run_text)
+tasc_cli_test(run_summary_json_version zero
+  MATCH "^\\{\"version\": \"tasc ${version_regex} \\(git ([0-9a-f]{12}(-dirty)?|unknown)\\)\", \"task\": \"tripod_laser\""
+  COMMAND ${tasc} run --fast --no-plots --json --task tripod_laser --seconds 6 --rate 500 --out ${CMAKE_CURRENT_BINARY_DIR}/version_run)
 # The commit is the source tree's own HEAD (when it is a git checkout)...
 add_test(NAME cli.version_is_the_source_commit COMMAND bash -c
   "want=unknown; if top=$(git -C \"$1\" rev-parse --show-toplevel 2>/dev/null) && [ \"$(realpath \"$top\")\" = \"$(realpath \"$1\")\" ]; then want=$(git -C \"$1\" rev-parse --short=12 HEAD); fi; got=$(\"$0\" --version) || exit 1; echo \"$got (want $want)\"; case \"$got\" in *\"(git $want)\"|*\"(git $want-dirty)\") exit 0;; esac; exit 1"
@@ -29,7 +35,7 @@ add_test(NAME cli.version_is_the_source_commit COMMAND bash -c
 # ...and "unknown" for a source without git (a tarball), also one unpacked inside another repository.
 add_test(NAME cli.version_without_git COMMAND bash -c
   "rm -rf \"$1\" && mkdir -p \"$1/src\" && cmake -DSOURCE_DIR=\"$1/src\" -DOUTPUT=\"$1/version.hpp\" -DVERSION=9.8.7 -P \"$0\" && cat \"$1/version.hpp\" && grep -q '#define TASC_GIT_COMMIT \"unknown\"' \"$1/version.hpp\" && grep -q '#define TASC_VERSION_STRING \"9.8.7\"' \"$1/version.hpp\""
-  ${PROJECT_SOURCE_DIR}/bindings/cli/version.cmake ${CMAKE_CURRENT_BINARY_DIR}/version_without_git)
+  ${PROJECT_SOURCE_DIR}/kernel/loop/version.cmake ${CMAKE_CURRENT_BINARY_DIR}/version_without_git)
 
 # ----- tasc run: every numeric option ----------------------------------------------------------
 # name, expected message (regex), arguments
@@ -115,6 +121,15 @@ tasc_cli_test(task_observability_tolerance_used zero
   COMMAND ${tasc} task observability rosta --tolerance 0.5)
 tasc_cli_test(task_observability_default_tolerance zero MATCH "^rank 6 of 6: every direction is observable"
   COMMAND ${tasc} task observability rosta)
+
+# ----- the run's log: --log-level on stderr, and to the journal under systemd ---------------------
+add_test(NAME cli.log_levels COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/log_test.py ${tasc}
+                                     ${CMAKE_CURRENT_BINARY_DIR}/log_levels)
+# A fake journald in a private mount namespace (root); exit 77 = skipped, and it says so loudly.
+add_test(NAME cli.log_journal COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/log_test.py --journal ${tasc}
+                                      ${CMAKE_CURRENT_BINARY_DIR}/log_journal)
+set_tests_properties(cli.log_levels cli.log_journal PROPERTIES TIMEOUT 120)
+set_tests_properties(cli.log_journal PROPERTIES SKIP_RETURN_CODE 77)
 
 # ----- tasc doctor ---------------------------------------------------------------------------------
 add_test(NAME cli.doctor_verdicts_and_can_truth COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/doctor_test.py ${tasc})

@@ -154,6 +154,9 @@ def late_diagnostics():
           "diagnostics name the task, its 11 outputs and 9 robot coordinates")
     check(d["received_after_s"] < 2.0, "the late subscriber got the diagnostics %.3f s after it joined "
           "(the publisher sends every 60 s)" % d["received_after_s"])
+    version = tasc("--version").stdout.strip()
+    check(d["version"] == version and version.startswith("tasc "),
+          "the diagnostics carry the run's version %r (tasc --version: %r)" % (d["version"], version))
     check(d["commands_enabled"] is False, "commands are off by default")
     check(len(d["gains"]) == 11 and len(d["targets"]) == 11 and all(w == 1 for w in d["weights"]),
           "the latest settings are in the diagnostics")

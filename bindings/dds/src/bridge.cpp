@@ -1,5 +1,6 @@
 #include <tasc/dds/bridge.hpp>
 #include <tasc/dds/endpoint.hpp>
+#include <tasc/loop/version.hpp>
 #include <tasc/realtime/rt_setup.hpp>
 #include <tasc/task_kernel.hpp>
 
@@ -328,6 +329,7 @@ struct DdsBridge::Impl {
 
     tasc_msgs_msg_dds__Diagnostics_ d{};
     d.task = const_cast<char*>(layout.task.c_str());
+    d.version = const_cast<char*>(loop::version_text());
     d.cycle = last.timing.cycle;
     d.rate = layout.rate;
     d.mode = static_cast<std::uint8_t>(mode);

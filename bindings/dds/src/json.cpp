@@ -55,6 +55,7 @@ std::string state_json(const tasc_msgs_msg_dds__State_& s, std::int64_t take_ns)
 std::string diagnostics_json(const tasc_msgs_msg_dds__Diagnostics_& d, double seconds_after_start) {
   Json o;
   o["task"] = text(d.task);
+  o["version"] = text(d.version);
   o["cycle"] = d.cycle;
   o["rate"] = d.rate;
   o["mode"] = int(d.mode);

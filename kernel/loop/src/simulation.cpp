@@ -1,5 +1,6 @@
 #include <tasc/json.hpp>
 #include <tasc/loop/simulation.hpp>
+#include <tasc/loop/version.hpp>
 #include <tasc/task.hpp>
 
 #include <cmath>
@@ -266,6 +267,7 @@ std::string timing_text(const RunResult& r) {
 
 std::string summary_json(const RunResult& r) {
   Json o;
+  o["version"] = version_text();
   o["task"] = r.task;
   o["converged"] = r.converged;
   o["seconds"] = r.seconds;
@@ -304,6 +306,7 @@ std::string summary_json(const RunResult& r) {
 
 std::string summary_text(const RunResult& r) {
   std::ostringstream o;
+  o << version_text() << "\n";
   char line[256];
   std::snprintf(line, sizeof line, "%-14s %12s %12s %12s %10s %12s\n", "output", "reference", "final",
                 "error", "tolerance", "converged");

@@ -40,9 +40,16 @@ list(APPEND CMAKE_MODULE_PATH "${TASC_SOURCE_DIR}/cmake")
 set(TASC_WERROR ON)
 include(TascWarnings)
 
+# The loop's version header (version.cpp), as the main build writes it (a test binary: no
+# project version).
+set(tasc_version_dir "${CMAKE_CURRENT_BINARY_DIR}/generated")
+execute_process(COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${TASC_SOURCE_DIR} -DOUTPUT=${tasc_version_dir}/tasc_version.hpp
+                        -DVERSION=rtsan -P ${TASC_SOURCE_DIR}/kernel/loop/version.cmake COMMAND_ERROR_IS_FATAL ANY)
 add_executable(tasc-rtsan-closed-loop
   rtsan_closed_loop.cpp
   "${TASC_SOURCE_DIR}/kernel/loop/src/simulation.cpp"
+  "${TASC_SOURCE_DIR}/kernel/loop/src/log.cpp"
+  "${TASC_SOURCE_DIR}/kernel/loop/src/version.cpp"
   "${TASC_SOURCE_DIR}/hal/src/simulated_robot.cpp"
   "${TASC_SOURCE_DIR}/hal/src/wheel_odometry.cpp"
   "${TASC_SOURCE_DIR}/hal/src/hardware.cpp"
@@ -55,7 +62,8 @@ target_include_directories(tasc-rtsan-closed-loop PRIVATE
   "${TASC_SOURCE_DIR}/kernel/sim/include"
   "${TASC_SOURCE_DIR}/kernel/json/include"
   "${TASC_SOURCE_DIR}/kernel/loop/include"
-  "${TASC_GENERATED_DIR}")
+  "${TASC_GENERATED_DIR}"
+  "${tasc_version_dir}")
 target_compile_definitions(tasc-rtsan-closed-loop PRIVATE TASC_RTSAN)
 target_compile_options(tasc-rtsan-closed-loop PRIVATE -fno-omit-frame-pointer)
 target_link_libraries(tasc-rtsan-closed-loop PRIVATE Eigen3::Eigen Threads::Threads

@@ -20,6 +20,7 @@
 #include <tasc/loop/commands.hpp>
 #include <tasc/loop/core.hpp>
 #include <tasc/loop/kernel_defaults.hpp>
+#include <tasc/loop/log.hpp>
 #include <tasc/loop/logger.hpp>
 #include <tasc/loop/phases.hpp>
 #include <tasc/loop/progress.hpp>
@@ -187,6 +188,7 @@ class ClosedLoop {
     rs.ring_capacity = s_.ring_capacity;
     rs.io_deadline_ns = static_cast<std::int64_t>(std::llround(s_.watchdog_deadline * 1e9));
     rs.rt = s_.rt;
+    rs.rt.warn = false;  // said below, through the run's log
     std::unique_ptr<Cycle> app;
     std::unique_ptr<realtime::PeriodicRunner<Cycle, Hooks>> runner;
     // The real-time set-up (memory lock, prefault, threads), the telemetry's start, before the
@@ -198,6 +200,9 @@ class ClosedLoop {
       runner = std::make_unique<realtime::PeriodicRunner<Cycle, Hooks>>(*app, rs);
       if (s_.telemetry) s_.telemetry->begin(world.loop_layout());
       runner->prepare();
+      if (const std::string denied = runner->grant().denied(); s_.rt.warn && s_.rt.enabled && !denied.empty())
+        log(LogLevel::warn, "running without part of the real-time set-up: %s%s", denied.c_str(),
+            runner->grant().is_root ? "" : " (not root)");
     });
 
     // The non-real-time consumer: time-series rows from the ring, decimated by period.

@@ -1,9 +1,11 @@
 // The loop's one job here: progress output. A line on stderr every progress_interval of
 // simulated time (outputs within tolerance, the worst one, overruns, faults), rewritten in
-// place on a terminal. Not real-time: the fast loop or the logging thread.
+// place on a terminal; at log level info and above (--log-level warn or error: none). Not
+// real-time: the fast loop or the logging thread.
 #pragma once
 
 #include <tasc/loop/core.hpp>
+#include <tasc/loop/log.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -14,12 +16,12 @@ namespace tasc::loop {
 /// progress_interval of simulated time, rewritten in place on a terminal.
 template <class Task>
 bool LoopCore<Task>::progress_due(double t) const {
-  return s.progress_interval > 0 && t + 1e-9 >= next_progress;
+  return s.progress_interval > 0 && t + 1e-9 >= next_progress && log_enabled(LogLevel::info);
 }
 
 template <class Task>
 void LoopCore<Task>::progress(const Values& v, long long overruns, bool last) {
-  if (!(s.progress_interval > 0)) return;
+  if (!(s.progress_interval > 0) || !log_enabled(LogLevel::info)) return;
   const double t = v[0];
   if (last && t == printed_t) {  // the last line is out already: end it on a terminal
     if (progress_tty) std::fputc('\n', stderr);
