@@ -104,5 +104,7 @@ add_subdirectory(dds)
 add_subdirectory(c)
 add_subdirectory(python)
 add_subdirectory(install)
+# The Debian package (cpack -G DEB), unpacked into a scratch root and run from there; its systemd unit.
+add_subdirectory(package)
 # Hardware-in-the-loop tests in a QEMU VM with vcan (label hil; tests/hil/README.md).
 add_subdirectory(hil)
