@@ -125,6 +125,7 @@ void apply_cell(const loop::CellConfig& c, RunOptions& o) {
   o.overrun = c.settings.overrun == realtime::OverrunPolicy::immediate ? "immediate" : "skip";
   o.cpu = c.settings.rt.cpu;
   o.no_mlock = !c.settings.rt.lock_memory;
+  if (c.logging.level) loop::set_log_level(*c.logging.level);
   if (c.logging.out) o.out = *c.logging.out;
   if (c.logging.plots) o.plots = *c.logging.plots;
   if (c.logging.json) o.json = *c.logging.json;
@@ -150,6 +151,10 @@ void apply_config(CLI::App& cmd, const RunOptions& defaults, RunOptions& o) {
   o.config = path;
   for (CLI::Option* opt : cmd.get_options())
     if (opt->count() > 0) opt->run_callback();
+  if (CLI::App* top = cmd.get_parent())  // `tasc --log-level LEVEL run ...`
+    for (CLI::Option* opt : top->get_options())
+      if (opt->count() > 0 && opt->check_lname("log-level") && cmd.count("--log-level") == 0)
+        opt->run_callback();
   if (cmd.count("--hal") > 0) o.settings.hal.reset();
   if (cmd.count("--blackout") > 0) o.settings.blackouts.clear();
   if (cmd.count("--sensor-timing") > 0) o.settings.sensor_timing.clear();

@@ -231,8 +231,11 @@ foreach(sig TERM INT)
   add_test(NAME cli.run_stop_on_sig${sig} COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop_on_signal.sh
     ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/stop_${sig} ${sig})
 endforeach()
+# Two different signals: two of the same kind sent back to back may be merged by the kernel
+# into one (a standard signal is pending at most once), which would make the test depend on
+# when the handler runs.
 add_test(NAME cli.run_stop_on_two_signals COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/stop_on_signal.sh
-  ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/stop_two TERM TERM)
+  ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/stop_two TERM INT)
 set_tests_properties(cli.run_stop_on_sigTERM cli.run_stop_on_sigINT cli.run_stop_on_two_signals
   PROPERTIES TIMEOUT 120 RESOURCE_LOCK realtime_timing)
 # --stop-ramp is checked as every number; --require-rt needs the real-time loop.
@@ -267,6 +270,7 @@ function(bad_cell name regex)
     ${tasc} ${cell_files}/bad/${name}.yaml "${regex}")
 endfunction()
 bad_cell(unknown-key "unknown-key\\.yaml:3:3: error: field 'realtime\\.priorty': unknown field \\(known: paced, priority, cpu, mlock, watchdog, overrun, require, ring_capacity\\)")
+bad_cell(log-level-unknown "log-level-unknown\\.yaml:2:18: error: field 'logging\\.level'")
 bad_cell(rate-inf "rate-inf\\.yaml:2:7: error: field 'rate': not a finite number \\(value '\\.inf'\\)$")
 bad_cell(gain-unknown-output "gain-unknown-output\\.yaml:4:3: error: field 'gains\\.a\\.forse_z': task 'rosta' has no output named 'a\\.forse_z'")
 bad_cell(hal-is-itself "hal-is-itself\\.yaml:2:6: error: field 'hal': is the cell file itself")
@@ -302,3 +306,9 @@ tasc_cli_test(run_config_hal_override 0or1
           --seconds 0.2 --no-plots --out ${cell_out}/hal_override)
 tasc_cli_test(run_config_bad nonzero MATCH "^.*rate-inf\\.yaml:2:7: error: field 'rate': not a finite number"
   COMMAND ${tasc} run --fast --config ${cell_files}/bad/rate-inf.yaml --no-plots --out ${cell_out}/bad)
+
+# logging.level of a cell file: error hides the run's info (its progress lines on stderr); the
+# command line's --log-level overrides the file.
+add_test(NAME cli.run_config_log_level COMMAND bash -c
+  "cd \"$2\" && err=$(\"$0\" run --config \"$1\" 2>&1 >/dev/null); printf '%s\\n' \"$err\"; [ -z \"$err\" ] || exit 1; err=$(\"$0\" run --config \"$1\" --log-level info 2>&1 >/dev/null); printf '%s\\n' \"$err\"; printf '%s\\n' \"$err\" | grep -q '^progress'"
+  ${tasc} ${PROJECT_SOURCE_DIR}/tests/cell_files/good/log-level-error.yaml ${CMAKE_CURRENT_BINARY_DIR})

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # stop_on_signal.sh TASC OUT SIGNAL [SIGNAL]: `tasc run` in real time on the built-in sim
-# backend gets SIGNAL (one, or two back to back) once it has printed its progress line at
+# backend gets SIGNAL (one, or two different ones back to back: the same one twice may be
+# merged into one by the kernel) once it has printed its progress line at
 # t = 0.2 s (the script waits for the line, not for a time). Then: exit status 4 (stopped by
 # request, the stop sequence completed), the summary printed with the stop's note naming the signal,
 # run.csv complete (as many rows as the summary says, the last row's t at the stop: within

@@ -78,8 +78,10 @@ TEST(CellConfig, TheShippedCanCell) {
   EXPECT_EQ(r.measurements_bound, 8);
   ASSERT_EQ(r.not_checked.size(), 2u);  // the bus, the camera's DDS input
   EXPECT_NE(r.not_checked[0].find("vcan0"), std::string::npos);
-  // Without pacing a bus cannot run: the run's own check, at the hardware file's field.
+  // Without pacing a bus cannot run: the run's own check, at the hardware file's field (without
+  // require_rt, which needs the real-time loop itself).
   s.realtime = false;
+  s.require_rt = false;
   try {
     (void)check_cell(s, &c);
     ADD_FAILURE() << "no error";
@@ -266,8 +268,8 @@ TEST(CellConfig, EveryKeysWorstValues) {
        "(value '-1')"},
       {"start: {confirm: 1}\n",
        "cell.yaml:1:18: error: field 'start.confirm': expected true or false (value '1')"},
-      {"stop: {ramp_s: 11}\n",
-       "cell.yaml:1:16: error: field 'stop.ramp_s': out of range [0, 10] s (value '11')"},
+      {"stop: {ramp_s: 61}\n",
+       "cell.yaml:1:16: error: field 'stop.ramp_s': out of range [0, 60] s (value '61')"},
       {"stop: {quick: true}\n",
        "cell.yaml:1:8: error: field 'stop.quick': unknown field (known: ramp_s, "
        "quick_stop) (value 'quick')"},

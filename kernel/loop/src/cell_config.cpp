@@ -1,5 +1,6 @@
 #include <tasc/hal/yaml_reader.hpp>
 #include <tasc/loop/cell_config.hpp>
+#include <tasc/loop/log.hpp>
 #include <tasc/task.hpp>  // kDefaultCoordinateSpan
 
 #include <cmath>
@@ -109,7 +110,13 @@ class CellParser : public hal::yaml::Reader {
     if (const auto v = root["estimate"]) s.estimate = names(v, "estimate");
     if (const auto v = root["dds"]) dds(v);
     if (const auto v = root["logging"]) {
-      require_map(v, "logging", {"out", "plots", "json", "progress"});
+      require_map(v, "logging", {"level", "out", "plots", "json", "progress"});
+      if (const auto x = v["level"])
+        c_.logging.level = choice<LogLevel>(x, "logging.level",
+                                            {{"error", LogLevel::error},
+                                             {"warn", LogLevel::warn},
+                                             {"info", LogLevel::info},
+                                             {"debug", LogLevel::debug}});
       if (const auto x = v["out"]) c_.logging.out = text(x, "logging.out");
       if (const auto x = v["plots"]) c_.logging.plots = boolean(x, "logging.plots");
       if (const auto x = v["json"]) c_.logging.json = boolean(x, "logging.json");
@@ -276,7 +283,9 @@ CellConfig parse_cell_config(std::string_view text, const std::string& source, c
   p.parse(p.load(text));
   // The checks across settings (those with a line are made above): any other is the file's.
   try {
-    validate(c.settings);
+    RunSettings as_run = c.settings;  // as `tasc run` runs it: paced in real time unless realtime.paced is false
+    as_run.realtime = c.paced.value_or(true);
+    validate(as_run);
   } catch (const std::invalid_argument& e) {
     throw hal::ConfigError(source + ":1:1: error: " + e.what());
   }

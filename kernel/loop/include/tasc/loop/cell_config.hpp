@@ -10,6 +10,7 @@
 #pragma once
 
 #include <tasc/hal/hal_config.hpp>
+#include <tasc/loop/log.hpp>
 #include <tasc/loop/settings.hpp>
 
 #include <cstddef>
@@ -31,8 +32,9 @@ struct CellDds {
   std::optional<double> diagnostics_period, reference_span, gain_max;
 };
 
-/// Outputs of the run (the CLI's --out, --no-plots, --json, --progress).
+/// Outputs of the run (the CLI's --log-level, --out, --no-plots, --json, --progress).
 struct CellLogging {
+  std::optional<LogLevel> level;
   std::optional<std::string> out;
   std::optional<bool> plots, json;
 };

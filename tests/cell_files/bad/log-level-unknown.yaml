@@ -1,0 +1,2 @@
+task: rosta
+logging: {level: loud}
