@@ -16,10 +16,10 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <map>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <string>
 

@@ -283,7 +283,8 @@ CellConfig parse_cell_config(std::string_view text, const std::string& source, c
   p.parse(p.load(text));
   // The checks across settings (those with a line are made above): any other is the file's.
   try {
-    RunSettings as_run = c.settings;  // as `tasc run` runs it: paced in real time unless realtime.paced is false
+    RunSettings as_run =
+        c.settings;  // as `tasc run` runs it: paced in real time unless realtime.paced is false
     as_run.realtime = c.paced.value_or(true);
     validate(as_run);
   } catch (const std::invalid_argument& e) {

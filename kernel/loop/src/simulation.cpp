@@ -416,7 +416,8 @@ std::string summary_json(const RunResult& r) {
   o["hardware"] = Json{{"backend", h.backend},
                        {"config", h.config},
                        {"start_move_seconds", h.start_move_seconds},
-                       {"loop_start_monotonic_s", h.loop_start_ns > 0 ? Json(1e-9 * static_cast<double>(h.loop_start_ns)) : Json()},
+                       {"loop_start_monotonic_s",
+                        h.loop_start_ns > 0 ? Json(1e-9 * static_cast<double>(h.loop_start_ns)) : Json()},
                        {"drive_positions", h.drive_positions},
                        {"fault", h.fault.empty() ? Json() : Json(h.fault)},
                        {"stop_sequence_ok", h.stop_sequence_ok}};
