@@ -27,8 +27,11 @@ cat "$out/stdout.txt" "$out/stderr.txt"
 echo "[exit status $rc]"
 fail=0
 [ $rc -eq 4 ] || { echo "FAIL: exit status $rc, expected 4 (stopped by request, stop sequence completed)"; fail=1; }
-note=$(grep -E "^  stopped by signal \(SIG${signals[0]}\) at t = [0-9.]+ s: " "$out/stdout.txt")
-[ -n "$note" ] || { echo "FAIL: no note 'stopped by signal (SIG${signals[0]})'"; exit 1; }
+# Two different pending signals are delivered lowest number first (SIGINT before SIGTERM): the
+# note names the one the handler saw first, any of those sent.
+names=$(IFS='|'; echo "${signals[*]}")
+note=$(grep -E "^  stopped by signal \(SIG($names)\) at t = [0-9.]+ s: " "$out/stdout.txt")
+[ -n "$note" ] || { echo "FAIL: no note 'stopped by signal (SIG$names)'"; exit 1; }
 echo "note: $note"
 if [ ${#signals[@]} -eq 1 ]; then
   echo "$note" | grep -qE ': ramp to zero in 0\.50 s$' || { echo "FAIL: not the ramp"; fail=1; }
