@@ -108,6 +108,7 @@ struct RunOptions {
   WorldOptions world;
   bool yes = false;
   std::vector<std::string> gains;
+  std::vector<std::string> max_velocity, max_acceleration;  // per actuator, NAME=VALUE
   std::string config;  // --config: the cell file, applied before the options given
   /// start.confirm of a cell file (false: no question before the start move, `--yes`); the
   /// question itself is RunSettings::confirm_start_move's.
@@ -167,6 +168,13 @@ int run(RunOptions& o) {
   std::map<std::string, double> gains;
   for (const auto& g : o.gains) gains.insert(split_named(g));
   for (const auto& [k, v] : gains) o.settings.gains[k] = v;
+  for (const auto& [texts, velocity] :
+       {std::pair{&o.max_velocity, true}, std::pair{&o.max_acceleration, false}}) {
+    std::map<std::string, double> given;
+    for (const auto& t : *texts) given.insert(split_named(t));
+    for (const auto& [k, v] : given)
+      (velocity ? o.settings.limits.actuators[k].velocity : o.settings.limits.actuators[k].acceleration) = v;
+  }
   o.settings.realtime = !o.fast;
   o.settings.overrun =
       o.overrun == "immediate" ? realtime::OverrunPolicy::immediate : realtime::OverrunPolicy::skip;
@@ -266,6 +274,29 @@ void add_run_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--gain", o->gains, "K_p of an output, NAME=VALUE (default 2 1/s)")
       ->transform(named_number(lim::gain));
+  cmd->add_option("--max-joint-velocity", o->settings.limits.joint_velocity,
+                  "velocity limit of every joint, rad/s (the commands are scaled together to keep within it)")
+      ->transform(number(lim::max_velocity))
+      ->capture_default_str();
+  cmd->add_option("--max-joint-acceleration", o->settings.limits.joint_acceleration,
+                  "acceleration limit of every joint's command, rad/s^2")
+      ->transform(number(lim::max_acceleration))
+      ->capture_default_str();
+  cmd->add_option("--max-wheel-velocity", o->settings.limits.wheel_velocity,
+                  "velocity limit of the cart's wheels, rad/s")
+      ->transform(number(lim::max_velocity))
+      ->capture_default_str();
+  cmd->add_option("--max-wheel-acceleration", o->settings.limits.wheel_acceleration,
+                  "acceleration limit of the cart's wheels' commands, rad/s^2")
+      ->transform(number(lim::max_acceleration))
+      ->capture_default_str();
+  cmd->add_option("--max-velocity", o->max_velocity,
+                  "velocity limit of one actuator, NAME=VALUE rad/s (a joint by its coordinate, e.g. arm.q1; "
+                  "wheel.left, wheel.right)")
+      ->transform(named_number(lim::max_velocity));
+  cmd->add_option("--max-acceleration", o->max_acceleration,
+                  "acceleration limit of one actuator, NAME=VALUE rad/s^2")
+      ->transform(named_number(lim::max_acceleration));
   cmd->add_option("--out", o->out, "output folder (run.csv, fig4_outputs.png, fig5_cart.png)")
       ->capture_default_str();
   cmd->add_flag("--fast", o->fast,

@@ -18,6 +18,12 @@ realtime:
 gains: {}
 teach: {a.z: -0.005}
 estimate: [default]
+limits:                 # the kernel's command limits (docs/cell-config.md)
+  joint_velocity: 1.0   # rad/s; every command scaled together to keep within it
+  joint_acceleration: 10  # rad/s^2
+  wheel_velocity: 5.0   # rad/s of the cart's wheels
+  wheel_acceleration: 20
+  actuators: {}         # per actuator, e.g. {arm.q1: {velocity: 0.5}}
 dds:
   enabled: true         # the state out; the camera's features come in on the same network
   domain: 0

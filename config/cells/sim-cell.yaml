@@ -16,6 +16,12 @@ realtime:
 gains: {}               # K_p per output name, 1/s (default 2), e.g. {a.force_z: 3}
 teach: {a.z: -0.005}    # feature coordinates of the taught pose: the references
 estimate: [default]     # estimated chi_u: the first group
+limits:                 # the kernel's command limits (docs/cell-config.md)
+  joint_velocity: 1.0   # rad/s; every command scaled together to keep within it
+  joint_acceleration: 10  # rad/s^2
+  wheel_velocity: 5.0   # rad/s of the cart's wheels
+  wheel_acceleration: 20
+  actuators: {}         # per actuator, e.g. {arm.q1: {velocity: 0.5}}
 world:                  # the simulated world
   seed: 1
   disturbance: 0.005    # true chi_u = nominal + U(-d, d), m or rad

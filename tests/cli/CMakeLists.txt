@@ -62,6 +62,20 @@ add_test(NAME cli.run_bad_seed_empty COMMAND bash -c "exec bash \"$0\" nonzero \
 bad_run(gain_nan "^--gain: must be a finite number in \\[0, 10000\\] 1/s, got 'nan' in 'a\\.force_z=nan'$"
   --gain a.force_z=nan)
 bad_run(gain_no_value "^--gain: expected NAME=VALUE, got 'a\\.force_z'$" --gain a.force_z)
+# The command limits (docs/cell-config.md, limits:): by kind and per actuator.
+bad_run(max_joint_velocity_nan "^--max-joint-velocity: must be a finite number in \\(0, 100\\] rad/s, got 'nan'$"
+  --max-joint-velocity nan)
+bad_run(max_wheel_acceleration_zero
+  "^--max-wheel-acceleration: must be a finite number in \\(0, 100000\\] rad/s\\^2, got '0'$" --max-wheel-acceleration 0)
+bad_run(max_velocity_huge "^--max-velocity: must be a finite number in \\(0, 100\\] rad/s, got '1e300' in 'arm\\.q1=1e300'$"
+  --max-velocity arm.q1=1e300)
+bad_run(max_velocity_unknown_actuator
+  "^tasc: run: limits: task 'rosta' has no actuator named 'arm\\.q9' \\(known: arm\\.q1, .*, wheel\\.left, wheel\\.right\\)$"
+  --seconds 0.1 --max-velocity arm.q9=0.5)
+# A run within its limits: the largest command of arm.q1 in the time series is its limit.
+add_test(NAME cli.run_max_velocity_holds COMMAND bash -c
+  "\"$0\" run --fast --seconds 1 --log-rate 1000 --max-joint-velocity 0.2 --max-velocity arm.q1=0.01 --no-plots --out \"$1\" >/dev/null; rc=$?; [ $rc -le 1 ] || exit 1; /usr/bin/python3 -c \"import csv,sys; rows=list(csv.DictReader(open(sys.argv[1]))); m=max(abs(float(r['cmd.0'])) for r in rows); j=max(abs(float(r['cmd.%d' % k])) for r in rows for k in range(1,6)); print('max |cmd.0| =', m, ' max |cmd.1..5| =', j); sys.exit(0 if 0.0099 < m <= 0.01 * (1 + 1e-9) and j <= 0.2 * (1 + 1e-9) else 1)\" \"$1/run.csv\""
+  ${tasc} ${CMAKE_CURRENT_BINARY_DIR}/run_max_velocity)
 bad_run(teach_nan "^--teach: must be a finite number in \\[-1000, 1000\\] m or rad, got 'nan' in 'a\\.z=nan'$"
   --teach a.z=nan)
 bad_run(uncertainty_two_values "^--uncertainty: expected a number, got '1=2' in 'workpiece\\.x=1=2'$"

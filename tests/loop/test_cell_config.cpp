@@ -186,7 +186,7 @@ TEST(CellConfig, EveryKeysWorstValues) {
       {"rtae: 1\n",
        "cell.yaml:1:1: error: field 'rtae': unknown field (known: task, seconds, rate, log_rate, hal, "
        "realtime, "
-       "gains, teach, world, estimate, dds, logging, start, stop) (value 'rtae')"},
+       "gains, teach, world, estimate, dds, logging, start, stop, limits) (value 'rtae')"},
       {"rate: 100\nrate: 200\n", "cell.yaml:2:1: error: field 'rate': given twice (value 'rate')"},
       {"[a]: 1\n", "cell.yaml:1:1: error: a key is a list, expected a name"},
       {"realtime: [1]\n", "cell.yaml:1:11: error: field 'realtime': expected a mapping"},
@@ -270,11 +270,84 @@ TEST(CellConfig, EveryKeysWorstValues) {
        "cell.yaml:1:18: error: field 'start.confirm': expected true or false (value '1')"},
       {"stop: {ramp_s: 61}\n",
        "cell.yaml:1:16: error: field 'stop.ramp_s': out of range [0, 60] s (value '61')"},
+      {"limits: {joint_velocity: .nan}\n",
+       "cell.yaml:1:26: error: field 'limits.joint_velocity': not a finite number (value '.nan')"},
+      {"limits: {joint_velocity: 0}\n",
+       "cell.yaml:1:26: error: field 'limits.joint_velocity': out of range (0, 100] rad/s (value '0')"},
+      {"limits: {wheel_velocity: -5}\n",
+       "cell.yaml:1:26: error: field 'limits.wheel_velocity': out of range (0, 100] rad/s (value '-5')"},
+      {"limits: {joint_acceleration: 1e300}\n",
+       "cell.yaml:1:30: error: field 'limits.joint_acceleration': out of range (0, 100000] rad/s^2 (value "
+       "'1e300')"},
+      {"limits: {wheel_acceleration: .inf}\n",
+       "cell.yaml:1:30: error: field 'limits.wheel_acceleration': not a finite number (value '.inf')"},
+      {"limits: {joint_speed: 1}\n",
+       "cell.yaml:1:10: error: field 'limits.joint_speed': unknown field (known: joint_velocity, "
+       "joint_acceleration, wheel_velocity, wheel_acceleration, actuators) (value 'joint_speed')"},
+      {"limits: {actuators: [arm.q1]}\n",
+       "cell.yaml:1:21: error: field 'limits.actuators': expected a mapping ACTUATOR: {velocity, "
+       "acceleration}"},
+      {"limits: {actuators: {arm.q1: {velocity: 200}}}\n",
+       "cell.yaml:1:41: error: field 'limits.actuators.arm.q1.velocity': out of range (0, 100] rad/s (value "
+       "'200')"},
+      {"limits: {actuators: {arm.q1: {}}}\n",
+       "cell.yaml:1:30: error: field 'limits.actuators.arm.q1': names neither velocity nor acceleration"},
+      {"limits: {actuators: {arm.q1: {jerk: 1}}}\n",
+       "cell.yaml:1:31: error: field 'limits.actuators.arm.q1.jerk': unknown field (known: velocity, "
+       "acceleration) (value 'jerk')"},
+      {"limits: {actuators: {arm.q9: {velocity: 1}}}\n",
+       "cell.yaml:1:22: error: field 'limits.actuators.arm.q9': task 'rosta' has no actuator named 'arm.q9' "
+       "(known: arm.q1, arm.q2, arm.q3, arm.q4, arm.q5, arm.q6, wheel.left, wheel.right)"},
       {"stop: {quick: true}\n",
        "cell.yaml:1:8: error: field 'stop.quick': unknown field (known: ramp_s, "
        "quick_stop) (value 'quick')"},
   };
   for (const Case& c : cases) EXPECT_EQ(error_of(c.text), c.error) << c.text;
+}
+
+TEST(CellConfig, CommandLimits) {
+  const CellConfig c = parse_cell_config(
+      "limits:\n  joint_velocity: 0.8\n  joint_acceleration: 4\n  wheel_velocity: 3\n"
+      "  wheel_acceleration: 9\n  actuators:\n    arm.q2: {velocity: 0.25}\n"
+      "    wheel.left: {acceleration: 2}\n",
+      "cell.yaml");
+  const CommandLimits& l = c.settings.limits;
+  EXPECT_EQ(l.joint_velocity, 0.8);
+  EXPECT_EQ(l.joint_acceleration, 4);
+  EXPECT_EQ(l.wheel_velocity, 3);
+  EXPECT_EQ(l.wheel_acceleration, 9);
+  ASSERT_EQ(l.actuators.size(), 2u);
+  EXPECT_EQ(l.actuators.at("arm.q2").velocity, 0.25);
+  EXPECT_EQ(l.actuators.at("arm.q2").acceleration, 0);  // the kind's
+  EXPECT_EQ(l.actuators.at("wheel.left").acceleration, 2);
+  EXPECT_EQ(check_cell(c.settings, &c).task, "rosta");
+}
+
+// A drive's own max_velocity (hal) lowers its actuator's limit in the kernel: the kernel
+// scales every command to keep within it instead of the drive clamping one axis alone.
+TEST(CellConfig, ADrivesMaxVelocityLowersItsLimit) {
+  std::string text =
+      "task: rosta\nseconds: 0.5\nrate: 500\nlog_rate: 500\nrealtime: {paced: false}\n"
+      "limits: {joint_velocity: 0.5}\nhal:\n  backend: sim\n"
+      "  cart: {wheel_radius: 0.1, track: 0.5}\n  drives:\n";
+  for (int j = 1; j <= 6; ++j)
+    text += "    - {name: joint" + std::to_string(j) + ", coordinate: arm.q" + std::to_string(j) +
+            ", node_id: " + std::to_string(j) + (j == 3 ? ", max_velocity: 0.01" : "") + "}\n";
+  text +=
+      "    - {name: wheel_left, wheel: left, node_id: 7, max_velocity: 5}\n"
+      "    - {name: wheel_right, wheel: right, node_id: 8, max_velocity: 5}\n"
+      "  sensors: [{name: world, kind: sim}]\n  measurements:\n";
+  for (const char* m : {"a.force_z", "a.torque_x", "a.torque_y", "b.u", "b.v", "c.u", "c.v", "d.range"})
+    text += std::string("    ") + m + ": {sensor: world, value: " + m + "}\n";
+  const CellConfig c = parse_cell_config(text, "cell.yaml");
+  const RunResult r = run_simulation(c.settings);
+  double q3 = 0, others = 0;
+  for (int j = 0; j < 6; ++j)
+    for (double v : r.column("cmd." + std::to_string(j)))
+      (j == 2 ? q3 : others) = std::max(j == 2 ? q3 : others, std::abs(v));
+  EXPECT_LE(q3, 0.01 * (1 + 1e-12));
+  EXPECT_GT(q3, 0.0099);   // it binds
+  EXPECT_LE(others, 0.5);  // the run's limit for the others
 }
 
 TEST(CellConfig, TheFileOverTheBase) {

@@ -205,6 +205,15 @@ TEST(ClosedLoop, EveryNumericSettingIsValidated) {
   EXPECT_EQ(with([](RunSettings& s) { s.log_rate = 2000; }), "run: log_rate 2000 Hz is above rate 1000 Hz");
   EXPECT_EQ(with([](RunSettings& s) { s.ring_capacity = 1; }),
             "run: ring_capacity: must be in [2, 16777216] records, got 1");
+  EXPECT_EQ(with([&](RunSettings& s) { s.limits.joint_velocity = nan; }),
+            "run: limits.joint_velocity: must be a finite number in (0, 100] rad/s, got nan");
+  EXPECT_EQ(with([&](RunSettings& s) { s.limits.wheel_acceleration = 0; }),
+            "run: limits.wheel_acceleration: must be a finite number in (0, 100000] rad/s^2, got 0");
+  EXPECT_EQ(with([&](RunSettings& s) { s.limits.actuators["arm.q1"].velocity = -1; }),
+            "run: limits.actuators.arm.q1.velocity: must be a finite number in (0, 100] rad/s, got -1");
+  EXPECT_EQ(
+      with([&](RunSettings& s) { s.limits.actuators["arm.q1"].acceleration = inf; }),
+      "run: limits.actuators.arm.q1.acceleration: must be a finite number in (0, 100000] rad/s^2, got inf");
   // The products that size the run and the time series it keeps in memory.
   EXPECT_EQ(
       with([](RunSettings& s) { s.seconds = 3000; }),
@@ -221,6 +230,52 @@ TEST(ClosedLoop, EveryNumericSettingIsValidated) {
   s.seconds = 1e9;
   EXPECT_EQ(invalid(s, tasc::loop::SettingNames::options),
             "run: --seconds: must be a finite number in (0, 1e+06] s, got 1e+09");
+}
+
+// The command limits hold in every cycle: velocities (scaled together, so one actuator is at
+// its limit while they bind) and the change per cycle (acceleration x period); per actuator
+// over its kind's; an unknown actuator is named with the known ones.
+TEST(ClosedLoop, CommandLimitsHoldEveryCycle) {
+  RunSettings s;
+  s.seconds = 1.5;
+  s.rate = 500;
+  s.log_rate = 500;  // a row per cycle: consecutive rows are consecutive commands
+  s.limits.joint_velocity = 0.05;
+  s.limits.joint_acceleration = 0.5;
+  s.limits.wheel_velocity = 0.4;
+  s.limits.actuators["arm.q2"].velocity = 0.02;
+  s.limits.actuators["wheel.right"].acceleration = 0.3;
+  const RunResult r = run_simulation(s);
+  const double dt = 1.0 / s.rate;
+  double reached = 0;  // the largest |cmd| / limit
+  for (int j = 0; j < 8; ++j) {
+    const bool wheel = j >= 6;
+    const double v_max = j == 1 ? 0.02 : wheel ? 0.4 : 0.05;
+    const double a_max = j == 7 ? 0.3 : wheel ? 20.0 : 0.5;
+    const std::vector<double> cmd = r.column("cmd." + std::to_string(j));
+    ASSERT_EQ(cmd.size(), r.rows());
+    double previous = 0;
+    for (size_t k = 0; k < cmd.size(); ++k) {
+      ASSERT_LE(std::abs(cmd[k]), v_max * (1 + 1e-12)) << "cmd." << j << " row " << k;
+      ASSERT_LE(std::abs(cmd[k] - previous), a_max * dt * (1 + 1e-9) + 1e-15) << "cmd." << j << " row " << k;
+      previous = cmd[k];
+      reached = std::max(reached, std::abs(cmd[k]) / v_max);
+    }
+  }
+  EXPECT_GT(reached, 0.999);  // the limits bind in this run (else the test shows nothing)
+
+  RunSettings bad;
+  bad.seconds = 0.1;
+  bad.limits.actuators["arm.q7"].velocity = 1;
+  try {
+    (void)run_simulation(bad);
+    ADD_FAILURE() << "an unknown actuator was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(
+        std::string(e.what()),
+        "run: limits: task 'rosta' has no actuator named 'arm.q7' (known: arm.q1, arm.q2, arm.q3, arm.q4, "
+        "arm.q5, arm.q6, wheel.left, wheel.right)");
+  }
 }
 
 TEST(ClosedLoop, SensorTimingsAreValidatedByFieldOrByOption) {

@@ -77,6 +77,14 @@ def test_run_settings():
         tasc.run("rosta", seconds=1, sensor_timing=[("b", 30, -0.01)])
     with pytest.raises(ValueError, match="run: sensor timing names 'zz', which matches no measurement"):
         tasc.run("rosta", seconds=1, sensor_timing=[("zz", 30, 0.04)])
+    with pytest.raises(ValueError, match=r"run: limits.joint_velocity: must be a finite number in \(0, 100\] rad/s, got nan"):
+        tasc.run("rosta", seconds=1, limits={"joint_velocity": float("nan")})
+    with pytest.raises(ValueError, match="run: limits: unknown key 'joint_speed'"):
+        tasc.run("rosta", seconds=1, limits={"joint_speed": 1.0})
+    with pytest.raises(ValueError, match="task 'rosta' has no actuator named 'arm.q0'"):
+        tasc.run("rosta", seconds=1, actuator_limits={"arm.q0": {"velocity": 1.0}})
+    with pytest.raises(ValueError, match=r"run: limits.actuators.wheel.left.acceleration: must be a finite number"):
+        tasc.run("rosta", seconds=1, actuator_limits={"wheel.left": {"acceleration": 1e300}})
 
 
 def test_kernel_errors():

@@ -196,3 +196,13 @@ def test_plots_from_python(tmp_path):
     assert [os.path.basename(m) for m in made] == ["fig4_outputs.png", "fig5_cart.png"]
     for m in made:
         assert os.path.getsize(m) > 10000
+
+
+def test_run_command_limits():
+    """The command limits by kind and per actuator hold in every row (a row per cycle)."""
+    r = tasc.run("rosta", seconds=1, rate=500, log_rate=500, limits={"joint_velocity": 0.1},
+                 actuator_limits={"arm.q2": {"velocity": 0.03}})
+    q2 = np.abs(r["cmd.1"]).max()
+    others = max(np.abs(r["cmd.%d" % j]).max() for j in (0, 2, 3, 4, 5))
+    assert 0.0299 < q2 <= 0.03 * (1 + 1e-12)
+    assert others <= 0.1 * (1 + 1e-12)

@@ -491,8 +491,30 @@ py::dict run(const std::string& task, double seconds, double rate, double log_ra
              const std::map<std::string, double>& teach, const std::map<std::string, double>& gains,
              const std::map<std::string, double>& uncertainty, const std::vector<double>& start_offset,
              const std::vector<std::tuple<std::vector<std::string>, double, double>>& blackouts,
-             const std::vector<std::tuple<std::vector<std::string>, double, double>>& sensor_timing) {
+             const std::vector<std::tuple<std::vector<std::string>, double, double>>& sensor_timing,
+             const std::map<std::string, double>& limits,
+             const std::map<std::string, std::map<std::string, double>>& actuator_limits) {
   tasc::loop::RunSettings s;
+  // The command limits: by kind (the cell file's `limits:` keys), then per actuator.
+  for (const auto& [key, v] : limits) {
+    double* field = key == "joint_velocity"       ? &s.limits.joint_velocity
+                    : key == "joint_acceleration" ? &s.limits.joint_acceleration
+                    : key == "wheel_velocity"     ? &s.limits.wheel_velocity
+                    : key == "wheel_acceleration" ? &s.limits.wheel_acceleration
+                                                  : nullptr;
+    if (!field)
+      throw py::value_error(
+          "run: limits: unknown key '" + key +
+          "' (known: joint_velocity, joint_acceleration, wheel_velocity, wheel_acceleration)");
+    *field = v;
+  }
+  for (const auto& [name, l] : actuator_limits)
+    for (const auto& [key, v] : l) {
+      if (key != "velocity" && key != "acceleration")
+        throw py::value_error("run: actuator_limits " + name + ": unknown key '" + key +
+                              "' (known: velocity, acceleration)");
+      (key == "velocity" ? s.limits.actuators[name].velocity : s.limits.actuators[name].acceleration) = v;
+    }
   s.task = task;
   s.seconds = seconds;
   s.rate = rate;
@@ -625,7 +647,7 @@ PYBIND11_MODULE(_tasc, m) {
   m.def("_run", &run, py::arg("task"), py::arg("seconds"), py::arg("rate"), py::arg("log_rate"),
         py::arg("disturbance"), py::arg("seed"), py::arg("estimate"), py::arg("noise"), py::arg("teach"),
         py::arg("gains"), py::arg("uncertainty"), py::arg("start_offset"), py::arg("blackouts"),
-        py::arg("sensor_timing"));
+        py::arg("sensor_timing"), py::arg("limits"), py::arg("actuator_limits"));
 
   m.attr("FAULT_NON_FINITE_INPUT") = static_cast<int>(tasc::kFaultNonFiniteInput);
   m.attr("FAULT_IMPLAUSIBLE_MEASUREMENT") = static_cast<int>(tasc::kFaultImplausibleMeasurement);

@@ -75,7 +75,7 @@ class RunResult:
 
 def run(task="rosta", seconds=20.0, rate=1000.0, log_rate=100.0, disturbance=0.005, seed=1,
         estimate=("default",), noise=0.0, teach=None, gains=None, uncertainty=None,
-        start_offset=None, blackouts=(), sensor_timing=()):
+        start_offset=None, blackouts=(), sensor_timing=(), limits=None, actuator_limits=None):
     """Runs the simulated closed loop with the settings of `tasc run --fast`.
 
     estimate: chi_u groups or coordinates ("default": the task's first group, "none").
@@ -84,6 +84,9 @@ def run(task="rosta", seconds=20.0, rate=1000.0, log_rate=100.0, disturbance=0.0
     sensor_timing: (names, rate, latency) tuples (`--sensor-timing`): the measurements or
         prefixes, a list or a comma-separated string, read at `rate` Hz, each frame `latency`
         s after its capture, e.g. [("b,c", 30, 0.04)] for the camera's b.u b.v c.u c.v.
+    limits: the command limits by kind, a dict with any of joint_velocity, joint_acceleration,
+        wheel_velocity, wheel_acceleration (rad/s, rad/s^2; a cell file's `limits:`).
+    actuator_limits: per actuator, {"arm.q1": {"velocity": 0.5}, "wheel.left": {"acceleration": 5}}.
     """
     if isinstance(estimate, str):
         estimate = [estimate]
@@ -96,5 +99,7 @@ def run(task="rosta", seconds=20.0, rate=1000.0, log_rate=100.0, disturbance=0.0
         st.append((names.split(",") if isinstance(names, str) else list(names), float(frame_rate), float(latency)))
     raw = _run(task, float(seconds), float(rate), float(log_rate), float(disturbance), int(seed),
                list(estimate), float(noise), dict(teach or {}), dict(gains or {}), dict(uncertainty or {}),
-               [float(v) for v in (start_offset or [])], bl, st)
+               [float(v) for v in (start_offset or [])], bl, st,
+               {k: float(v) for k, v in (limits or {}).items()},
+               {n: {k: float(v) for k, v in a.items()} for n, a in (actuator_limits or {}).items()})
     return RunResult(raw)

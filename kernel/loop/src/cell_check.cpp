@@ -29,6 +29,11 @@ CellCheck check_task(const RunSettings& s, const CellConfig* cell) {
   each(s.gains, "gains", names::output);
   each(s.teach, "teach", names::feature);
   each(s.uncertainty, "world.uncertainty", names::uncertainty);
+  for (const auto& [name, a] : s.limits.actuators) try {
+      (void)actuator_index<Task>(name);
+    } catch (const std::invalid_argument& e) {
+      throw at("limits.actuators." + name, e.what());
+    }
   for (const auto& e : s.estimate) try {
       (void)names::uncertainty_subset(info, {e}, "estimate");
     } catch (const std::invalid_argument& x) {

@@ -82,7 +82,7 @@ class CellParser : public hal::yaml::Reader {
     }
     require_map(root, "",
                 {"task", "seconds", "rate", "log_rate", "hal", "realtime", "gains", "teach", "world",
-                 "estimate", "dds", "logging", "start", "stop"});
+                 "estimate", "dds", "logging", "start", "stop", "limits"});
     for (const auto& kv : root) mark(kv.first, kv.first.Scalar());
     if (const auto v = root["task"]) s.task = name(v, "task");
     if (const auto v = root["seconds"]) s.seconds = num(v, "seconds", limits::seconds);
@@ -103,6 +103,7 @@ class CellParser : public hal::yaml::Reader {
     if (const auto v = root["hal"]) hal(v);
     if (const auto v = root["realtime"]) realtime(v);
     if (const auto v = root["gains"]) s.gains = named_numbers(v, "gains", limits::gain);
+    if (const auto v = root["limits"]) command_limits(v);
     if (const auto v = root["teach"])
       s.teach =
           named_numbers(v, "teach", {-kDefaultCoordinateSpan, kDefaultCoordinateSpan, false, "m or rad"});
@@ -130,6 +131,38 @@ class CellParser : public hal::yaml::Reader {
       require_map(v, "stop", {"ramp_s", "quick_stop"});
       if (const auto x = v["ramp_s"]) s.stop.ramp_seconds = num(x, "stop.ramp_s", limits::stop_ramp);
       if (const auto x = v["quick_stop"]) s.stop.quick_stop = boolean(x, "stop.quick_stop");
+    }
+  }
+
+  void command_limits(const YAML::Node& v) {
+    CommandLimits& l = c_.settings.limits;
+    require_map(
+        v, "limits",
+        {"joint_velocity", "joint_acceleration", "wheel_velocity", "wheel_acceleration", "actuators"});
+    if (const auto x = v["joint_velocity"])
+      l.joint_velocity = num(x, "limits.joint_velocity", limits::max_velocity);
+    if (const auto x = v["joint_acceleration"])
+      l.joint_acceleration = num(x, "limits.joint_acceleration", limits::max_acceleration);
+    if (const auto x = v["wheel_velocity"])
+      l.wheel_velocity = num(x, "limits.wheel_velocity", limits::max_velocity);
+    if (const auto x = v["wheel_acceleration"])
+      l.wheel_acceleration = num(x, "limits.wheel_acceleration", limits::max_acceleration);
+    if (const auto a = v["actuators"]) {
+      field_ = "limits.actuators";
+      if (!a.IsMap()) fail(a, "limits.actuators", "expected a mapping ACTUATOR: {velocity, acceleration}");
+      l.actuators.clear();
+      for (const auto& kv : a) {
+        const std::string k = name(kv.first, "limits.actuators");
+        const std::string f = join("limits.actuators", k);
+        if (l.actuators.count(k)) fail(kv.first, f, "given twice");
+        mark(kv.first, f);
+        require_map(kv.second, f, {"velocity", "acceleration"});
+        if (kv.second.size() == 0) fail(kv.second, f, "names neither velocity nor acceleration");
+        ActuatorLimit& al = l.actuators[k];
+        if (const auto x = kv.second["velocity"]) al.velocity = num(x, f + ".velocity", limits::max_velocity);
+        if (const auto x = kv.second["acceleration"])
+          al.acceleration = num(x, f + ".acceleration", limits::max_acceleration);
+      }
     }
   }
 

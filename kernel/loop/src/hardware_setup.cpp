@@ -147,6 +147,7 @@ BoundHardware open_hardware(const RunSettings& s, const RobotLayout& l) {
   b.config = s.hal_config.empty() ? c.source : s.hal_config;
   b.world_sensors = p.world_sensors;
   b.bindings = p.bindings;
+  for (const auto& d : c.drives) b.drive_max_velocity.push_back(d.max_velocity);
   for (const auto& d : c.drives)
     b.drive_labels.push_back(d.name + " (" +
                              (d.kind == hal::DriveKind::joint   ? d.coordinate

@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace tasc::loop {
 
@@ -80,6 +81,25 @@ void validate(const RunSettings& s, SettingNames names) {
   };
   named(s.gains, limits::gain, "gains", "--gain");
   named(s.uncertainty, limits::uncertainty, "uncertainty", "--uncertainty");
+  // The command limits by kind, then per actuator (names are checked against the task by the loop).
+  const CommandLimits& cl = s.limits;
+  for (const auto& [v, field, option, r] :
+       {std::tuple{cl.joint_velocity, "limits.joint_velocity", "--max-joint-velocity", limits::max_velocity},
+        std::tuple{cl.joint_acceleration, "limits.joint_acceleration", "--max-joint-acceleration",
+                   limits::max_acceleration},
+        std::tuple{cl.wheel_velocity, "limits.wheel_velocity", "--max-wheel-velocity", limits::max_velocity},
+        std::tuple{cl.wheel_acceleration, "limits.wheel_acceleration", "--max-wheel-acceleration",
+                   limits::max_acceleration}})
+    if (const std::string e = r.check(v); !e.empty()) fail(std::string(cli ? option : field) + ": " + e);
+  for (const auto& [name, a] : cl.actuators) {
+    if (name.empty()) fail(std::string(cli ? "--max-velocity" : "limits.actuators") + ": an empty name");
+    // 0: the kind's limit; otherwise in range.
+    if (const std::string e = limits::max_velocity.check(a.velocity); a.velocity != 0 && !e.empty())
+      fail((cli ? "--max-velocity " : "limits.actuators.") + name + (cli ? ": " : ".velocity: ") + e);
+    if (const std::string e = limits::max_acceleration.check(a.acceleration);
+        a.acceleration != 0 && !e.empty())
+      fail((cli ? "--max-acceleration " : "limits.actuators.") + name + (cli ? ": " : ".acceleration: ") + e);
+  }
   // A teach value is finite and within the default coordinate span here; the loop checks it
   // against its feature coordinate's declared range (and unknown names) with the task.
   for (const auto& [name, v] : s.teach) {

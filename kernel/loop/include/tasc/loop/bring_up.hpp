@@ -102,6 +102,7 @@ void LoopCore<Task>::attach_hardware(OpenHardware open) {
   hw = std::move(b.hw);
   drive_of = b.drive_of_actuator;
   drive_labels = b.drive_labels;
+  drive_max_velocity = b.drive_max_velocity;
   bind_sensors(b);
   result.hardware.config = s.hal_config;
   monotonic = hw->needs_monotonic_time();
@@ -109,6 +110,26 @@ void LoopCore<Task>::attach_hardware(OpenHardware open) {
   if (const int nd = hw->drive_count(); nd != na)
     throw std::invalid_argument("run: the hardware has " + std::to_string(nd) + " drives, the task " +
                                 std::to_string(na) + " commands");
+}
+
+template <class Task>
+void LoopCore<Task>::lower_to_drive_limits(KernelDefaults& d) const {
+  if (drive_max_velocity.empty()) return;
+  const std::vector<std::string> names = actuator_names<Task>();
+  const bool per = !d.actuator_velocity.empty();
+  if (!per) d.actuator_velocity.assign(names.size(), 0.0);
+  for (int j = 0; j < na; ++j) {
+    const auto j_ = static_cast<size_t>(j);
+    const bool wheel = Task::has_differential_drive && j >= na - 2;
+    const double kind = wheel ? d.max_wheel_velocity : d.max_joint_velocity;
+    const double limit = d.actuator_velocity[j_] > 0 ? d.actuator_velocity[j_] : kind;
+    const double drive = drive_max_velocity[static_cast<size_t>(drive_of[j_])];
+    if (drive > 0 && drive < limit) {
+      d.actuator_velocity[j_] = drive;
+      log(LogLevel::info, "run: %s: velocity limit %g rad/s, its drive's max_velocity (the run's: %g rad/s)",
+          names[j_].c_str(), drive, limit);
+    }
+  }
 }
 
 /// Configures and activates the attached hardware and brings it to the start pose: a

@@ -52,6 +52,24 @@ template <class Task>
 KernelDefaults kernel_defaults(const RunSettings& s) {
   KernelDefaults d;
   d.gains = s.gains;
+  d.max_joint_velocity = s.limits.joint_velocity;
+  d.max_joint_acceleration = s.limits.joint_acceleration;
+  d.max_wheel_velocity = s.limits.wheel_velocity;
+  d.max_wheel_acceleration = s.limits.wheel_acceleration;
+  if (!s.limits.actuators.empty()) {
+    d.actuator_velocity.assign(static_cast<size_t>(Task::na), 0.0);
+    d.actuator_acceleration.assign(static_cast<size_t>(Task::na), 0.0);
+    for (const auto& [name, a] : s.limits.actuators) {
+      int j = 0;
+      try {
+        j = actuator_index<Task>(name);
+      } catch (const std::invalid_argument& e) {
+        throw std::invalid_argument(std::string("run: limits: ") + e.what());
+      }
+      d.actuator_velocity[static_cast<size_t>(j)] = a.velocity;
+      d.actuator_acceleration[static_cast<size_t>(j)] = a.acceleration;
+    }
+  }
   d.estimated = names::uncertainty_subset(Task::info(), s.estimate, "run: --estimate");
   d.measurement_std = std::max(s.noise, 0.1);
   d.period = 1.0 / s.rate;
@@ -89,11 +107,9 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
   targets = world->targets();
   const VectorQ q_start = world->start();
 
-  // The kernel.
-  const KernelDefaults defaults = kernel_defaults<Task>(s);
+  // The kernel's settings (the kernel itself once the hardware is attached, below).
+  KernelDefaults defaults = kernel_defaults<Task>(s);
   subset = defaults.estimated;
-  const typename Kernel::Settings ks = kernel_settings<Task>(defaults);
-  kernel = std::make_unique<Kernel>(ks);
 
   // Logging, preallocated.
   column_names(result, subset);
@@ -107,6 +123,11 @@ void LoopCore<Task>::build(OpenHardware open, const std::function<void(LoopCore&
   health.assign(static_cast<size_t>(nz), MeasurementHealthCounter{});
 
   attach_hardware(open);
+  // The kernel, with each actuator's velocity limit at most its drive's own (a drive that
+  // clamps one axis alone would bend the motion; the kernel scales them all together).
+  lower_to_drive_limits(defaults);
+  const typename Kernel::Settings ks = kernel_settings<Task>(defaults);
+  kernel = std::make_unique<Kernel>(ks);
   if (before_hardware) before_hardware(*this);
   start_hardware(q_start, ks);
   q = sim::chi_q_from_hardware<Task>(*hw, world->free(), &drive_of);

@@ -18,6 +18,8 @@
 #include <tasc/hal/hardware.hpp>
 #include <tasc/loop/hardware_setup.hpp>
 #include <tasc/loop/health.hpp>
+#include <tasc/loop/kernel_defaults.hpp>
+#include <tasc/loop/log.hpp>
 #include <tasc/loop/model_check.hpp>
 #include <tasc/loop/simulation.hpp>
 #include <tasc/loop/telemetry.hpp>
@@ -116,10 +118,14 @@ struct LoopCore {
   /// The hardware's time of the simulated time t (the sim backend advances by differences).
   static std::int64_t sim_time_ns(double t) { return static_cast<std::int64_t>(std::llround(t * 1e9)); }
   void attach_hardware(OpenHardware open);
+  /// Each actuator's velocity limit in `d` lowered to its drive's max_velocity (the hal
+  /// configuration's), said in the log when it lowers one.
+  void lower_to_drive_limits(KernelDefaults& d) const;
   void start_hardware(const VectorQ& q_start, const typename Kernel::Settings& ks);
   std::int64_t hand_over();
   void stop_hardware();
-  std::vector<std::string> drive_labels;  // by drive, for the start move's plan
+  std::vector<std::string> drive_labels;   // by drive, for the start move's plan
+  std::vector<double> drive_max_velocity;  // by drive, rad/s (the hal configuration's; empty: none)
   /// The start move's plan: one line per drive, from its position to its target, and a total.
   std::string start_move_plan(const std::vector<double>& target, const hal::MoveSettings& m) const;
   /// Asks settings.confirm_start_move (on a thread of its own) while the bus cycles zero on

@@ -44,6 +44,9 @@ struct BoundHardware {
   std::string config;  // the file
   /// By drive: "joint3 (arm.q3, node 3)", for the start move's plan; empty: "drive <i>".
   std::vector<std::string> drive_labels;
+  /// By drive: its max_velocity in the configuration, rad/s (the drive clamps its command to
+  /// it); empty: none (the built-in simulation).
+  std::vector<double> drive_max_velocity;
 };
 
 /// What open_hardware() checks before it opens anything: the configuration and how the task

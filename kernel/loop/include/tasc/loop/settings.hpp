@@ -36,6 +36,23 @@ struct StopSettings {
   bool quick_stop = false;    // quick stop instead of the ramp
 };
 
+/// The kernel's command limits (TaskKernel::Settings::max_velocity / max_acceleration): when
+/// an actuator's commanded velocity would exceed its limit, every command is scaled by the same
+/// factor (the motion keeps its direction), and no command changes by more than its
+/// acceleration x period in a cycle. By kind (the task's joints; the cart's wheels), and per
+/// actuator by name: a joint by its robot coordinate ("arm.q3"), a wheel as "wheel.left" or
+/// "wheel.right". On hardware, a drive's own max_velocity (hal configuration) lowers its
+/// actuator's velocity limit, so that the drive never clamps one axis alone.
+struct ActuatorLimit {
+  double velocity = 0;      // rad/s; 0: the kind's
+  double acceleration = 0;  // rad/s^2; 0: the kind's
+};
+struct CommandLimits {
+  double joint_velocity = 1.0, joint_acceleration = 10.0;  // rad/s, rad/s^2
+  double wheel_velocity = 5.0, wheel_acceleration = 20.0;  // rad/s, rad/s^2 (of the wheels)
+  std::map<std::string, ActuatorLimit> actuators;          // by actuator name, over the kind's
+};
+
 struct RunSettings {
   std::string task = "rosta";
   double seconds = 20;
@@ -50,6 +67,7 @@ struct RunSettings {
   double noise = 0;                     // measurement noise, in units of each output's tolerance (std)
   std::map<std::string, double> teach;  // feature coordinates of the taught pose (default a.z = -0.005)
   std::map<std::string, double> gains;  // K_p per output name (default 2)
+  CommandLimits limits;                 // velocity and acceleration limits of the commands
   std::vector<double> start_offset;     // added to the taught chi_q (default: a fixed offset)
   std::vector<Blackout> blackouts;      // sensors that cannot see for a while
   std::vector<sim::SensorTiming> sensor_timing;  // sensors with a frame rate and a latency (default: none)
@@ -132,6 +150,9 @@ inline constexpr SettingRange start_offset{-1e3, 1e3, false, "m or rad"};
 inline constexpr SettingRange sensor_rate{0, 1e5, true, "Hz"};
 inline constexpr SettingRange sensor_latency{0, 1, false, "s"};
 inline constexpr SettingRange stop_ramp{0, 60, false, "s"};  // StopSettings::ramp_seconds (0: zero at once)
+// CommandLimits: velocities and accelerations of the actuators (joints and wheels).
+inline constexpr SettingRange max_velocity{0, 100, true, "rad/s"};
+inline constexpr SettingRange max_acceleration{0, 1e5, true, "rad/s^2"};
 // The DDS face's (bindings/dds; `tasc run --dds-...` and a cell file's `dds:`).
 inline constexpr SettingRange dds_reference_span{0, 1e6, true, "output tolerances"};
 inline constexpr SettingRange dds_diagnostics_period{0.001, 3600, false, "s"};
