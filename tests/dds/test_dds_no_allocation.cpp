@@ -138,8 +138,8 @@ TEST(DdsNoAllocation, CyclesWithTelemetryAndCommandsDoNotTouchTheHeap) {
   EXPECT_EQ(st.commands_rejected, 0u);
   EXPECT_LT(r.realtime.report.cycles, static_cast<std::uint64_t>(60 * 2000))
       << "the stop command ended the run";
-  EXPECT_EQ(st.states_published + st.states_dropped, r.realtime.report.ring_pushed)
-      << "every record of the logging thread was published or counted as dropped";
+  EXPECT_EQ(st.states_published + st.states_timed_out + st.states_dropped, r.realtime.report.ring_pushed)
+      << "every record of the logging thread was published or counted as timed out or dropped";
   EXPECT_EQ(bridge.error(), "");
   EXPECT_EQ(g_allocations.load(), 0) << "the real-time cycle allocated";
   EXPECT_EQ(g_deallocations.load(), 0) << "the real-time cycle freed memory";

@@ -175,7 +175,7 @@ struct DdsBridge::Impl {
     m.missed_periods = s.missed_periods;
     m.ring_dropped = s.ring_dropped;
     m.publish_ns = realtime::monotonic_ns();
-    state_writer.write(m);
+    const bool state_sent = state_writer.write_or_time_out(m);
 
     sensor_msgs_msg_dds__JointState_ j{};
     timespec wall{};
@@ -185,7 +185,7 @@ struct DdsBridge::Impl {
     j.header.frame_id = const_cast<char*>("");
     view(j.name, robot_names.data(), robot_names.size());
     view(j.position, const_cast<double*>(s.q.data()), static_cast<size_t>(s.nq));
-    joint_writer.write(j);
+    const bool joints_sent = joint_writer.write_or_time_out(j);
 
     if (s.mode != mode || (s.kernel_faults & ~kernel_faults) || s.timing.faults != last.timing.faults)
       diag_due = true;
@@ -202,8 +202,8 @@ struct DdsBridge::Impl {
     last = s;
     any_state = true;
     std::lock_guard lock(this->m);
-    ++stats.states_published;
-    ++stats.joint_states_published;
+    ++(state_sent ? stats.states_published : stats.states_timed_out);
+    ++(joints_sent ? stats.joint_states_published : stats.joint_states_timed_out);
   }
 
   void reply(const std::string& client, std::uint64_t id, bool accepted, const std::string& reason,

@@ -81,6 +81,13 @@ std::string topic_name(const NetworkSettings& s, const std::string& topic) {
 void set_qos(Qos& q, TopicQos kind, Role role) {
   switch (kind) {
     case TopicQos::state:
+      // Reliable: a default ROS 2 subscription is reliable and matches no best-effort writer; a
+      // best-effort reader (sensor-data QoS, tasc monitor) matches a reliable writer too. Keep
+      // last: a reader that stops acknowledging costs the writer kStateHistory samples, no more.
+      dds_qset_reliability(q.get(), DDS_RELIABILITY_RELIABLE, kStateMaxBlocking);
+      dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);
+      dds_qset_history(q.get(), DDS_HISTORY_KEEP_LAST, kStateHistory);
+      break;
     case TopicQos::measurement:
       dds_qset_reliability(q.get(), DDS_RELIABILITY_BEST_EFFORT, 0);
       dds_qset_durability(q.get(), DDS_DURABILITY_VOLATILE);

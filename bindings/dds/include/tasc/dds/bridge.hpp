@@ -38,6 +38,9 @@ struct BridgeSettings {
 
 struct BridgeStats {
   std::uint64_t states_published = 0, states_dropped = 0, joint_states_published = 0;
+  /// State / joint-state writes that timed out (Cyclone throttled the reliable writer for a reader
+  /// that does not acknowledge, past kStateMaxBlocking): not sent, on the publisher thread.
+  std::uint64_t states_timed_out = 0, joint_states_timed_out = 0;
   std::uint64_t diagnostics_published = 0, commands_accepted = 0, commands_rejected = 0;
 };
 

@@ -23,6 +23,14 @@ class Writer {
         Entity(dds_create_writer(p.get(), topic_.get(), q.get(), nullptr), "dds_create_writer(" + name + ")");
   }
   void write(const T& sample) const { check(dds_write(writer_.get(), &sample), "dds_write(" + name_ + ")"); }
+  /// As write(), but false when the write timed out (a reliable writer throttled past its QoS's
+  /// max blocking time: the sample was not sent); other failures throw.
+  bool write_or_time_out(const T& sample) const {
+    const dds_return_t rc = dds_write(writer_.get(), &sample);
+    if (rc == DDS_RETCODE_TIMEOUT) return false;
+    check(rc, "dds_write(" + name_ + ")");
+    return true;
+  }
   /// Readers currently matched.
   int matched() const {
     dds_publication_matched_status_t st;

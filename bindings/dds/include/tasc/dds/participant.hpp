@@ -33,9 +33,11 @@ std::uint32_t bind_address(const NetworkSettings& s);
 std::string topic_name(const NetworkSettings& s, const std::string& topic);
 
 enum class TopicQos {
-  state,        // best effort, volatile, keep last 1: the newest cycle is what counts
-  measurement,  // a sensor stream (rt/<ns>/measurements/<sensor>): as state, the newest frame
-                // is what counts; a lost one is superseded by the next, a late one is worth nothing
+  state,        // reliable, volatile, keep last kStateHistory (writers; state and joint_states): what
+                // a default ROS 2 subscription (reliable, volatile, keep last 10) and a sensor-data one
+                // (best effort) both match; keep last bounds what a stuck reader holds in the writer
+  measurement,  // a sensor stream (rt/<ns>/measurements/<sensor>): best effort, volatile, keep last 1:
+                // the newest frame is what counts; a lost one is superseded, a late one is worth nothing
   state_all,    // the same, keep last 256: a reader that wants every cycle (monitor, tests)
   diagnostics,  // reliable, transient local, keep last 1: a late subscriber gets the picture
   command,      // reliable, volatile; writers keep the last kCommandHistory, readers keep all up to
@@ -43,6 +45,13 @@ enum class TopicQos {
 };
 /// Commands (and replies) a writer keeps for retransmission, and a reader holds unread at most.
 inline constexpr int kCommandHistory = 1024;
+/// States (and joint states) a writer keeps for retransmission to a reliable reader: the depth of a
+/// default ROS 2 subscription. Older unacknowledged ones are dropped, so a reader that stops
+/// acknowledging never makes the writer hold (or wait for) more than these.
+inline constexpr int kStateHistory = 10;
+/// The longest a state write waits when Cyclone throttles the writer (unacknowledged data above
+/// its high-water mark); then the sample is not sent and counted (BridgeStats::states_timed_out).
+inline constexpr dds_duration_t kStateMaxBlocking = DDS_MSECS(10);
 enum class Role { writer, reader };
 /// Fills `q` with the QoS of a topic kind (readers and writers the same, but for the history
 /// of `command`).
