@@ -382,16 +382,16 @@ std::string dds_summary(const dds::DdsBridge& b, const DdsRunOptions& o) {
   if (const std::string e = b.error(); !e.empty()) throw std::runtime_error("the DDS publisher failed: " + e);
   const dds::BridgeStats s = b.stats();
   char line[512];
-  std::snprintf(line, sizeof line,
-                "dds: %s on domain %d: %llu states published, %llu dropped, %llu timed out; %llu diagnostics; "
-                "commands %s (%llu accepted, %llu rejected)\n",
-                dds::topic_name(o.bridge.network, "state").c_str(), o.bridge.network.domain_id,
-                static_cast<unsigned long long>(s.states_published),
-                static_cast<unsigned long long>(s.states_dropped),
-                static_cast<unsigned long long>(s.states_timed_out),
-                static_cast<unsigned long long>(s.diagnostics_published), o.bridge.commands ? "on" : "off",
-                static_cast<unsigned long long>(s.commands_accepted),
-                static_cast<unsigned long long>(s.commands_rejected));
+  std::snprintf(
+      line, sizeof line,
+      "dds: %s on domain %d: %llu states published, %llu dropped, %llu timed out; %llu diagnostics; "
+      "commands %s (%llu accepted, %llu rejected)\n",
+      dds::topic_name(o.bridge.network, "state").c_str(), o.bridge.network.domain_id,
+      static_cast<unsigned long long>(s.states_published), static_cast<unsigned long long>(s.states_dropped),
+      static_cast<unsigned long long>(s.states_timed_out),
+      static_cast<unsigned long long>(s.diagnostics_published), o.bridge.commands ? "on" : "off",
+      static_cast<unsigned long long>(s.commands_accepted),
+      static_cast<unsigned long long>(s.commands_rejected));
   return line;
 }
 
