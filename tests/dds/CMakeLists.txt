@@ -74,3 +74,49 @@ tasc_cli_test(rtsan_dds_measurement_catches_lock nonzero
 set_tests_properties(cli.rtsan_dds_measurement_clean cli.rtsan_dds_measurement_catches_allocation
                      cli.rtsan_dds_measurement_catches_lock
                      PROPERTIES FIXTURES_REQUIRED dds_rtsan LABELS dds TIMEOUT 120)
+
+# ROS 2 (docs/ros2.md). The tasc_msgs interface package (bindings/ros2/tasc_msgs) agrees with
+# tasc's IDL field by field, and with ROS 2's own JointState / Header / Time (tests/dds/ros2/ros2_msgs);
+# the check fails on drift (each kind of change made to a copy).
+set(ros2_dir ${CMAKE_CURRENT_SOURCE_DIR}/ros2)
+set(ros2_msg_idl /usr/bin/python3 ${ros2_dir}/msg_idl.py)
+set(ros2_deps --dep ${ros2_dir}/ros2_msgs/builtin_interfaces --dep ${ros2_dir}/ros2_msgs/std_msgs
+              --dep ${ros2_dir}/ros2_msgs/sensor_msgs)
+add_test(NAME dds.ros2.msg_matches_idl
+         COMMAND ${ros2_msg_idl} check ${PROJECT_SOURCE_DIR}/bindings/dds/idl/tasc_msgs.idl
+                 --package ${PROJECT_SOURCE_DIR}/bindings/ros2/tasc_msgs ${ros2_deps})
+add_test(NAME dds.ros2.joint_state_idl_matches_msg
+         COMMAND ${ros2_msg_idl} check ${ros2_dir}/sensor_msgs_joint_state.idl ${ros2_deps})
+set_tests_properties(dds.ros2.msg_matches_idl dds.ros2.joint_state_idl_matches_msg
+                     PROPERTIES LABELS "dds;ros2" TIMEOUT 60 PASS_REGULAR_EXPRESSION "^OK " FAIL_REGULAR_EXPRESSION "DRIFT|FAIL")
+add_test(NAME dds.ros2.msg_drift_detected
+         COMMAND /usr/bin/python3 ${ros2_dir}/drift_test.py ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/ros2_drift)
+set_tests_properties(dds.ros2.msg_drift_detected PROPERTIES LABELS "dds;ros2" TIMEOUT 120
+                     PASS_REGULAR_EXPRESSION "PASS drift" FAIL_REGULAR_EXPRESSION "FAIL:")
+
+# A subscriber built from ROS 2 definitions only (not tasc's IDL): JointState from the hand-written
+# IDL, State from the IDL msg_idl.py writes from tasc_msgs/msg/State.msg; @final, no type information.
+find_package(CycloneDDS REQUIRED)
+set(ros2_state_idl ${CMAKE_CURRENT_BINARY_DIR}/ros2_idl/ros2_state_from_msg.idl)
+add_custom_command(OUTPUT ${ros2_state_idl}
+                   COMMAND ${ros2_msg_idl} idl --package ${PROJECT_SOURCE_DIR}/bindings/ros2/tasc_msgs
+                           tasc_msgs/msg/State -o ${ros2_state_idl}
+                   DEPENDS ${ros2_dir}/msg_idl.py ${PROJECT_SOURCE_DIR}/bindings/ros2/tasc_msgs/msg/State.msg
+                   COMMENT "tasc_msgs/msg/State.msg -> IDL (as rmw_cyclonedds has it)")
+idlc_generate(TARGET tasc_ros2_joint_state_types FILES ${ros2_dir}/sensor_msgs_joint_state.idl
+              DEFAULT_EXTENSIBILITY final NO_TYPE_INFO)
+idlc_generate(TARGET tasc_ros2_state_types FILES ${ros2_state_idl} DEFAULT_EXTENSIBILITY final NO_TYPE_INFO)
+add_executable(tasc-ros2-subscriber ros2/ros2_subscriber.c)
+target_link_libraries(tasc-ros2-subscriber PRIVATE tasc_ros2_joint_state_types tasc_ros2_state_types
+                                                   CycloneDDS::ddsc m)
+tasc_warnings(tasc-ros2-subscriber)
+# ... against a real `tasc run --dds`, configured with the CYCLONEDDS_URI of docs/ros2.md.
+set(domain 190)
+foreach(case joint_states_default_qos joint_states_sensor_data_qos state_default_qos stopped_reliable_subscriber)
+  add_test(NAME dds.ros2.${case}
+           COMMAND /usr/bin/python3 ${ros2_dir}/ros2_cli_test.py $<TARGET_FILE:tasc> $<TARGET_FILE:tasc-ros2-subscriber>
+                   ${PROJECT_SOURCE_DIR}/docs/ros2.md ${domain} ${CMAKE_CURRENT_BINARY_DIR}/ros2_${case} ${case})
+  set_tests_properties(dds.ros2.${case} PROPERTIES TIMEOUT 180 LABELS "dds;ros2" PASS_REGULAR_EXPRESSION "PASS ${case}"
+                                                  FAIL_REGULAR_EXPRESSION "FAIL:")
+  math(EXPR domain "${domain} + 1")
+endforeach()

@@ -1,0 +1,22 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>tasc_msgs</name>
+  <version>0.1.0</version>
+  <description>
+    The messages of a tasc run on DDS (rt/&lt;ns&gt;/state, diagnostics, command, command_reply,
+    measurements/&lt;sensor&gt;), field by field the types tasc builds from
+    bindings/dds/idl/tasc_msgs.idl. docs/ros2.md.
+  </description>
+  <maintainer email="maintainers@users.noreply.tasc.example">tasc maintainers</maintainer>
+  <license>Proprietary</license>
+
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>

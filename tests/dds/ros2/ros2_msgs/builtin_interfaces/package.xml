@@ -1,0 +1,6 @@
+<?xml version="1.0"?>
+<!-- Only what the tests need of ROS 2's builtin_interfaces: its name (the message files are the upstream ones'
+     definitions, ROS 2 Humble .. Jazzy; see ../README.md). -->
+<package format="3">
+  <name>builtin_interfaces</name>
+</package>
