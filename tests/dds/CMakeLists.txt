@@ -75,6 +75,14 @@ set_tests_properties(cli.rtsan_dds_measurement_clean cli.rtsan_dds_measurement_c
                      cli.rtsan_dds_measurement_catches_lock
                      PROPERTIES FIXTURES_REQUIRED dds_rtsan LABELS dds TIMEOUT 120)
 
+# The state topics' QoS against ROS 2's: default and sensor-data subscriptions match, a reliable
+# reader that never takes costs the RoSta loop nothing (counts, no timing).
+add_executable(test_dds_qos test_dds_qos.cpp)
+target_link_libraries(test_dds_qos PRIVATE GTest::gtest_main tasc::dds tasc::task::rosta)
+tasc_warnings(test_dds_qos)
+gtest_discover_tests(test_dds_qos TEST_PREFIX "dds." DISCOVERY_TIMEOUT 30
+                     PROPERTIES TIMEOUT 120 LABELS "dds;ros2" ENVIRONMENT TASC_TEST_DDS_DOMAIN=155)
+
 # ROS 2 (docs/ros2.md). The tasc_msgs interface package (bindings/ros2/tasc_msgs) agrees with
 # tasc's IDL field by field, and with ROS 2's own JointState / Header / Time (tests/dds/ros2/ros2_msgs);
 # the check fails on drift (each kind of change made to a copy).
