@@ -13,22 +13,13 @@ import signal
 import subprocess
 import sys
 import time
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from dds_test_util import check, fail  # noqa: E402
 
 TASC, DOMAIN, WORK, CASE = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4]
 NS = "test%d/tasc" % os.getpid()
 NET = ["--domain", DOMAIN, "--namespace", NS]
 os.makedirs(WORK, exist_ok=True)
-
-
-def fail(msg):
-    print("FAIL: " + msg)
-    sys.exit(1)
-
-
-def check(cond, msg):
-    if not cond:
-        fail(msg)
-    print("ok: " + msg)
 
 
 def start_run(out, *args):

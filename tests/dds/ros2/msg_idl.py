@@ -54,12 +54,16 @@ class Error(Exception):
     pass
 
 
-# ----- .msg ----------------------------------------------------------------------------------------
-class MsgType:
-    """A field's type: base (primitive, or 'pkg/Name'), string bound, array kind and bound."""
+class FieldType:
+    """A field's type: base, string bound, array kind (None, 'seq', 'array') and its bound."""
 
     def __init__(self, base, string_bound=None, array=None, array_bound=None):
         self.base, self.string_bound, self.array, self.array_bound = base, string_bound, array, array_bound
+
+
+# ----- .msg ----------------------------------------------------------------------------------------
+class MsgType(FieldType):
+    """base: a primitive, or 'pkg/Name'."""
 
     def __str__(self):
         s = self.base + ("<=%d" % self.string_bound if self.string_bound is not None else "")
@@ -176,9 +180,8 @@ def idl_tokens(text, path):
     return out
 
 
-class IdlType:
-    def __init__(self, base, string_bound=None, array=None, array_bound=None):
-        self.base, self.string_bound, self.array, self.array_bound = base, string_bound, array, array_bound
+class IdlType(FieldType):
+    """base: an IDL base type ('unsigned long long'), or a scoped struct name."""
 
     def __str__(self):
         b = self.base + ("<%d>" % self.string_bound if self.string_bound is not None else "")

@@ -13,21 +13,12 @@ import re
 import signal
 import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from dds_test_util import check, fail  # noqa: E402
 
 TASC, SUB, DOC, DOMAIN, WORK, CASE = sys.argv[1:7]
 NS = "test%d/tasc" % os.getpid()
 os.makedirs(WORK, exist_ok=True)
-
-
-def fail(msg):
-    print("FAIL: " + msg)
-    sys.exit(1)
-
-
-def check(cond, msg):
-    if not cond:
-        fail(msg)
-    print("ok: " + msg)
 
 
 def doc_uri():
