@@ -103,14 +103,17 @@ set_tests_properties(dds.ros2.msg_drift_detected PROPERTIES LABELS "dds;ros2" TI
                      PASS_REGULAR_EXPRESSION "PASS drift" FAIL_REGULAR_EXPRESSION "FAIL:")
 
 # A subscriber built from ROS 2 definitions only (not tasc's IDL): JointState from the hand-written
-# IDL, State from the IDL msg_idl.py writes from tasc_msgs/msg/State.msg; @final, no type information.
+# IDL, State, Command and CommandReply from the IDL msg_idl.py writes from their .msg; @final, no type
+# information. command_session: the ros2 topic pub session of docs/ros2.md, as written there.
 find_package(CycloneDDS REQUIRED)
-set(ros2_state_idl ${CMAKE_CURRENT_BINARY_DIR}/ros2_idl/ros2_state_from_msg.idl)
+set(ros2_state_idl ${CMAKE_CURRENT_BINARY_DIR}/ros2_idl/ros2_tasc_msgs_from_msg.idl)
+set(ros2_pkg ${PROJECT_SOURCE_DIR}/bindings/ros2/tasc_msgs)
 add_custom_command(OUTPUT ${ros2_state_idl}
-                   COMMAND ${ros2_msg_idl} idl --package ${PROJECT_SOURCE_DIR}/bindings/ros2/tasc_msgs
-                           tasc_msgs/msg/State -o ${ros2_state_idl}
-                   DEPENDS ${ros2_dir}/msg_idl.py ${PROJECT_SOURCE_DIR}/bindings/ros2/tasc_msgs/msg/State.msg
-                   COMMENT "tasc_msgs/msg/State.msg -> IDL (as rmw_cyclonedds has it)")
+                   COMMAND ${ros2_msg_idl} idl --package ${ros2_pkg} tasc_msgs/msg/State tasc_msgs/msg/Command
+                           tasc_msgs/msg/CommandReply -o ${ros2_state_idl}
+                   DEPENDS ${ros2_dir}/msg_idl.py ${ros2_pkg}/msg/State.msg ${ros2_pkg}/msg/Command.msg
+                           ${ros2_pkg}/msg/NamedValue.msg ${ros2_pkg}/msg/CommandReply.msg
+                   COMMENT "tasc_msgs State, Command, CommandReply .msg -> IDL (as rmw_cyclonedds has them)")
 idlc_generate(TARGET tasc_ros2_joint_state_types FILES ${ros2_dir}/sensor_msgs_joint_state.idl
               DEFAULT_EXTENSIBILITY final NO_TYPE_INFO)
 idlc_generate(TARGET tasc_ros2_state_types FILES ${ros2_state_idl} DEFAULT_EXTENSIBILITY final NO_TYPE_INFO)
@@ -120,7 +123,8 @@ target_link_libraries(tasc-ros2-subscriber PRIVATE tasc_ros2_joint_state_types t
 tasc_warnings(tasc-ros2-subscriber)
 # ... against a real `tasc run --dds`, configured with the CYCLONEDDS_URI of docs/ros2.md.
 set(domain 190)
-foreach(case joint_states_default_qos joint_states_sensor_data_qos state_default_qos stopped_reliable_subscriber)
+foreach(case joint_states_default_qos joint_states_sensor_data_qos state_default_qos stopped_reliable_subscriber
+             command_session)
   add_test(NAME dds.ros2.${case}
            COMMAND /usr/bin/python3 ${ros2_dir}/ros2_cli_test.py $<TARGET_FILE:tasc> $<TARGET_FILE:tasc-ros2-subscriber>
                    ${PROJECT_SOURCE_DIR}/docs/ros2.md ${domain} ${CMAKE_CURRENT_BINARY_DIR}/ros2_${case} ${case})

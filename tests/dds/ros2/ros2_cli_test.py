@@ -118,8 +118,103 @@ def stopped_reliable_subscriber():
     check(rt["cycles"] + rt["missed_periods"] == rt["periods"], "the run went through all its periods")
 
 
+def flow_yaml(text):
+    """The YAML flow mapping of a `ros2 topic pub` line ({a: 1, b: [{c: x}]}) as Python values."""
+    toks = [t.strip() for t in re.findall(r"[{}\[\],:]|[^{}\[\],:]+", text) if t.strip()]
+    pos = [0]
+
+    def take(expect=None):
+        t = toks[pos[0]]
+        if expect and t != expect:
+            fail("YAML %r: %r expected at %r" % (text, expect, t))
+        pos[0] += 1
+        return t
+
+    def value():
+        t = take()
+        if t in "{[":
+            close, out = ("}", {}) if t == "{" else ("]", [])
+            while toks[pos[0]] != close:
+                if t == "{":
+                    k = take()
+                    take(":")
+                    out[k] = value()
+                else:
+                    out.append(value())
+                if toks[pos[0]] == ",":
+                    take()
+            take(close)
+            return out
+        if re.fullmatch(r"-?\d+", t):
+            return int(t)
+        if re.fullmatch(r"-?(\d+\.\d*|\.\d+|\d+)([eE][-+]?\d+)?", t):
+            return float(t)
+        return t.strip("'\"")
+
+    v = value()
+    if pos[0] != len(toks):
+        fail("YAML %r: trailing %r" % (text, toks[pos[0]:]))
+    return v
+
+
+def command_session():
+    """The session of docs/ros2.md as written there: `tasc run --dds --dds-commands --seconds 120`,
+    then each `ros2 topic pub ... /tasc/command tasc_msgs/msg/Command "{...}"` of the page, sent with
+    the types of Command.msg; every one gets its reply, accepted, and the last (mode 3) ends the
+    run with exit status 4."""
+    import shlex
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import msg_idl
+    with open(DOC) as f:
+        doc = f.read()
+    check("tasc run --dds --dds-commands --seconds 120\n" in doc, "the page starts the run with --dds-commands")
+    pubs = re.findall(r"^\$ (ros2 topic pub .*)$", doc, re.M)
+    check(len(pubs) >= 2, "the page has %d ros2 topic pub commands" % len(pubs))
+    pkg = os.path.join(os.path.dirname(DOC), "..", "bindings", "ros2", "tasc_msgs")
+    fields = dict(msg_idl.parse_msg(os.path.join(pkg, "msg", "Command.msg"), "tasc_msgs")[0])
+    run = subprocess.Popen([TASC, "run", "--dds", "--dds-commands", "--seconds", "120", "--no-plots", "--json",
+                            "--out", os.path.join(WORK, "session"), "--domain", DOMAIN, "--namespace", NS],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        # As the page does first: `ros2 topic echo --once /tasc/joint_states` (the run is running).
+        echo = subprocess.run(subscriber("joint_state", "joint_states", "default", 1), capture_output=True,
+                              text=True, timeout=90, env=ENV)
+        check(echo.returncode == 0, "the run publishes joint_states (%s)" % echo.stderr.strip())
+        for line in pubs:
+            args = shlex.split(line)
+            check(args[:3] == ["ros2", "topic", "pub"] and "--once" in args and "-w" in args,
+                  "%s: publishes once, after waiting for the subscription" % line)
+            check(args[-3:-1] == ["/tasc/command", "tasc_msgs/msg/Command"], "%s: /tasc/command, Command" % line)
+            msg = flow_yaml(args[-1])
+            cmd = [SUB, "command", "--prefix", "rt/" + NS, "--domain", DOMAIN, "--timeout", "30"]
+            for k, v in msg.items():
+                if k not in fields:
+                    fail("%s: '%s' is not a field of Command.msg" % (line, k))
+                if k in ("client", "id", "mode"):
+                    cmd += ["--" + k, str(v)]
+                else:
+                    for nv in v:
+                        cmd += ["--set", k, "%s=%r" % (nv["name"], float(nv["value"]))]
+            r = subprocess.run(cmd, capture_output=True, text=True, timeout=60, env=ENV)
+            print(r.stdout.strip())
+            m = re.search(r"^reply: client (\S*), id (\d+), accepted (true|false), reason '(.*)', applied_cycle (\d+)$",
+                          r.stdout, re.M)
+            check(r.returncode == 0 and m is not None, "%s: one reply (stderr %s)" % (line, r.stderr.strip()))
+            check(m.group(1) == str(msg["client"]) and int(m.group(2)) == msg["id"], "the reply echoes client and id")
+            check(m.group(3) == "true" and m.group(4) == "" and int(m.group(5)) > 0,
+                  "accepted, applied at cycle %s" % m.group(5))
+        out, err = run.communicate(timeout=60)
+    finally:
+        if run.poll() is None:
+            run.kill()
+            run.communicate()
+    check(run.returncode == 4, "the stop command ended the run, exit status 4 (got %d)" % run.returncode)
+    summary = json.loads(out)
+    check(summary["seconds"] < 100, "the run ended at %.1f s, before its 120 s" % summary["seconds"])
+
+
 CASES = {f.__name__: f for f in (joint_states_default_qos, joint_states_sensor_data_qos, state_default_qos,
-                                  stopped_reliable_subscriber)}
+                                  stopped_reliable_subscriber, command_session)}
 if CASE not in CASES:
     fail("unknown case " + CASE)
 CASES[CASE]()
