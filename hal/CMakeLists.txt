@@ -20,6 +20,7 @@ set(tasc_hal_sources
   src/canopen/can_bus.cpp
   src/canopen/master.cpp
   src/canopen/sensor_node.cpp
+  src/canopen/eds.cpp
 )
 # One set of objects for the ordinary library and for the statically linked tools.
 add_library(tasc_hal_objects OBJECT ${tasc_hal_sources})

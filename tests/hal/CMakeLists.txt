@@ -3,6 +3,7 @@
 tasc_test(test_canopen_protocol tasc::hal)
 tasc_test(test_cia402 tasc::hal)
 tasc_test(test_hal_config tasc::hal)
+tasc_test(test_eds tasc::hal)
 tasc_test(test_canopen_master tasc::hal_simulated)
 tasc_test(test_hal_backends tasc::hal_simulated)
 tasc_test(test_frame_recorder tasc::hal_simulated)
