@@ -11,6 +11,7 @@ set(tasc_hal_sources
   src/sim_backend.cpp
   src/yaml_reader.cpp
   src/hal_config.cpp
+  src/drive_plan.cpp
   src/canopen_backend.cpp
   src/backend_factory.cpp
   src/socketcan_bus.cpp

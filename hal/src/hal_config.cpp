@@ -8,6 +8,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <set>
 #include <sstream>
 
@@ -229,9 +231,10 @@ class Parser : public yaml::Reader {
     own(0x700u + static_cast<std::uint32_t>(c.canopen.master_node_id), "the master's heartbeat");
     for (const auto& d : c.drives) {
       const auto node = static_cast<std::uint32_t>(d.node_id);
-      own(d.rpdo1_cob_id, "drive '" + d.name + "' RPDO1");
-      own(d.tpdo1_cob_id, "drive '" + d.name + "' TPDO1");
-      own(d.tpdo2_cob_id, "drive '" + d.name + "' TPDO2");
+      for (const auto& p : rpdo_layout(d))
+        if (p.enabled) own(p.cob_id, "drive '" + d.name + "' RPDO" + std::to_string(p.number));
+      for (const auto& p : tpdo_layout(d))
+        if (p.enabled) own(p.cob_id, "drive '" + d.name + "' TPDO" + std::to_string(p.number));
       own(0x80 + node, "drive '" + d.name + "' EMCY");
       own(0x580 + node, "drive '" + d.name + "' SDO");
       own(0x600 + node, "drive '" + d.name + "' SDO");
@@ -313,7 +316,33 @@ class Parser : public yaml::Reader {
     }
   }
 
-  void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults) {
+  /// The fields of a drive that are read once its node id (and description) is known.
+  static YAML::Node none() { return YAML::Node(YAML::NodeType::Undefined); }  // not given (false)
+  struct DriveNodes {
+    YAML::Node eds = none(), dcf = none(), sdo = none(), rpdo = none(), tpdo = none();
+  };
+
+  void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults,
+                    DriveNodes& nodes) {
+    if (const auto v = n["mode"])
+      d.mode = choice<DriveMode>(v, f + ".mode",
+                                 {{"velocity", DriveMode::velocity},
+                                  {"position", DriveMode::position},
+                                  {"torque", DriveMode::torque},
+                                  {"9", DriveMode::velocity},
+                                  {"8", DriveMode::position},
+                                  {"10", DriveMode::torque}});
+    if (const auto v = n["torque_gain"])
+      d.torque_gain = number(v, f + ".torque_gain", 0, 1e6, true, " N m per rad/s");
+    if (const auto v = n["rated_torque"])
+      d.rated_torque = number(v, f + ".rated_torque", 0, 1e6, true, " N m");
+    if (const auto v = n["max_torque"]) d.max_torque = number(v, f + ".max_torque", 0, 1e6, true, " N m");
+    if (n["eds"] && n["dcf"]) fail(n["dcf"], f + ".dcf", "a drive has either 'eds' or 'dcf', not both");
+    if (const auto v = n["eds"]) nodes = {v, none(), nodes.sdo, nodes.rpdo, nodes.tpdo};
+    if (const auto v = n["dcf"]) nodes = {none(), v, nodes.sdo, nodes.rpdo, nodes.tpdo};
+    if (const auto v = n["sdo"]) nodes.sdo = v;
+    if (const auto v = n["rpdo"]) nodes.rpdo = v;
+    if (const auto v = n["tpdo"]) nodes.tpdo = v;
     if (const auto v = n["encoder_counts"])
       d.encoder_counts = static_cast<double>(integer(v, f + ".encoder_counts", 1, 1LL << 30));
     if (const auto v = n["gear_ratio"]) d.gear_ratio = number(v, f + ".gear_ratio", 0, 1e6);
@@ -353,11 +382,257 @@ class Parser : public yaml::Reader {
     cob("rpdo1_cob_id", d.rpdo1_cob_id, 0x200);
     cob("tpdo1_cob_id", d.tpdo1_cob_id, 0x180);
     cob("tpdo2_cob_id", d.tpdo2_cob_id, 0x280);
+    for (const char* key : {"rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id"})
+      if (n[key] && (nodes.rpdo || nodes.tpdo))
+        fail(n[key], f + "." + key, "with 'rpdo'/'tpdo' the COB-IDs are theirs (rpdo: {1: {cob_id: ...}})");
+    device(n, f, d, nodes);
     // A velocity limit must be representable in the 32-bit target velocity.
     if (d.max_velocity * d.counts_per_rad() > 2147483647.0)
       fail(n, f + ".max_velocity",
            "exceeds the 32-bit target velocity at this encoder resolution and gear ratio");
   }
+
+  /// A path in the configuration: relative to the directory of the file that names it.
+  std::string relative_path(const std::string& path) const {
+    if (path.empty() || path.front() == '/') return path;
+    const auto slash = source().rfind('/');
+    return slash == std::string::npos ? path : source().substr(0, slash + 1) + path;
+  }
+
+  static bool signed_type(const std::string& t) { return t.rfind("INTEGER", 0) == 0; }
+
+  /// The object's length in bits for a PDO entry without a description: CiA 402's objects.
+  static int known_bits(std::uint16_t index) {
+    switch (index) {
+      case 0x6060:
+      case 0x6061: return 8;
+      case 0x6040:
+      case 0x6041:
+      case 0x6071:
+      case 0x6077: return 16;
+      case 0x6064:
+      case 0x606C:
+      case 0x607A:
+      case 0x60FF: return 32;
+      default: return 0;
+    }
+  }
+
+  static std::string object_id(std::uint16_t index, std::uint8_t sub) {
+    char b[16];
+    std::snprintf(b, sizeof b, "0x%04X:%02X", static_cast<unsigned>(index), static_cast<unsigned>(sub));
+    return b;
+  }
+
+  /// The drive's description, SDO list, PDO mapping and the mode's fields.
+  void device(const YAML::Node& n, const std::string& f, DriveConfig& d, const DriveNodes& nodes) {
+    const canopen::DeviceDescription* desc = nullptr;
+    if (const YAML::Node v = nodes.eds ? nodes.eds : nodes.dcf) {
+      const std::string field = f + (nodes.eds ? ".eds" : ".dcf");
+      d.description_path = relative_path(text(v, field));
+      try {
+        d.description = canopen::load_device_description(d.description_path, d.node_id);
+      } catch (const ConfigError& e) {
+        fail(v, field, std::string("node ") + std::to_string(d.node_id) + ": " + e.what());
+      }
+      if (nodes.dcf && !d.description->dcf)
+        fail(v, field, "'" + d.description_path + "' has no [DeviceComissioning]: an EDS, give it as 'eds'");
+      desc = d.description.get();
+    }
+    if (d.mode == DriveMode::torque) {
+      if (d.torque_gain == 0)
+        fail(n, f + ".torque_gain", "missing: mode torque needs the velocity loop's gain (N m per rad/s)");
+      if (d.rated_torque == 0)
+        fail(n, f + ".rated_torque", "missing: mode torque needs the motor's rated torque (N m)");
+      if (d.max_torque == 0) d.max_torque = d.rated_torque;
+      if (d.max_torque > 32.767 * d.rated_torque)
+        fail(n["max_torque"] ? n["max_torque"] : n, f + ".max_torque",
+             "exceeds the 16-bit target torque (32.767 times rated_torque)");
+    }
+    if (const YAML::Node list = nodes.sdo) sdo_list(list, f + ".sdo", d, desc);
+    if (nodes.rpdo) d.rpdo = pdos(nodes.rpdo, f + ".rpdo", d, desc, true);
+    if (nodes.tpdo) d.tpdo = pdos(nodes.tpdo, f + ".tpdo", d, desc, false);
+    // What the master needs in the PDOs, whichever layout.
+    const auto find = [](const std::vector<PdoConfig>& ps, std::uint16_t index) -> const PdoConfig* {
+      for (const auto& p : ps)
+        for (const auto& e : p.mapping)
+          if (p.enabled && e.index == index && e.subindex == 0) return &p;
+      return nullptr;
+    };
+    const auto rp = rpdo_layout(d), tp = tpdo_layout(d);
+    const std::uint16_t target = d.mode == DriveMode::velocity   ? 0x60FF
+                                 : d.mode == DriveMode::position ? 0x607A
+                                                                 : 0x6071;
+    const char* target_name = d.mode == DriveMode::velocity   ? "target velocity"
+                              : d.mode == DriveMode::position ? "target position"
+                                                              : "target torque";
+    const auto need = [&](const PdoConfig* p, const YAML::Node& at, const std::string& field,
+                          const std::string& what) {
+      if (!p) fail(at ? at : n, field, what + " is mapped in no enabled PDO; the master needs it");
+      return p;
+    };
+    d.rpdo1_cob_id = need(find(rp, 0x6040), nodes.rpdo, f + ".rpdo", "0x6040 (controlword)")->cob_id;
+    need(find(rp, target), nodes.rpdo, f + ".rpdo",
+         object_id(target, 0).substr(0, 6) + " (" + target_name + ", mode " + to_string(d.mode) + ")");
+    const PdoConfig* status = need(find(tp, 0x6041), nodes.tpdo, f + ".tpdo", "0x6041 (statusword)");
+    d.tpdo1_cob_id = status->cob_id;
+    need(find(tp, 0x6064), nodes.tpdo, f + ".tpdo", "0x6064 (position actual value)");
+    d.tpdo2_cob_id =
+        need(find(tp, 0x606C), nodes.tpdo, f + ".tpdo", "0x606C (velocity actual value)")->cob_id;
+    if (status->transmission != 1)
+      fail(nodes.tpdo ? nodes.tpdo : n, f + ".tpdo",
+           "the TPDO with the statusword must have transmission 1 (every SYNC): the master supervises it");
+  }
+
+  void sdo_list(const YAML::Node& list, const std::string& f, DriveConfig& d,
+                const canopen::DeviceDescription* desc) {
+    if (!list.IsSequence()) fail(list, f, "expected a list of {index, sub_index, value}");
+    if (list.size() > 256) fail(list, f, "at most 256 entries");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const YAML::Node e = list[k];
+      const std::string ef = f + "[" + std::to_string(k) + "]";
+      require_map(e, ef, {"index", "sub_index", "value", "type"});
+      lines_[ef] = line_of(e);
+      SdoInit w;
+      w.field = ef;
+      if (!e["index"]) fail(e, ef + ".index", "missing");
+      w.index = static_cast<std::uint16_t>(integer(e["index"], ef + ".index", 0x1000, 0xFFFF));
+      if (e["sub_index"])
+        w.subindex = static_cast<std::uint8_t>(integer(e["sub_index"], ef + ".sub_index", 0, 255));
+      if (!e["value"]) fail(e, ef + ".value", "missing");
+      const char* owner = w.index == 0x6060                          ? "mode"
+                          : w.index == 0x6076                        ? "rated_torque"
+                          : w.index == 0x1016                        ? "canopen.drive_consumer_ms"
+                          : w.index == 0x1017                        ? "canopen.heartbeat_producer_ms"
+                          : (w.index >= 0x1400 && w.index <= 0x1BFF) ? "rpdo / tpdo"
+                                                                     : nullptr;
+      if (owner)
+        fail(e["index"], ef + ".index",
+             object_id(w.index, w.subindex) + " is set by '" + owner + "', not by the sdo list");
+      std::string type;
+      if (const auto t = e["type"])
+        type = choice<std::string>(t, ef + ".type",
+                                   {{"INTEGER8", "INTEGER8"},
+                                    {"INTEGER16", "INTEGER16"},
+                                    {"INTEGER32", "INTEGER32"},
+                                    {"UNSIGNED8", "UNSIGNED8"},
+                                    {"UNSIGNED16", "UNSIGNED16"},
+                                    {"UNSIGNED32", "UNSIGNED32"},
+                                    {"REAL32", "REAL32"}});
+      const canopen::EdsObject* o = desc ? desc->find(w.index, w.subindex) : nullptr;
+      if (desc && !o)
+        fail(e["index"], ef + ".index",
+             "node " + std::to_string(d.node_id) + " (drive '" + d.name + "'): object " +
+                 object_id(w.index, w.subindex) + " is not in its " + (desc->dcf ? "DCF" : "EDS") + " " +
+                 desc->source);
+      if (o) {
+        if (!type.empty() && type != canopen::data_type_name(o->data_type))
+          fail(e["type"], ef + ".type",
+               type + ", but " + desc->where(*o) + " says " + canopen::data_type_name(o->data_type));
+        type = canopen::data_type_name(o->data_type);
+        w.size = canopen::expedited_size(o->data_type);
+      }
+      if (type.empty())
+        fail(e, ef + ".type", "missing: without the drive's 'eds' or 'dcf' give the object's type");
+      if (!o) w.size = type.find("8") != std::string::npos ? 1 : type.find("16") != std::string::npos ? 2 : 4;
+      if (type == "REAL32") {
+        const float v = static_cast<float>(number(e["value"], ef + ".value", -3.4e38, 3.4e38, false));
+        std::uint32_t bits = 0;
+        std::memcpy(&bits, &v, sizeof bits);
+        w.value = bits;
+      } else {
+        const int b = w.size * 8;
+        const long long lo = signed_type(type) ? -(1LL << (b - 1)) : 0;
+        const long long hi = signed_type(type) ? (1LL << (b - 1)) - 1 : (1LL << b) - 1;
+        w.value = integer(e["value"], ef + ".value", lo, hi);
+      }
+      d.sdo.push_back(w);
+    }
+  }
+
+  std::vector<PdoConfig> pdos(const YAML::Node& m, const std::string& f, const DriveConfig& d,
+                              const canopen::DeviceDescription* desc, bool rpdo) {
+    if (!m.IsMap())
+      fail(m, f, "expected a mapping: PDO number (1..4) -> {enabled, cob_id, transmission, mapping}");
+    std::vector<PdoConfig> out;
+    for (const auto& kv : m) {
+      const auto number = static_cast<int>(integer(kv.first, f, 1, 4));
+      const std::string pf = f + "." + std::to_string(number);
+      lines_[pf] = line_of(kv.first);
+      const YAML::Node p = kv.second;
+      require_map(p, pf, {"enabled", "cob_id", "transmission", "mapping"});
+      PdoConfig pc;
+      pc.number = number;
+      pc.field = pf;
+      if (const auto v = p["enabled"]) pc.enabled = boolean(v, pf + ".enabled");
+      pc.cob_id = static_cast<std::uint32_t>((rpdo ? 0x200 : 0x180) + 0x100 * (number - 1) + d.node_id);
+      if (const auto v = p["cob_id"]; v && !(v.IsScalar() && v.Scalar() == "auto"))
+        pc.cob_id = static_cast<std::uint32_t>(integer(v, pf + ".cob_id", 0x181, 0x57F));
+      if (const auto v = p["transmission"])
+        pc.transmission =
+            static_cast<std::uint8_t>(integer(v, pf + ".transmission", rpdo ? 0 : 1, rpdo ? 255 : 240));
+      const YAML::Node map = p["mapping"];
+      if (pc.enabled && (!map || !map.IsSequence() || map.size() == 0))
+        fail(map ? map : p, pf + ".mapping", "expected a non-empty list of {index, sub_index}");
+      if (map && map.size() > 8) fail(map, pf + ".mapping", "at most 8 entries");
+      int bits = 0;
+      for (std::size_t k = 0; map && k < map.size(); ++k) {
+        const YAML::Node e = map[k];
+        const std::string ef = pf + ".mapping[" + std::to_string(k) + "]";
+        require_map(e, ef, {"index", "sub_index", "bits"});
+        PdoEntry pe;
+        if (!e["index"]) fail(e, ef + ".index", "missing");
+        pe.index = static_cast<std::uint16_t>(integer(e["index"], ef + ".index", 0x2000, 0xFFFF));
+        if (e["sub_index"])
+          pe.subindex = static_cast<std::uint8_t>(integer(e["sub_index"], ef + ".sub_index", 0, 255));
+        int b = pe.subindex == 0 ? known_bits(pe.index) : 0;
+        if (desc) {
+          const canopen::EdsObject* o = desc->find(pe.index, pe.subindex);
+          const std::string who =
+              "node " + std::to_string(d.node_id) + ": object " + object_id(pe.index, pe.subindex);
+          if (!o) fail(e, ef, who + " is not in its EDS " + desc->source);
+          if (!o->pdo_mapping)
+            fail(e, ef, who + " '" + o->name + "' is not mappable: " + desc->where(*o) + " PDOMapping=0");
+          const bool ok = rpdo ? canopen::writable(o->access) : o->access != canopen::EdsAccess::wo;
+          if (!ok)
+            fail(e, ef,
+                 who + " '" + o->name + "' is AccessType=" + canopen::to_string(o->access) + " at " +
+                     desc->source + ":" + std::to_string(o->access_line) + ": " +
+                     (rpdo ? "an RPDO writes it" : "a TPDO reads it"));
+          b = canopen::expedited_size(o->data_type) * 8;
+        }
+        if (const auto v = e["bits"]) {
+          const int given = static_cast<int>(integer(v, ef + ".bits", 8, 32));
+          if (b != 0 && given != b) fail(v, ef + ".bits", "the object has " + std::to_string(b) + " bits");
+          b = given;
+        }
+        if (b == 0 || b % 8 != 0)
+          fail(e, ef + ".bits", "missing: the object's length (8, 16, 24 or 32 bits)");
+        for (const auto& o : pc.mapping)
+          if (o.index == pe.index && o.subindex == pe.subindex) fail(e, ef, "mapped twice in the PDO");
+        pe.bits = static_cast<std::uint8_t>(b);
+        bits += b;
+        pc.mapping.push_back(pe);
+      }
+      if (bits > 64) fail(map, pf + ".mapping", std::to_string(bits) + " bits exceed the 64 of a CAN frame");
+      out.push_back(pc);
+    }
+    return out;
+  }
+
+  /// Every drive's SDO plan against its description, with the bus settings of the file.
+  void check_plans(const YAML::Node& drives, HalConfig& c) {
+    for (std::size_t i = 0; i < c.drives.size(); ++i) {
+      const DriveConfig& d = c.drives[i];
+      std::string field;
+      const std::string why = check_sdo_plan(d, sdo_plan(d, c.canopen), &field);
+      if (why.empty()) continue;
+      (void)drives;
+      throw ConfigError(c.error_prefix(field) + why);
+    }
+  }
+
+  std::map<std::string, int> lines_;  // lines of the fields read in device()
 
   /// The document's fields (an exception of yaml-cpp becomes a ConfigError at its position).
   HalConfig parse(const YAML::Node& root) {
@@ -475,9 +750,12 @@ class Parser : public yaml::Reader {
     }
 
     DriveConfig defaults;
+    DriveNodes default_nodes;
     if (const auto d = root["drive_defaults"]) {
-      require_map(d, "drive_defaults", {"encoder_counts", "gear_ratio", "max_velocity"});
-      drive_fields(d, "drive_defaults", defaults, true);
+      require_map(d, "drive_defaults",
+                  {"encoder_counts", "gear_ratio", "max_velocity", "mode", "torque_gain", "rated_torque",
+                   "max_torque", "eds", "dcf", "sdo", "rpdo", "tpdo"});
+      drive_fields(d, "drive_defaults", defaults, true, default_nodes);
     }
     const auto drives = root["drives"];
     if (!drives) fail(root, "drives", "missing");
@@ -488,14 +766,18 @@ class Parser : public yaml::Reader {
     for (std::size_t i = 0; i < drives.size(); ++i) {
       const YAML::Node n = drives[i];
       const std::string f = "drives[" + std::to_string(i) + "]";
-      require_map(n, f,
-                  {"name", "coordinate", "wheel", "kind", "node_id", "encoder_counts", "gear_ratio",
-                   "max_velocity", "rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id"});
+      require_map(
+          n, f,
+          {"name",        "coordinate",   "wheel",        "kind",         "node_id",      "encoder_counts",
+           "gear_ratio",  "max_velocity", "rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id", "mode",
+           "torque_gain", "rated_torque", "max_torque",   "eds",          "dcf",          "sdo",
+           "rpdo",        "tpdo"});
       DriveConfig d = defaults;
+      DriveNodes nodes = default_nodes;
       d.line = line_of(n);
       d.field = f;
       c.lines[f] = d.line;
-      drive_fields(n, f, d, false);
+      drive_fields(n, f, d, false, nodes);
       for (const auto& o : c.drives) {
         if (d.kind == DriveKind::joint && o.coordinate == d.coordinate)
           fail(n["coordinate"], f + ".coordinate",
@@ -510,8 +792,10 @@ class Parser : public yaml::Reader {
       if (!ids.insert(d.node_id).second) fail(n["node_id"], f + ".node_id", "duplicate node id");
       if (!names.insert(d.name).second)
         fail(n["name"] ? n["name"] : n, f + ".name", "duplicate name '" + d.name + "'");
-      for (const auto cob : {d.rpdo1_cob_id, d.tpdo1_cob_id, d.tpdo2_cob_id})
-        if (!cobs.insert(cob).second) fail(n, f, "COB-ID 0x" + hex(cob) + " used twice");
+      for (const auto& layout : {rpdo_layout(d), tpdo_layout(d)})
+        for (const auto& p : layout)
+          if (p.enabled && !cobs.insert(p.cob_id).second)
+            fail(n, f, "COB-ID 0x" + hex(p.cob_id) + " used twice");
       c.drives.push_back(d);
     }
     if (c.wheel_count() != 0 && c.wheel_count() != 2)
@@ -527,6 +811,8 @@ class Parser : public yaml::Reader {
       for (const auto& d : c.drives)
         if (d.wheel == side) ordered.push_back(d);
     c.drives = std::move(ordered);
+    for (const auto& [k, v] : lines_) c.lines[k] = v;
+    check_plans(drives, c);
     if (const auto s = root["sensors"]) sensors(s, c);
     check_sensor_ids(root["sensors"], c);
     if (const auto m = root["measurements"]) measurements(m, c);

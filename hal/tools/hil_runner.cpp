@@ -76,8 +76,7 @@ class Runner {
       rbus_.set_time(clock_.now_ns());
       master_.read(clock_.now_ns());
     }
-    int steps = 0;
-    master_.sdo_plan(0, steps);
+    const auto steps = master_.sdo_plan(0).size();
     report({"sdo configuration", master_.phase() == MasterPhase::configured,
             master_.phase() == MasterPhase::configured
                 ? std::to_string(steps) + " expedited writes to each of " + std::to_string(c_.drives.size()) +

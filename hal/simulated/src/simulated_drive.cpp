@@ -20,23 +20,57 @@ SimulatedDrive::SimulatedDrive(const DriveConfig& config, const CanopenConfig& b
   od_[key(0x6064, 0)] = {0, 4, false};
   od_[key(0x606C, 0)] = {0, 4, false};
   od_[key(0x60FF, 0)] = {0, 4, true};
+  od_[key(0x607A, 0)] = {0, 4, true};
+  od_[key(0x6071, 0)] = {0, 2, true};
+  od_[key(0x6076, 0)] = {1000, 4, true};  // motor rated torque, mN m
+  od_[key(0x6077, 0)] = {0, 2, false};
+  apply_description(false);
+}
+
+void SimulatedDrive::apply_description(bool communication_only) {
+  const auto* d = config_.description.get();
+  if (!d) return;
+  if (!communication_only)  // the description is the device: no object it does not list
+    for (auto it = od_.begin(); it != od_.end();)
+      it = d->find(static_cast<std::uint16_t>(it->first >> 8), static_cast<std::uint8_t>(it->first & 0xFF))
+               ? std::next(it)
+               : od_.erase(it);
+  for (const auto& [k, o] : d->objects()) {
+    const int size = expedited_size(o.data_type);
+    if (size == 0 || (communication_only && (o.index < 0x1000 || o.index > 0x1FFF))) continue;
+    const std::uint32_t mask = size == 4 ? 0xFFFFFFFFu : (1u << (8 * size)) - 1;
+    Entry e{static_cast<std::uint32_t>(o.default_value) & mask, static_cast<std::uint8_t>(size),
+            writable(o.access)};
+    e.is_signed = is_signed(o.data_type);
+    e.has_low = o.has_low;
+    e.has_high = o.has_high;
+    e.low = o.low;
+    e.high = o.high;
+    od_[key(o.index, o.subindex)] = e;
+  }
 }
 
 void SimulatedDrive::reset_communication() {
   // Communication objects at their power-on values: PDOs invalid, no heartbeat.
   const auto nid = static_cast<std::uint32_t>(config_.node_id);
+  master_seen_ns_ = -1;
+  if (config_.description) {  // the description's communication objects at their DefaultValue
+    apply_description(true);
+    return;
+  }
   od_[key(0x1016, 0)] = {1, 1, false};
   od_[key(0x1016, 1)] = {0, 4, true};
   od_[key(0x1017, 0)] = {0, 2, true};
-  for (auto [comm, map, base] : {std::tuple{0x1400, 0x1600, 0x200u}, std::tuple{0x1800, 0x1A00, 0x180u},
-                                 std::tuple{0x1801, 0x1A01, 0x280u}}) {
-    od_[key(static_cast<std::uint16_t>(comm), 0)] = {2, 1, false};
-    od_[key(static_cast<std::uint16_t>(comm), 1)] = {0x80000000u | (base + nid), 4, true};
-    od_[key(static_cast<std::uint16_t>(comm), 2)] = {0xFF, 1, true};
-    od_[key(static_cast<std::uint16_t>(map), 0)] = {0, 1, true};
-    for (std::uint8_t s = 1; s <= 4; ++s) od_[key(static_cast<std::uint16_t>(map), s)] = {0, 4, true};
-  }
-  master_seen_ns_ = -1;
+  for (std::uint16_t n = 0; n < 4; ++n)  // RPDO1..4 and TPDO1..4, 8 entries each (CiA 301 COB-IDs)
+    for (auto [comm, base] : {std::pair{0x1400, 0x200u}, std::pair{0x1800, 0x180u}}) {
+      const auto c = static_cast<std::uint16_t>(comm + n);
+      const auto map = static_cast<std::uint16_t>(c + 0x200);
+      od_[key(c, 0)] = {2, 1, false};
+      od_[key(c, 1)] = {0x80000000u | (base + 0x100u * n + nid), 4, true};
+      od_[key(c, 2)] = {0xFF, 1, true};
+      od_[key(map, 0)] = {0, 1, true};
+      for (std::uint8_t s = 1; s <= 8; ++s) od_[key(map, s)] = {0, 4, true};
+    }
 }
 
 std::uint32_t SimulatedDrive::od_value(std::uint16_t index, std::uint8_t sub) const {
@@ -77,14 +111,21 @@ std::uint32_t SimulatedDrive::sdo_write_check(std::uint16_t index, std::uint8_t 
   if (it == od_.end()) return kSdoAbortNoObject;
   if (!it->second.writable) return kSdoAbortReadOnly;
   if (size != it->second.size) return kSdoAbortLength;
-  const bool comm = index == 0x1400 || index == 0x1800 || index == 0x1801;
-  const bool map = index == 0x1600 || index == 0x1A00 || index == 0x1A01;
-  if (index == 0x6060 && value != 9) return kSdoAbortValueRange;  // only cyclic synchronous velocity
+  std::int64_t v = value;
+  if (it->second.is_signed && size < 4 && (value >> (8 * size - 1)) != 0) v -= std::int64_t{1} << (8 * size);
+  if (it->second.is_signed && size == 4) v = static_cast<std::int32_t>(value);
+  if (it->second.has_high && v > it->second.high) return 0x06090031;  // value too high
+  if (it->second.has_low && v < it->second.low) return 0x06090032;    // value too low
+  const bool comm = (index >= 0x1400 && index <= 0x15FF) || (index >= 0x1800 && index <= 0x19FF);
+  const bool map = (index >= 0x1600 && index <= 0x17FF) || (index >= 0x1A00 && index <= 0x1BFF);
+  if (index == 0x6060 && value != 8 && value != 9 && value != 10)
+    return kSdoAbortValueRange;  // CSP, CSV, CST
   if (map) {
-    const std::uint16_t c = index == 0x1600 ? 0x1400 : index == 0x1A00 ? 0x1800 : 0x1801;
+    const auto c = static_cast<std::uint16_t>(index - 0x200);
     if (pdo_enabled(c)) return 0x06010000;  // unsupported access: map only while the PDO is invalid
     if (sub == 0) {
-      if (value > 4) return kSdoAbortValueRange;
+      if (od_.find(key(index, static_cast<std::uint8_t>(value))) == od_.end() && value != 0)
+        return kSdoAbortValueRange;
       int bits = 0;
       for (std::uint8_t s = 1; s <= value; ++s) {
         const std::uint32_t e = od_value(index, s);
@@ -143,21 +184,28 @@ std::optional<CanFrame> SimulatedDrive::pack(std::uint16_t comm, std::uint16_t m
 }
 
 void SimulatedDrive::unpack_rpdo(const CanFrame& f) {
-  int bit = 0;
-  const std::uint32_t n = od_value(0x1600, 0);
-  for (std::uint8_t s = 1; s <= n; ++s) bit += static_cast<int>(od_value(0x1600, s) & 0xFF);
-  if (n == 0 || f.len != bit / 8) return;  // a PDO of the wrong length is ignored
-  bit = 0;
-  for (std::uint8_t s = 1; s <= n; ++s) {
-    const std::uint32_t e = od_value(0x1600, s);
-    const int bits = static_cast<int>(e & 0xFF);
-    od_[key(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8))].value =
-        get_le(f, bit / 8, bits / 8);
-    bit += bits;
+  for (std::uint16_t comm = 0x1400; comm < 0x1404; ++comm) {
+    if (od_.find(key(comm, 1)) == od_.end() || !pdo_enabled(comm) || pdo_cob(comm) != f.id) continue;
+    const auto map = static_cast<std::uint16_t>(comm + 0x200);
+    int bit = 0;
+    const std::uint32_t n = od_value(map, 0);
+    for (std::uint8_t s = 1; s <= n; ++s) bit += static_cast<int>(od_value(map, s) & 0xFF);
+    if (n == 0 || f.len != bit / 8) return;  // a PDO of the wrong length is ignored
+    bit = 0;
+    for (std::uint8_t s = 1; s <= n; ++s) {
+      const std::uint32_t e = od_value(map, s);
+      const int bits = static_cast<int>(e & 0xFF);
+      od_[key(static_cast<std::uint16_t>(e >> 16), static_cast<std::uint8_t>(e >> 8))].value =
+          get_le(f, bit / 8, bits / 8);
+      bit += bits;
+    }
+    pending_controlword_ = static_cast<std::uint16_t>(od_value(0x6040, 0));
+    pending_target_ = static_cast<std::int32_t>(od_value(0x60FF, 0));
+    pending_position_ = static_cast<std::int32_t>(od_value(0x607A, 0));
+    pending_torque_ = static_cast<std::int16_t>(od_value(0x6071, 0));
+    rpdo_pending_ = true;
+    return;
   }
-  pending_controlword_ = static_cast<std::uint16_t>(od_value(0x6040, 0));
-  pending_target_ = static_cast<std::int32_t>(od_value(0x60FF, 0));
-  rpdo_pending_ = true;
 }
 
 void SimulatedDrive::on_sync(std::int64_t now_ns, CanBus& out) {
@@ -186,6 +234,15 @@ void SimulatedDrive::on_sync(std::int64_t now_ns, CanBus& out) {
     if (velocity_counts_ == 0) state_ = drive_transition(state_, Cia402Command::none, true);
   } else if (state_ == Cia402State::operation_enabled && mode() == 9) {
     velocity_counts_ = pending_target_;
+  } else if (state_ == Cia402State::operation_enabled && mode() == 8) {
+    // Reached at the next SYNC: the velocity over the coming period (int32 wrap-around).
+    const auto here = static_cast<std::uint32_t>(static_cast<std::int64_t>(std::llround(position_counts_)));
+    const auto step = static_cast<std::int32_t>(static_cast<std::uint32_t>(pending_position_) - here);
+    velocity_counts_ = static_cast<double>(step) / bus_.sync_period_s;
+  } else if (state_ == Cia402State::operation_enabled && mode() == 10) {
+    const double torque = pending_torque_ * 1e-3 * static_cast<double>(od_value(0x6076, 0)) * 1e-3;  // N m
+    velocity_counts_ += torque / inertia_ * config_.counts_per_rad() * dt;
+    od_[key(0x6077, 0)].value = static_cast<std::uint16_t>(pending_torque_);
   } else {
     velocity_counts_ = 0;
   }
@@ -200,8 +257,9 @@ void SimulatedDrive::on_sync(std::int64_t now_ns, CanBus& out) {
     if (drop_tpdos_ > 0) --drop_tpdos_;
     return;
   }
-  for (auto [comm, map] : {std::pair<std::uint16_t, std::uint16_t>{0x1800, 0x1A00}, {0x1801, 0x1A01}})
-    if (const auto f = pack(comm, map)) {
+  for (std::uint16_t comm = 0x1800; comm < 0x1804; ++comm)
+    if (const auto f = od_.count(key(comm, 1)) ? pack(comm, static_cast<std::uint16_t>(comm + 0x200))
+                                               : std::optional<CanFrame>{}) {
       if (tpdo_delay_ns_ > 0)
         delayed_.emplace_back(now_ns + tpdo_delay_ns_, *f);
       else
@@ -241,7 +299,7 @@ void SimulatedDrive::on_frame(const CanFrame& f, std::int64_t now_ns, CanBus& ou
     master_seen_ns_ = now_ns;
     return;
   }
-  if (nmt_ == NmtState::operational && pdo_enabled(0x1400) && f.id == pdo_cob(0x1400)) unpack_rpdo(f);
+  if (nmt_ == NmtState::operational) unpack_rpdo(f);
 }
 
 void SimulatedDrive::tick(std::int64_t now_ns, CanBus& out) {

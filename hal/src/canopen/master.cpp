@@ -1,5 +1,6 @@
 #include <tasc/hal/canopen/master.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -17,6 +18,7 @@ const char* to_string(FaultKind k) {
     case FaultKind::bus_off: return "bus off";
     case FaultKind::sdo_failed: return "SDO failed";
     case FaultKind::enable_timeout: return "enable timeout";
+    case FaultKind::sdo_refused: return "SDO write refused by the device description";
     case FaultKind::invalid_command: return "invalid command";
     case FaultKind::stop_requested: return "stop requested";
   }
@@ -48,39 +50,56 @@ constexpr std::int64_t ms(int v) {
   return static_cast<std::int64_t>(v) * 1'000'000;
 }
 
-void plan_pdo(std::array<CanopenMaster::SdoWrite, CanopenMaster::kMaxSdoSteps>& plan, int& n,
-              std::uint16_t comm, std::uint16_t map, std::uint32_t cob,
-              std::initializer_list<std::uint32_t> entries) {
-  plan[static_cast<std::size_t>(n++)] = {comm, 1, 4, 0x80000000u | cob};  // disable while mapping
-  plan[static_cast<std::size_t>(n++)] = {comm, 2, 1, 1};                  // synchronous, every SYNC
-  plan[static_cast<std::size_t>(n++)] = {map, 0, 1, 0};
-  std::uint8_t sub = 1;
-  for (auto e : entries) plan[static_cast<std::size_t>(n++)] = {map, sub++, 4, e};
-  plan[static_cast<std::size_t>(n++)] = {map, 0, 1, static_cast<std::uint32_t>(entries.size())};
-  plan[static_cast<std::size_t>(n++)] = {comm, 1, 4, cob};
-}
 }  // namespace
 
 CanopenMaster::CanopenMaster(const HalConfig& config, CanBus& bus) : bus_config_(config.canopen), bus_(bus) {
   drives_.resize(config.drives.size());
+  const auto layout = [](const PdoConfig& pc, PdoLayout& l) {
+    l.cob_id = pc.cob_id;
+    int at = 0;
+    for (const auto& e : pc.mapping) {
+      if (l.count >= kMaxPdoEntries) break;
+      Slot s = Slot::other;
+      if (e.subindex == 0) switch (e.index) {
+          case 0x6040: s = Slot::controlword; break;
+          case 0x60FF: s = Slot::target_velocity; break;
+          case 0x607A: s = Slot::target_position; break;
+          case 0x6071: s = Slot::target_torque; break;
+          case 0x6041: s = Slot::statusword; break;
+          case 0x6064: s = Slot::position; break;
+          case 0x606C: s = Slot::velocity; break;
+          case 0x6061: s = Slot::mode_display; break;
+          case 0x6077: s = Slot::torque_actual; break;
+          default: break;
+        }
+      const auto k = static_cast<std::size_t>(l.count++);
+      l.slot[k] = s;
+      l.at[k] = static_cast<std::uint8_t>(at);
+      l.size[k] = static_cast<std::uint8_t>(e.bits / 8);
+      l.has_statusword = l.has_statusword || s == Slot::statusword;
+      at += e.bits / 8;
+    }
+    l.bytes = static_cast<std::uint8_t>(at);
+  };
   for (std::size_t i = 0; i < drives_.size(); ++i) {
     Drive& d = drives_[i];
     d.config = config.drives[i];
     by_node_[static_cast<std::size_t>(d.config.node_id)] = static_cast<int>(i) + 1;
-    tpdo1_of_[d.config.tpdo1_cob_id & 0x7FF] = static_cast<std::int8_t>(i + 1);
-    tpdo2_of_[d.config.tpdo2_cob_id & 0x7FF] = static_cast<std::int8_t>(i + 1);
-    int& n = d.plan_size;
-    d.plan[static_cast<std::size_t>(n++)] = {0x6060, 0, 1, 9};  // cyclic synchronous velocity
-    plan_pdo(d.plan, n, 0x1400, 0x1600, d.config.rpdo1_cob_id, {0x60400010, 0x60FF0020});
-    plan_pdo(d.plan, n, 0x1800, 0x1A00, d.config.tpdo1_cob_id, {0x60410010, 0x60640020});
-    plan_pdo(d.plan, n, 0x1801, 0x1A01, d.config.tpdo2_cob_id, {0x606C0020, 0x60610008});
-    d.plan[static_cast<std::size_t>(n++)] = {0x1017, 0, 2,
-                                             static_cast<std::uint32_t>(bus_config_.heartbeat_producer_ms)};
-    const std::uint32_t consumer = bus_config_.drive_consumer_ms == 0
-                                       ? 0u
-                                       : (static_cast<std::uint32_t>(bus_config_.master_node_id) << 16) |
-                                             static_cast<std::uint32_t>(bus_config_.drive_consumer_ms);
-    d.plan[static_cast<std::size_t>(n++)] = {0x1016, 1, 4, consumer};
+    for (const auto& pc : rpdo_layout(d.config))
+      if (pc.enabled && d.rpdo_count < kMaxPdos) layout(pc, d.rpdo[static_cast<std::size_t>(d.rpdo_count++)]);
+    for (const auto& pc : tpdo_layout(d.config))
+      if (pc.enabled && d.tpdo_count < kMaxPdos) {
+        tpdo_of_[pc.cob_id & 0x7FF] =
+            static_cast<std::int16_t>(i * kMaxPdos + static_cast<std::size_t>(d.tpdo_count) + 1);
+        layout(pc, d.tpdo[static_cast<std::size_t>(d.tpdo_count++)]);
+      }
+    const auto plan = hal::sdo_plan(d.config, bus_config_);
+    d.plan_error = check_sdo_plan(d.config, plan, nullptr);
+    for (const auto& w : plan)
+      d.plan.push_back({w.index, w.subindex, w.size,
+                        static_cast<std::uint32_t>(static_cast<std::uint64_t>(w.value) &
+                                                   (w.size >= 4 ? 0xFFFFFFFFu : (1u << (8 * w.size)) - 1))});
+    d.plan_size = static_cast<int>(d.plan.size());
   }
   for (const auto& sc : config.sensors)
     if (sc.kind == SensorKind::canopen) sensors_.emplace_back(sc, config.canopen);
@@ -93,12 +112,6 @@ CanopenMaster::CanopenMaster(const HalConfig& config, CanBus& bus) : bus_config_
   }
 }
 
-const std::array<CanopenMaster::SdoWrite, CanopenMaster::kMaxSdoSteps>& CanopenMaster::sdo_plan(
-    int i, int& steps) const {
-  steps = drives_[static_cast<std::size_t>(i)].plan_size;
-  return drives_[static_cast<std::size_t>(i)].plan;
-}
-
 bool CanopenMaster::send(const CanFrame& f) {
   const bool ok = bus_.send(f);
   if (!ok) ++send_failures_;
@@ -106,10 +119,15 @@ bool CanopenMaster::send(const CanFrame& f) {
 }
 
 void CanopenMaster::configure(std::int64_t now_ns) {
-  send(encode_nmt(NmtCommand::enter_pre_operational, 0));
-  phase_ = MasterPhase::configuring;
   started_ = false;
   stop_step_ = StopStep::none;
+  for (const auto& d : drives_)
+    if (!d.plan_error.empty()) {  // validated before anything is sent
+      latch(FaultKind::sdo_refused, d.config.node_id, 0, 0, now_ns);
+      return;
+    }
+  send(encode_nmt(NmtCommand::enter_pre_operational, 0));
+  phase_ = MasterPhase::configuring;
   for (auto& s : sensors_) s.stop_supervision();
   for (auto& d : drives_) {
     d.plan_step = 0;
@@ -277,6 +295,44 @@ void CanopenMaster::latch(FaultKind k, int node, std::uint32_t code, std::uint8_
   phase_ = MasterPhase::fault;
 }
 
+void CanopenMaster::on_tpdo(Drive& d, const PdoLayout& p, const CanFrame& f, std::int64_t now_ns) {
+  if (f.len < p.bytes) return;  // too short for its mapping: ignored (it counts as missing)
+  for (std::size_t k = 0; k < p.count; ++k) {
+    const std::uint32_t raw = get_le(f, p.at[k], p.size[k]);
+    switch (p.slot[k]) {
+      case Slot::statusword: d.feedback.statusword = static_cast<std::uint16_t>(raw); break;
+      case Slot::position: {
+        const auto pos = static_cast<std::int32_t>(raw);
+        if (d.have_position)
+          d.unwrapped += static_cast<std::int32_t>(raw - static_cast<std::uint32_t>(d.last_raw));
+        else
+          d.unwrapped = pos;
+        d.have_position = true;
+        d.last_raw = pos;
+        d.feedback.position = static_cast<double>(d.unwrapped) / d.config.counts_per_rad();
+        break;
+      }
+      case Slot::velocity:
+        d.feedback.velocity = static_cast<double>(static_cast<std::int32_t>(raw)) / d.config.counts_per_rad();
+        break;
+      case Slot::mode_display: d.feedback.mode_display = static_cast<std::int8_t>(raw); break;
+      case Slot::torque_actual: d.feedback.torque_actual = static_cast<std::int16_t>(raw); break;
+      default: break;
+    }
+  }
+  if (!p.has_statusword) return;
+  // The TPDO with the statusword is the drive's supervised one (CiA 402 state, freshness).
+  d.feedback.state = state_from_statusword(d.feedback.statusword);
+  d.feedback.stamp_ns = now_ns;
+  d.syncs_without_tpdo = 0;
+  const bool faulted =
+      d.feedback.state == Cia402State::fault || d.feedback.state == Cia402State::fault_reaction_active;
+  if (!faulted) d.resetting = false;
+  if (started_ && !d.resetting && faulted)
+    latch(FaultKind::drive_fault, d.config.node_id, d.feedback.last_emcy_code, d.feedback.last_emcy_register,
+          now_ns);
+}
+
 void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) {
   if (const auto e = decode_error_frame(f)) {
     if (e->error_passive) error_passive_ = true;
@@ -293,37 +349,9 @@ void CanopenMaster::dispatch(const CanFrame& f, std::int64_t now_ns) {
     sensors_[static_cast<std::size_t>(s - 1)].on_frame(f, now_ns);
     return;
   }
-  if (const int t = tpdo1_of_[id]; t > 0) {
-    if (const auto p = decode_tpdo1(f)) {
-      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
-      if (d.have_position)
-        d.unwrapped += static_cast<std::int32_t>(static_cast<std::uint32_t>(p->position) -
-                                                 static_cast<std::uint32_t>(d.last_raw));
-      else
-        d.unwrapped = p->position;
-      d.have_position = true;
-      d.last_raw = p->position;
-      d.feedback.statusword = p->statusword;
-      d.feedback.state = state_from_statusword(p->statusword);
-      d.feedback.position = static_cast<double>(d.unwrapped) / d.config.counts_per_rad();
-      d.feedback.stamp_ns = now_ns;
-      d.syncs_without_tpdo = 0;
-      const bool faulted =
-          d.feedback.state == Cia402State::fault || d.feedback.state == Cia402State::fault_reaction_active;
-      if (!faulted) d.resetting = false;
-      if (started_ && !d.resetting &&
-          (d.feedback.state == Cia402State::fault || d.feedback.state == Cia402State::fault_reaction_active))
-        latch(FaultKind::drive_fault, d.config.node_id, d.feedback.last_emcy_code,
-              d.feedback.last_emcy_register, now_ns);
-    }
-    return;
-  }
-  if (const int t = tpdo2_of_[id]; t > 0) {
-    if (const auto p = decode_tpdo2(f)) {
-      Drive& d = drives_[static_cast<std::size_t>(t - 1)];
-      d.feedback.velocity = static_cast<double>(p->velocity) / d.config.counts_per_rad();
-      d.feedback.mode_display = p->mode_display;
-    }
+  if (const int t = tpdo_of_[id]; t > 0) {
+    Drive& d = drives_[static_cast<std::size_t>((t - 1) / kMaxPdos)];
+    on_tpdo(d, d.tpdo[static_cast<std::size_t>((t - 1) % kMaxPdos)], f, now_ns);
     return;
   }
   if (const auto h = decode_heartbeat(f)) {
@@ -437,6 +465,14 @@ std::int32_t CanopenMaster::to_counts_per_s(int i, double v) const {
   return static_cast<std::int32_t>(counts > lim ? lim : counts < -lim ? -lim : counts);
 }
 
+std::int16_t CanopenMaster::to_target_torque(int i, double v, double measured) const {
+  const DriveConfig& c = drives_[static_cast<std::size_t>(i)].config;
+  if (!std::isfinite(v) || !std::isfinite(measured) || c.rated_torque <= 0) return 0;
+  v = std::clamp(v, -c.max_velocity, c.max_velocity);
+  const double torque = std::clamp(c.torque_gain * (v - measured), -c.max_torque, c.max_torque);
+  return static_cast<std::int16_t>(std::clamp(std::round(1000 * torque / c.rated_torque), -32767.0, 32767.0));
+}
+
 void CanopenMaster::write(std::int64_t now_ns, std::span<const double> velocity) {
   if (!started_) return;
   for (std::size_t i = 0; i < velocity.size() && i < drives_.size(); ++i)
@@ -456,7 +492,41 @@ void CanopenMaster::write(std::int64_t now_ns, std::span<const double> velocity)
         target = to_counts_per_s(static_cast<int>(i), velocity[i]);
     }
     d.controlword = cw;
-    send(encode_rpdo1(d.config.rpdo1_cob_id, {cw, target}));
+    // Position mode: the target integrates the velocity command over each SYNC period from
+    // where the drive is when it starts to move; otherwise it holds the actual position.
+    const bool run = moving && d.feedback.state == Cia402State::operation_enabled && i < velocity.size();
+    if (d.config.mode == DriveMode::position) {
+      if (!run || !d.target_set) {
+        d.target_counts = static_cast<double>(d.unwrapped);
+        d.target_set = run;
+      }
+      if (run) d.target_counts += static_cast<double>(target) * bus_config_.sync_period_s;
+    }
+    for (std::size_t k = 0; k < static_cast<std::size_t>(d.rpdo_count); ++k) {
+      const PdoLayout& p = d.rpdo[k];
+      CanFrame f;
+      f.id = p.cob_id;
+      f.len = p.bytes;
+      for (std::size_t e = 0; e < p.count; ++e) {
+        std::uint32_t v = 0;
+        switch (p.slot[e]) {
+          case Slot::controlword: v = cw; break;
+          case Slot::target_velocity: v = static_cast<std::uint32_t>(target); break;
+          case Slot::target_position:
+            v = static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(d.target_counts)));
+            break;
+          case Slot::target_torque:
+            v = static_cast<std::uint16_t>(
+                run && i < velocity.size()
+                    ? to_target_torque(static_cast<int>(i), velocity[i], d.feedback.velocity)
+                    : 0);
+            break;
+          default: break;
+        }
+        put_le(f, p.at[e], p.size[e], v);
+      }
+      send(f);
+    }
     ++d.syncs_without_tpdo;
   }
   if (stopping() && stop_written_ns_ < 0) stop_written_ns_ = now_ns;

@@ -6,12 +6,14 @@
 // value. The format is documented in docs/hal.md.
 #pragma once
 
+#include <tasc/hal/canopen/eds.hpp>
 #include <tasc/hal/config_error.hpp>  // ConfigError
 #include <tasc/hal/hardware.hpp>
 #include <tasc/hal/wheel_odometry.hpp>
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -31,6 +33,43 @@ enum class WheelSide { none, left, right };
 enum class ExitNmt { pre_operational, stopped, reset_communication };
 const char* to_string(ExitNmt e);
 
+/// The CiA 402 mode of a drive (0x6060): the kernel's command is a velocity in rad/s at the
+/// output; the master converts it with the drive's units (docs/hal.md "Modes").
+enum class DriveMode : std::int8_t { position = 8, velocity = 9, torque = 10 };
+const char* to_string(DriveMode m);
+
+/// One entry of a PDO mapping: the object and its length in bits.
+struct PdoEntry {
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint8_t bits = 0;
+  std::uint32_t word() const {
+    return (static_cast<std::uint32_t>(index) << 16) | (static_cast<std::uint32_t>(subindex) << 8) | bits;
+  }
+};
+/// One RPDO or TPDO of a drive (ros2_canopen's `rpdo:` / `tpdo:` entries).
+struct PdoConfig {
+  int number = 1;  // 1..4: communication 0x1400 / 0x1800 + number - 1, mapping 0x1600 / 0x1A00 + ...
+  bool enabled = true;
+  std::uint32_t cob_id = 0;
+  std::uint8_t transmission = 1;  // 1..240: every n-th SYNC (tasc's master needs 1 for its TPDOs)
+  std::vector<PdoEntry> mapping;  // at most 8 entries, 64 bits
+  std::string field;              // "drives[i].tpdo.2"
+  int bytes() const {
+    int b = 0;
+    for (const auto& e : mapping) b += e.bits;
+    return b / 8;
+  }
+};
+/// One SDO write of a drive's initialisation list (ros2_canopen's `sdo:`).
+struct SdoInit {
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::int64_t value = 0;
+  int size = 0;       // bytes: from the description's DataType, or the entry's `type`
+  std::string field;  // "drives[i].sdo[k]"
+};
+
 struct DriveConfig {
   std::string name;
   DriveKind kind = DriveKind::joint;
@@ -42,7 +81,19 @@ struct DriveConfig {
   double encoder_counts = 4096;  // encoder counts per motor revolution
   double gear_ratio = 1;         // motor revolutions per output revolution
   double max_velocity = 1;       // rad/s at the output
-  std::uint32_t rpdo1_cob_id = 0, tpdo1_cob_id = 0, tpdo2_cob_id = 0;  // 0x200/0x180/0x280 + node
+  /// The COB-IDs of the PDO carrying the controlword (rpdo1) and the statusword (tpdo1) and of
+  /// the default layout's TPDO2 (0x200/0x180/0x280 + node; with `rpdo:`/`tpdo:` the ones there).
+  std::uint32_t rpdo1_cob_id = 0, tpdo1_cob_id = 0, tpdo2_cob_id = 0;
+  DriveMode mode = DriveMode::velocity;
+  double torque_gain = 0;   // torque mode: N m per rad/s of velocity error (the master's velocity loop)
+  double rated_torque = 0;  // torque mode: N m, written to 0x6076 (target torque is in 1/1000 of it)
+  double max_torque = 0;    // torque mode: N m, the largest torque the master commands
+  /// The vendor's EDS or the device's DCF (`eds:` / `dcf:`), resolved with node_id; null: none.
+  std::string description_path;
+  std::shared_ptr<const canopen::DeviceDescription> description;
+  std::vector<SdoInit> sdo;  // written after the DCF's values, before mode, PDOs and heartbeats
+  /// The PDO mapping; empty: the default layout of the mode (pdo_layout()).
+  std::vector<PdoConfig> rpdo, tpdo;
 
   /// Encoder counts per radian of the output: counts = rad * counts_per_rad().
   double counts_per_rad() const { return encoder_counts * gear_ratio / (2 * std::numbers::pi); }
@@ -142,6 +193,34 @@ struct HalConfig {
   /// else of its section, else 1.
   std::string error_prefix(const std::string& field) const;
 };
+
+/// The RPDOs / TPDOs the master maps: the drive's own, or the default layout of its mode
+/// (RPDO1 controlword + target velocity / position / torque, TPDO1 statusword + position
+/// actual, TPDO2 velocity actual + modes of operation display).
+std::vector<PdoConfig> rpdo_layout(const DriveConfig& d);
+std::vector<PdoConfig> tpdo_layout(const DriveConfig& d);
+
+/// One expedited SDO write of a drive's configuration and the field of the configuration
+/// that asks for it (for errors).
+struct PlannedSdoWrite {
+  std::uint16_t index = 0;
+  std::uint8_t subindex = 0;
+  std::uint8_t size = 0;
+  std::int64_t value = 0;  // signed for a signed type; the frame carries its low `size` bytes
+  std::string field;       // "drives[2].sdo[0]", "drives[2].mode", "canopen.heartbeat_producer_ms", ...
+};
+/// A drive's SDO configuration in the order it is sent: the DCF's ParameterValue entries
+/// (those of writable objects, except the ones the configuration owns: 0x6060, 0x6076,
+/// 0x1016, 0x1017, the PDO parameters 0x1400..0x1BFF), the `sdo` list, the mode (0x6060,
+/// torque: 0x6076), each PDO with CiA 301's procedure (COB-ID invalid, transmission type,
+/// mapping count 0, entries, count, COB-ID valid), the heartbeat producer (0x1017) and the
+/// consumer of the master's heartbeat (0x1016:1).
+std::vector<PlannedSdoWrite> sdo_plan(const DriveConfig& d, const CanopenConfig& bus);
+/// "" if the drive's description (if any) allows every write of the plan; else "node N
+/// (drive 'x'): SDO write 0xIIII:SS = V refused by its EDS: file:line: ...", and `field`
+/// the field that asked for it.
+std::string check_sdo_plan(const DriveConfig& d, const std::vector<PlannedSdoWrite>& plan,
+                           std::string* field);
 
 /// Parses a configuration; source names it in errors. Throws ConfigError.
 HalConfig parse_hal_config(std::string_view text, const std::string& source);

@@ -56,6 +56,7 @@ enum class FaultKind : std::uint8_t {
   bus_off,          // the controller went bus-off (node 0)
   sdo_failed,       // configuration: an abort (code = abort code low 16 bits) or a timeout
   enable_timeout,   // a drive did not reach operation enabled in time
+  sdo_refused,      // configuration: the drive's EDS/DCF forbids a write of the plan (none was sent)
   invalid_command,  // a non-finite velocity command (it was replaced by zero)
   stop_requested,   // quick_stop(): the application asked (e.g. its watchdog)
 };
@@ -84,11 +85,11 @@ struct DriveFeedback {
   std::int64_t stamp_ns = 0;
   std::uint16_t last_emcy_code = 0;
   std::uint8_t last_emcy_register = 0;
+  std::int16_t torque_actual = 0;  // 0x6077 if mapped, 1/1000 of the rated torque
 };
 
 class CanopenMaster {
  public:
-  static constexpr int kMaxSdoSteps = 32;
   struct SdoWrite {
     std::uint16_t index;
     std::uint8_t subindex;
@@ -98,9 +99,10 @@ class CanopenMaster {
 
   CanopenMaster(const HalConfig& config, CanBus& bus);
 
-  /// Start-up: every drive to pre-operational, then the SDO configuration (modes of
-  /// operation 9, PDO mapping, heartbeats). Progresses in read(); phase() becomes
-  /// configured, or fault (sdo_failed).
+  /// Start-up: every drive to pre-operational, then the SDO configuration (sdo_plan(): the
+  /// DCF's values, the sdo list, the mode, the PDO mapping, heartbeats), each write checked
+  /// against the drive's EDS/DCF first. Progresses in read(); phase() becomes configured, or
+  /// fault (sdo_failed; sdo_refused, with plan_error(), before anything is sent).
   void configure(std::int64_t now_ns);
   /// NMT start; SYNC starts with the next write() and the drives are enabled
   /// (0x06 -> 0x07 -> 0x0F). phase() becomes operational when all are enabled.
@@ -147,20 +149,52 @@ class CanopenMaster {
   std::uint16_t last_controlword(int i) const { return drives_[static_cast<std::size_t>(i)].controlword; }
   bool error_passive() const { return error_passive_; }
   int send_failures() const { return send_failures_; }
-  const std::array<SdoWrite, kMaxSdoSteps>& sdo_plan(int i, int& steps) const;
+  const std::vector<SdoWrite>& sdo_plan(int i) const { return drives_[static_cast<std::size_t>(i)].plan; }
+  /// Why a drive's plan is refused by its description ("" if it is not).
+  const std::string& plan_error(int i) const { return drives_[static_cast<std::size_t>(i)].plan_error; }
 
   std::int32_t to_counts_per_s(int i, double rad_per_s) const;
+  /// The torque-mode command: 0x6071 in 1/1000 of the rated torque for the velocity command v
+  /// and the measured velocity (torque_gain * (v - measured), limited to max_torque).
+  std::int16_t to_target_torque(int i, double v, double measured) const;
+
+  static constexpr int kMaxPdos = 4, kMaxPdoEntries = 8;
 
   int sensor_count() const { return static_cast<int>(sensors_.size()); }
   SensorNode& sensor(int k) { return sensors_[static_cast<std::size_t>(k)]; }
   const SensorNode& sensor(int k) const { return sensors_[static_cast<std::size_t>(k)]; }
 
  private:
+  /// What an entry of a PDO carries for the master.
+  enum class Slot : std::uint8_t {
+    other,  // written as 0 / ignored
+    controlword,
+    target_velocity,
+    target_position,
+    target_torque,
+    statusword,
+    position,
+    velocity,
+    mode_display,
+    torque_actual
+  };
+  struct PdoLayout {
+    std::uint32_t cob_id = 0;
+    std::uint8_t bytes = 0, count = 0;
+    bool has_statusword = false;
+    std::array<std::uint8_t, kMaxPdoEntries> at{}, size{};  // byte offset and length of each entry
+    std::array<Slot, kMaxPdoEntries> slot{};
+  };
   struct Drive {
     DriveConfig config;
     DriveFeedback feedback;
-    std::array<SdoWrite, kMaxSdoSteps> plan{};
+    std::vector<SdoWrite> plan;
+    std::string plan_error;
     int plan_size = 0, plan_step = 0, sdo_attempts = 0;
+    std::array<PdoLayout, kMaxPdos> rpdo{}, tpdo{};
+    int rpdo_count = 0, tpdo_count = 0;
+    double target_counts = 0;  // position mode: the integrated target (unwrapped counts)
+    bool target_set = false;
     std::int64_t sdo_sent_ns = 0;
     bool sdo_waiting = false;
     std::int64_t last_heartbeat_ns = 0;
@@ -173,6 +207,7 @@ class CanopenMaster {
     bool consumer_off = false;  // the stop sequence's SDO 0x1016:1 = 0 was answered
   };
   void dispatch(const CanFrame& f, std::int64_t now_ns);
+  void on_tpdo(Drive& d, const PdoLayout& p, const CanFrame& f, std::int64_t now_ns);
   void supervise(std::int64_t now_ns);
   void progress_sdo(std::int64_t now_ns);
   void send_sdo(Drive& d, std::int64_t now_ns);
@@ -186,8 +221,8 @@ class CanopenMaster {
   CanopenConfig bus_config_;
   CanBus& bus_;
   std::vector<Drive> drives_;
-  std::array<int, 128> by_node_{};                          // node id -> drive index + 1
-  std::array<std::int8_t, 0x800> tpdo1_of_{}, tpdo2_of_{};  // COB-ID -> drive index + 1
+  std::array<int, 128> by_node_{};             // node id -> drive index + 1
+  std::array<std::int16_t, 0x800> tpdo_of_{};  // COB-ID -> drive index * kMaxPdos + TPDO + 1
   std::vector<SensorNode> sensors_;
   std::array<std::int8_t, 0x800> sensor_of_{};  // COB-ID (TPDO, EMCY, heartbeat) -> sensor index + 1
   MasterPhase phase_ = MasterPhase::idle;

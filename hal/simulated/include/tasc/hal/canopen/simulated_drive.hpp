@@ -5,6 +5,14 @@
 // synchronous velocity with integrated position, a heartbeat producer, a consumer of the
 // master's heartbeat, EMCY on faults and fault injection. Pure: frames and time in,
 // frames out.
+//
+// With the drive's EDS / DCF (DriveConfig::description) its object dictionary is the
+// description's: every object it lists with its DefaultValue (the device's power-on value;
+// a DCF's ParameterValue is the master's to write), size, AccessType and [LowLimit,
+// HighLimit], enforced by the SDO server (aborts 0x06020000 no object, 0x06010002 read only,
+// 0x06070010 length, 0x06090031 / 0x06090032 value too high / too low). Modes: cyclic
+// synchronous velocity (9), position (8: the target is reached at the next SYNC) and torque
+// (10: the target torque in 1/1000 of 0x6076 accelerates an inertia, set_inertia()).
 #pragma once
 
 #include <tasc/hal/canopen/can_bus.hpp>
@@ -46,6 +54,8 @@ class SimulatedDrive {
   /// Quick stop decelerates at this rate (rad/s^2 at the output) instead of stopping at
   /// once, staying in "quick stop active" until standstill, like a real drive's 0x6085 ramp.
   void set_quick_stop_deceleration(double rad_per_s2) { quick_stop_decel_ = rad_per_s2; }
+  /// The load's inertia at the output (kg m^2) in torque mode.
+  void set_inertia(double kg_m2) { inertia_ = kg_m2; }
 
   int node() const { return config_.node_id; }
   Cia402State state() const { return state_; }
@@ -62,7 +72,12 @@ class SimulatedDrive {
     std::uint32_t value;
     std::uint8_t size;
     bool writable;
+    // From the description: the range of a write (signed values sign-extended).
+    bool is_signed = false, has_low = false, has_high = false;
+    std::int64_t low = 0, high = 0;
   };
+  /// The description's objects (communication only: 0x1000..0x1FFF, at a reset of communication).
+  void apply_description(bool communication_only);
   static std::uint32_t key(std::uint16_t i, std::uint8_t s) {
     return (static_cast<std::uint32_t>(i) << 8) | s;
   }
@@ -94,6 +109,9 @@ class SimulatedDrive {
   std::deque<std::pair<std::int64_t, CanFrame>> delayed_;
   std::uint16_t last_emcy_ = 0;
   double quick_stop_decel_ = 0;  // rad/s^2; 0: an ideal drive stops at once
+  double inertia_ = 0.05;        // kg m^2 at the output (torque mode)
+  std::int32_t pending_position_ = 0;
+  std::int16_t pending_torque_ = 0;
 };
 
 /// The drives and the CANopen sensor nodes of a configuration on one bus endpoint (the
