@@ -426,6 +426,7 @@ class Parser : public yaml::Reader {
 
   /// The drive's description, SDO list, PDO mapping and the mode's fields.
   void device(const YAML::Node& n, const std::string& f, DriveConfig& d, const DriveNodes& nodes) {
+    if (d.name.empty()) d.name = "drive" + std::to_string(d.node_id);
     const canopen::DeviceDescription* desc = nullptr;
     if (const YAML::Node v = nodes.eds ? nodes.eds : nodes.dcf) {
       const std::string field = f + (nodes.eds ? ".eds" : ".dcf");

@@ -57,18 +57,18 @@ class Tap : public canopen::CanBus {
       nonzero_ = false, rpdos_ = 0;
       return;
     }
-    for (const auto& d : c_.drives)
-      if (f.id == d.rpdo1_cob_id)
-        if (const auto p = canopen::decode_rpdo1(f)) {
-          ++rpdos_;
-          if (p->target_velocity == 0) return;
-          nonzero_ = true;
-          if (move_ns < 0) move_ns = now;
-          if (zero_cycle_ && loop_ns < 0) loop_ns = now;
-        }
+    if (const int i = reader_.drive_of_rpdo(f); i >= 0)
+      if (const auto p = reader_.rpdo(i, f)) {
+        ++rpdos_;
+        if (p->target_velocity == 0) return;
+        nonzero_ = true;
+        if (move_ns < 0) move_ns = now;
+        if (zero_cycle_ && loop_ns < 0) loop_ns = now;
+      }
   }
   canopen::CanBus& inner_;
   const HalConfig& c_;
+  canopen::DrivePdoReader reader_{c_};
   canopen::FrameRecorder* rec_;
   bool nonzero_ = false, zero_cycle_ = false;
   int rpdos_ = 0;
@@ -92,11 +92,12 @@ canopen::CheckResult check_ramp_to_zero(const std::vector<canopen::RecordedFrame
   std::vector<bool> stopped(n, false);
   std::vector<std::string> grew(n);
   int nonzero = 0;
+  canopen::DrivePdoReader reader(c);
   for (const auto& x : r) {
     if (!x.from_master || x.t_ns < t_mark) continue;
     for (std::size_t i = 0; i < n; ++i) {
-      if (stopped[i] || x.frame.id != c.drives[i].rpdo1_cob_id) continue;
-      const auto p = canopen::decode_rpdo1(x.frame);
+      if (stopped[i] || reader.drive_of_rpdo(x.frame) != static_cast<int>(i)) continue;
+      const auto p = reader.rpdo(static_cast<int>(i), x.frame);
       if (!p) continue;
       if (p->controlword == canopen::kCwQuickStop) {
         stopped[i] = true;

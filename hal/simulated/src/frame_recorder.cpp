@@ -9,6 +9,76 @@
 
 namespace tasc::hal::canopen {
 
+DrivePdoReader::DrivePdoReader(const HalConfig& c) {
+  const auto find = [](const std::vector<PdoConfig>& ps, std::uint16_t index, std::uint16_t index2,
+                       std::uint32_t& cob, int& len, Field& a, Field* b) {
+    for (const auto& p : ps) {
+      if (!p.enabled) continue;
+      int at = 0;
+      bool here = false;
+      Field fa, fb;
+      for (const auto& e : p.mapping) {
+        if (e.index == index && e.subindex == 0) fa = {at, e.bits / 8}, here = true;
+        if (e.index == index2 && e.subindex == 0) fb = {at, e.bits / 8};
+        at += e.bits / 8;
+      }
+      if (!here) continue;
+      cob = p.cob_id, len = at, a = fa;
+      if (b) *b = fb;
+      return;
+    }
+  };
+  for (const auto& d : c.drives) {
+    Drive x;
+    x.mode = d.mode;
+    const std::uint16_t target = d.mode == DriveMode::velocity   ? 0x60FF
+                                 : d.mode == DriveMode::position ? 0x607A
+                                                                 : 0x6071;
+    find(rpdo_layout(d), 0x6040, target, x.rpdo_cob, x.rpdo_len, x.cw, &x.target);
+    find(tpdo_layout(d), 0x6041, 0, x.tpdo_cob, x.tpdo_len, x.sw, nullptr);
+    drives_.push_back(x);
+  }
+}
+
+int DrivePdoReader::drive_of_rpdo(const CanFrame& f) const {
+  for (std::size_t i = 0; i < drives_.size(); ++i)
+    if (!f.error && !f.rtr && f.id == drives_[i].rpdo_cob) return static_cast<int>(i);
+  return -1;
+}
+
+int DrivePdoReader::drive_of_tpdo(const CanFrame& f) const {
+  for (std::size_t i = 0; i < drives_.size(); ++i)
+    if (!f.error && !f.rtr && f.id == drives_[i].tpdo_cob) return static_cast<int>(i);
+  return -1;
+}
+
+std::optional<Rpdo1> DrivePdoReader::rpdo(int drive, const CanFrame& f) {
+  Drive& d = drives_[static_cast<std::size_t>(drive)];
+  if (f.error || f.id != d.rpdo_cob || f.len != d.rpdo_len || d.cw.at < 0) return std::nullopt;
+  Rpdo1 r{static_cast<std::uint16_t>(get_le(f, d.cw.at, d.cw.size)), 0};
+  if (d.target.at < 0) return r;
+  const std::uint32_t raw = get_le(f, d.target.at, d.target.size);
+  switch (d.mode) {
+    case DriveMode::velocity: r.target_velocity = static_cast<std::int32_t>(raw); break;
+    case DriveMode::torque: r.target_velocity = static_cast<std::int16_t>(raw); break;
+    case DriveMode::position: {
+      const auto pos = static_cast<std::int32_t>(raw);
+      r.target_velocity =
+          d.have_position ? static_cast<std::int32_t>(raw - static_cast<std::uint32_t>(d.last_position)) : 0;
+      d.last_position = pos;
+      d.have_position = true;
+      break;
+    }
+  }
+  return r;
+}
+
+std::optional<std::uint16_t> DrivePdoReader::statusword(int drive, const CanFrame& f) const {
+  const Drive& d = drives_[static_cast<std::size_t>(drive)];
+  if (f.error || f.id != d.tpdo_cob || f.len < d.tpdo_len || d.sw.at < 0) return std::nullopt;
+  return static_cast<std::uint16_t>(get_le(f, d.sw.at, d.sw.size));
+}
+
 namespace {
 std::string fmt(const char* f, double a, double b = 0, double c = 0) {
   char s[200];
@@ -18,11 +88,6 @@ std::string fmt(const char* f, double a, double b = 0, double c = 0) {
 int drive_of_rpdo(const HalConfig& c, const CanFrame& f) {
   for (std::size_t i = 0; i < c.drives.size(); ++i)
     if (!f.error && f.id == c.drives[i].rpdo1_cob_id) return static_cast<int>(i);
-  return -1;
-}
-int drive_of_tpdo1(const HalConfig& c, const CanFrame& f) {
-  for (std::size_t i = 0; i < c.drives.size(); ++i)
-    if (!f.error && f.id == c.drives[i].tpdo1_cob_id) return static_cast<int>(i);
   return -1;
 }
 bool enabling(std::uint16_t cw) {
@@ -99,14 +164,15 @@ std::vector<CheckResult> check_enable_sequences(const std::vector<RecordedFrame>
     CheckResult motion{"no motion before operation enabled " + d.name, true,
                        "no motion command before enabled"};
     const std::uint16_t want[3] = {kCwShutdown, kCwSwitchOn, kCwEnableOperation};
+    DrivePdoReader reader(c);
     int got = 0;
     bool enabled = false, moved = false;
     for (const auto& x : r) {
-      if (!x.from_master && drive_of_tpdo1(c, x.frame) == static_cast<int>(i))
-        if (const auto p = decode_tpdo1(x.frame))
-          enabled = state_from_statusword(p->statusword) == Cia402State::operation_enabled;
-      if (!x.from_master || drive_of_rpdo(c, x.frame) != static_cast<int>(i)) continue;
-      const auto p = decode_rpdo1(x.frame);
+      if (!x.from_master && reader.drive_of_tpdo(x.frame) == static_cast<int>(i))
+        if (const auto sw = reader.statusword(static_cast<int>(i), x.frame))
+          enabled = state_from_statusword(*sw) == Cia402State::operation_enabled;
+      if (!x.from_master || reader.drive_of_rpdo(x.frame) != static_cast<int>(i)) continue;
+      const auto p = reader.rpdo(static_cast<int>(i), x.frame);
       if (!p) continue;
       if (!moved && got < 3 && p->controlword == want[got]) ++got;
       if (p->target_velocity != 0 && !moved) {
@@ -135,6 +201,7 @@ std::vector<CheckResult> check_enable_sequences(const std::vector<RecordedFrame>
 CheckResult check_fault_reaction(const std::vector<RecordedFrame>& r, const HalConfig& c,
                                  const std::string& name, std::int64_t t_inject, std::int64_t deadline_ns,
                                  std::int64_t t_until) {
+  DrivePdoReader reader(c);
   CheckResult res{name, false, ""};
   const std::size_t n = c.drives.size();
   std::vector<bool> stopped(n, false);
@@ -143,9 +210,9 @@ CheckResult check_fault_reaction(const std::vector<RecordedFrame>& r, const HalC
   int after = 0;
   for (const auto& x : r) {
     if (!x.from_master || x.t_ns < t_inject || x.t_ns >= t_until) continue;
-    const int i = drive_of_rpdo(c, x.frame);
+    const int i = reader.drive_of_rpdo(x.frame);
     if (i < 0) continue;
-    const auto p = decode_rpdo1(x.frame);
+    const auto p = reader.rpdo(i, x.frame);
     if (!p) continue;
     const bool safe = p->target_velocity == 0 && !enabling(p->controlword);
     if (t_react < 0) {
@@ -229,6 +296,7 @@ CheckResult check_max_sync_gap(const std::vector<RecordedFrame>& r, const HalCon
 
 CheckResult check_stop_sequence(const std::vector<RecordedFrame>& r, const HalConfig& c,
                                 const std::string& name, std::int64_t t_fault, std::int64_t deadline_ns) {
+  DrivePdoReader reader(c);
   constexpr std::int64_t kEnd = std::numeric_limits<std::int64_t>::max();
   CheckResult reaction = check_fault_reaction(r, c, name, t_fault, deadline_ns, kEnd);
   CheckResult res{name, false, reaction.detail};
@@ -251,8 +319,8 @@ CheckResult check_stop_sequence(const std::vector<RecordedFrame>& r, const HalCo
       if (drive_of_rpdo(c, x.frame) >= 0 || is_sync(x.frame, c.canopen.sync_cob_id)) ++after_nmt;
       continue;
     }
-    if (const int i = drive_of_rpdo(c, x.frame); i >= 0) {
-      const auto p = decode_rpdo1(x.frame);
+    if (const int i = reader.drive_of_rpdo(x.frame); i >= 0) {
+      const auto p = reader.rpdo(i, x.frame);
       if (p && p->controlword == kCwDisableVoltage && !disabled[static_cast<std::size_t>(i)]) {
         disabled[static_cast<std::size_t>(i)] = true;
         if (++count == n) t_disabled = x.t_ns;

@@ -6,10 +6,12 @@
 #pragma once
 
 #include <tasc/hal/canopen/can_bus.hpp>
+#include <tasc/hal/canopen/protocol.hpp>
 #include <tasc/hal/hal_config.hpp>
 
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,36 @@ class FrameRecorder {
  private:
   std::vector<RecordedFrame> frames_;
   std::size_t dropped_ = 0;
+};
+
+/// A drive's RPDO with the controlword and its TPDO with the statusword, read with the drive's
+/// PDO layout (hal_config.hpp: rpdo_layout, tpdo_layout) whatever its mode. The target is
+/// given as the motion it commands: the target velocity (velocity mode), the target torque
+/// (torque mode), the change of the target position from the drive's previous RPDO
+/// (position mode; 0 for the first): 0 means "no motion". Stateful (position mode): one
+/// reader per pass over a record.
+class DrivePdoReader {
+ public:
+  explicit DrivePdoReader(const HalConfig& c);
+  /// The drive whose controlword RPDO this is, or -1.
+  int drive_of_rpdo(const CanFrame& f) const;
+  int drive_of_tpdo(const CanFrame& f) const;
+  std::optional<Rpdo1> rpdo(int drive, const CanFrame& f);
+  std::optional<std::uint16_t> statusword(int drive, const CanFrame& f) const;
+
+ private:
+  struct Field {
+    int at = -1, size = 0;
+  };
+  struct Drive {
+    std::uint32_t rpdo_cob = 0, tpdo_cob = 0;
+    int rpdo_len = 0, tpdo_len = 0;
+    Field cw, target, sw;
+    DriveMode mode = DriveMode::velocity;
+    std::int64_t last_position = 0;
+    bool have_position = false;
+  };
+  std::vector<Drive> drives_;
 };
 
 /// A CanBus that records everything passing through another one, stamped with the time
