@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -317,10 +318,15 @@ class Parser : public yaml::Reader {
   }
 
   /// The fields of a drive that are read once its node id (and description) is known.
-  static YAML::Node none() { return YAML::Node(YAML::NodeType::Undefined); }  // not given (false)
+  // (std::optional, never assigned: a YAML::Node's operator= writes into the node it refers to,
+  // which a copy of the defaults shares.)
   struct DriveNodes {
-    YAML::Node eds = none(), dcf = none(), sdo = none(), rpdo = none(), tpdo = none();
+    std::optional<YAML::Node> eds, dcf, sdo, rpdo, tpdo;
   };
+  static void set(std::optional<YAML::Node>& o, const YAML::Node& v) {
+    o.reset();
+    o.emplace(v);
+  }
 
   void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults,
                     DriveNodes& nodes) {
@@ -338,11 +344,11 @@ class Parser : public yaml::Reader {
       d.rated_torque = number(v, f + ".rated_torque", 0, 1e6, true, " N m");
     if (const auto v = n["max_torque"]) d.max_torque = number(v, f + ".max_torque", 0, 1e6, true, " N m");
     if (n["eds"] && n["dcf"]) fail(n["dcf"], f + ".dcf", "a drive has either 'eds' or 'dcf', not both");
-    if (const auto v = n["eds"]) nodes = {v, none(), nodes.sdo, nodes.rpdo, nodes.tpdo};
-    if (const auto v = n["dcf"]) nodes = {none(), v, nodes.sdo, nodes.rpdo, nodes.tpdo};
-    if (const auto v = n["sdo"]) nodes.sdo = v;
-    if (const auto v = n["rpdo"]) nodes.rpdo = v;
-    if (const auto v = n["tpdo"]) nodes.tpdo = v;
+    if (const auto v = n["eds"]) set(nodes.eds, v), nodes.dcf.reset();
+    if (const auto v = n["dcf"]) set(nodes.dcf, v), nodes.eds.reset();
+    if (const auto v = n["sdo"]) set(nodes.sdo, v);
+    if (const auto v = n["rpdo"]) set(nodes.rpdo, v);
+    if (const auto v = n["tpdo"]) set(nodes.tpdo, v);
     if (const auto v = n["encoder_counts"])
       d.encoder_counts = static_cast<double>(integer(v, f + ".encoder_counts", 1, 1LL << 30));
     if (const auto v = n["gear_ratio"]) d.gear_ratio = number(v, f + ".gear_ratio", 0, 1e6);
@@ -428,7 +434,8 @@ class Parser : public yaml::Reader {
   void device(const YAML::Node& n, const std::string& f, DriveConfig& d, const DriveNodes& nodes) {
     if (d.name.empty()) d.name = "drive" + std::to_string(d.node_id);
     const canopen::DeviceDescription* desc = nullptr;
-    if (const YAML::Node v = nodes.eds ? nodes.eds : nodes.dcf) {
+    if (nodes.eds || nodes.dcf) {
+      const YAML::Node v = nodes.eds ? *nodes.eds : *nodes.dcf;
       const std::string field = f + (nodes.eds ? ".eds" : ".dcf");
       d.description_path = relative_path(text(v, field));
       try {
@@ -450,9 +457,10 @@ class Parser : public yaml::Reader {
         fail(n["max_torque"] ? n["max_torque"] : n, f + ".max_torque",
              "exceeds the 16-bit target torque (32.767 times rated_torque)");
     }
-    if (const YAML::Node list = nodes.sdo) sdo_list(list, f + ".sdo", d, desc);
-    if (nodes.rpdo) d.rpdo = pdos(nodes.rpdo, f + ".rpdo", d, desc, true);
-    if (nodes.tpdo) d.tpdo = pdos(nodes.tpdo, f + ".tpdo", d, desc, false);
+    if (nodes.sdo) sdo_list(*nodes.sdo, f + ".sdo", d, desc);
+    if (nodes.rpdo) d.rpdo = pdos(*nodes.rpdo, f + ".rpdo", d, desc, true);
+    if (nodes.tpdo) d.tpdo = pdos(*nodes.tpdo, f + ".tpdo", d, desc, false);
+    const YAML::Node rpdo_at = nodes.rpdo ? *nodes.rpdo : n, tpdo_at = nodes.tpdo ? *nodes.tpdo : n;
     // What the master needs in the PDOs, whichever layout.
     const auto find = [](const std::vector<PdoConfig>& ps, std::uint16_t index) -> const PdoConfig* {
       for (const auto& p : ps)
@@ -469,19 +477,18 @@ class Parser : public yaml::Reader {
                                                               : "target torque";
     const auto need = [&](const PdoConfig* p, const YAML::Node& at, const std::string& field,
                           const std::string& what) {
-      if (!p) fail(at ? at : n, field, what + " is mapped in no enabled PDO; the master needs it");
+      if (!p) fail(at, field, what + " is mapped in no enabled PDO; the master needs it");
       return p;
     };
-    d.rpdo1_cob_id = need(find(rp, 0x6040), nodes.rpdo, f + ".rpdo", "0x6040 (controlword)")->cob_id;
-    need(find(rp, target), nodes.rpdo, f + ".rpdo",
+    d.rpdo1_cob_id = need(find(rp, 0x6040), rpdo_at, f + ".rpdo", "0x6040 (controlword)")->cob_id;
+    need(find(rp, target), rpdo_at, f + ".rpdo",
          object_id(target, 0).substr(0, 6) + " (" + target_name + ", mode " + to_string(d.mode) + ")");
-    const PdoConfig* status = need(find(tp, 0x6041), nodes.tpdo, f + ".tpdo", "0x6041 (statusword)");
+    const PdoConfig* status = need(find(tp, 0x6041), tpdo_at, f + ".tpdo", "0x6041 (statusword)");
     d.tpdo1_cob_id = status->cob_id;
-    need(find(tp, 0x6064), nodes.tpdo, f + ".tpdo", "0x6064 (position actual value)");
-    d.tpdo2_cob_id =
-        need(find(tp, 0x606C), nodes.tpdo, f + ".tpdo", "0x606C (velocity actual value)")->cob_id;
+    need(find(tp, 0x6064), tpdo_at, f + ".tpdo", "0x6064 (position actual value)");
+    d.tpdo2_cob_id = need(find(tp, 0x606C), tpdo_at, f + ".tpdo", "0x606C (velocity actual value)")->cob_id;
     if (status->transmission != 1)
-      fail(nodes.tpdo ? nodes.tpdo : n, f + ".tpdo",
+      fail(tpdo_at, f + ".tpdo",
            "the TPDO with the statusword must have transmission 1 (every SYNC): the master supervises it");
   }
 

@@ -493,14 +493,19 @@ void CanopenMaster::write(std::int64_t now_ns, std::span<const double> velocity)
     }
     d.controlword = cw;
     // Position mode: the target integrates the velocity command over each SYNC period from
-    // where the drive is when it starts to move; otherwise it holds the actual position.
+    // where the drive is when it starts to move. Not moving, it is the actual position (a
+    // drive that is enabled stays where it is), except under quick stop / disable voltage,
+    // where the drive ignores it and it stays the last one sent (no step in the record).
     const bool run = moving && d.feedback.state == Cia402State::operation_enabled && i < velocity.size();
     if (d.config.mode == DriveMode::position) {
-      if (!run || !d.target_set) {
-        d.target_counts = static_cast<double>(d.unwrapped);
-        d.target_set = run;
+      if (!run) {
+        if (cw != kCwQuickStop && cw != kCwDisableVoltage) d.target_counts = static_cast<double>(d.unwrapped);
+        d.target_set = false;
+      } else {
+        if (!d.target_set) d.target_counts = static_cast<double>(d.unwrapped);
+        d.target_set = true;
+        d.target_counts += static_cast<double>(target) * bus_config_.sync_period_s;
       }
-      if (run) d.target_counts += static_cast<double>(target) * bus_config_.sync_period_s;
     }
     for (std::size_t k = 0; k < static_cast<std::size_t>(d.rpdo_count); ++k) {
       const PdoLayout& p = d.rpdo[k];
