@@ -23,6 +23,20 @@ tasc_cli_test(hal_hil_in_memory zero
 tasc_cli_test(hal_hil_in_memory_with_sensor_nodes zero MATCH "PASS tasc-canopen-hil: 0 failed"
   COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${PROJECT_SOURCE_DIR}/hal/config/rosta-sensors.yaml
           --in-memory --seconds 1)
+# issue 16: drives described by EDS / DCF files (tests/hal/eds): joint1 in position mode with an
+# SDO init list, joint2 in torque mode, joint3 configured by its DCF; the simulated drives load
+# the same files. Every check of the HIL client passes.
+tasc_cli_test(hal_hil_in_memory_described zero
+  MATCH "PASS sdo configuration: 25 expedited writes" "PASS cyclic motion over the bus" "PASS tasc-canopen-hil: 0 failed"
+  COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${PROJECT_SOURCE_DIR}/tests/hil/described-vm.yaml --in-memory --seconds 1)
+# An SDO write the EDS forbids: a start-up error naming the node, the object and the EDS line,
+# before anything is sent (the master side and simcart read the same configuration).
+tasc_cli_test(hal_simcart_eds_forbids nonzero
+  MATCH "eds_forbids_write\\.yaml:11:1: error: field 'drives\\[0\\]\\.sdo\\[0\\]': node 3 \\(drive 'joint3'\\): SDO write 0x6083:00 = 200000 refused by its EDS: [^ ]*cia402_drive\\.eds:527: object 0x6083:00 'Profile acceleration': 200000 is above HighLimit 100000"
+  COMMAND $<TARGET_FILE:tasc-simcart-static> --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/eds_forbids_write.yaml)
+tasc_cli_test(hal_hil_eds_forbids nonzero
+  MATCH "FAIL tasc-canopen-hil: [^ ]*eds_forbids_write\\.yaml:11:1: error: field 'drives\\[0\\]\\.sdo\\[0\\]': node 3 \\(drive 'joint3'\\): SDO write 0x6083:00"
+  COMMAND $<TARGET_FILE:tasc-canopen-hil-static> --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/eds_forbids_write.yaml --in-memory)
 tasc_cli_test(hal_simcart_bad_config nonzero
   MATCH "unknown_field\\.yaml:4:3: error: field 'canopen\\.sync_period'"
   COMMAND $<TARGET_FILE:tasc-simcart-static> --config ${CMAKE_CURRENT_SOURCE_DIR}/configs/unknown_field.yaml)

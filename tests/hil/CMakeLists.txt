@@ -67,6 +67,25 @@ else()
   message(STATUS "hil.canopen not registered: hal/ has no tasc-simcart-static and tasc-canopen-hil-static")
 endif()
 
+# ----- issue 16: described drives over real vcan ---------------------------------------------
+# canopen-guest.sh with described-vm.yaml: joint1 in cyclic synchronous position mode with the
+# test drive's EDS and an SDO init list, joint2 in torque mode, joint3 configured by its DCF;
+# tasc-simcart plays them from the same files (access and ranges enforced), the client checks
+# bring-up, cyclic motion and every fault reaction as hil.canopen does.
+if(TARGET tasc-simcart-static AND TARGET tasc-canopen-hil-static)
+  set(hil_eds ${PROJECT_SOURCE_DIR}/tests/hal/eds)
+  tasc_hil_test(canopen_described TIMEOUT 400 COMMAND bash ${hil_match} zero
+    "PASS sdo configuration: 25 expedited writes" "PASS cyclic motion over the bus" "PASS tasc-canopen-hil: 0 failed"
+    -- bash ${hil_run} --timeout 300
+    --bin $<TARGET_FILE:tasc-simcart-static> --bin $<TARGET_FILE:tasc-canopen-hil-static>
+    --bin ${CMAKE_CURRENT_SOURCE_DIR}/canopen-guest.sh
+    --file ${CMAKE_CURRENT_SOURCE_DIR}/described-vm.yaml:/hil/described.yaml
+    --file ${hil_eds}/cia402_drive.eds:/hal/eds/cia402_drive.eds
+    --file ${hil_eds}/cia402_drive_node3.dcf:/hal/eds/cia402_drive_node3.dcf
+    -- canopen-guest.sh /hil/described.yaml --realtime --slack-ms 50 --sync-tolerance 0.5 --sync-outliers 0.25)
+  set_tests_properties(hil.canopen_described PROPERTIES RUN_SERIAL TRUE)
+endif()
+
 # ----- RoSta's closed loop over CAN: two processes on vcan0 ----------------------------------
 # tasc-simcart-static (the drives) and tasc-static run --hal (the kernel process: the sensors
 # are simulated in it from the positions read over CAN, the cart pose is wheel odometry) at
