@@ -339,10 +339,10 @@ class Parser : public yaml::Reader {
                                   {"8", DriveMode::position},
                                   {"10", DriveMode::torque}});
     if (const auto v = n["torque_gain"])
-      d.torque_gain = number(v, f + ".torque_gain", 0, 1e6, true, " N m per rad/s");
+      d.torque_gain = number(v, f + ".torque_gain", 0, 1e6, true, "N m per rad/s");
     if (const auto v = n["rated_torque"])
-      d.rated_torque = number(v, f + ".rated_torque", 0, 1e6, true, " N m");
-    if (const auto v = n["max_torque"]) d.max_torque = number(v, f + ".max_torque", 0, 1e6, true, " N m");
+      d.rated_torque = number(v, f + ".rated_torque", 0, 1e6, true, "N m");
+    if (const auto v = n["max_torque"]) d.max_torque = number(v, f + ".max_torque", 0, 1e6, true, "N m");
     if (n["eds"] && n["dcf"]) fail(n["dcf"], f + ".dcf", "a drive has either 'eds' or 'dcf', not both");
     if (const auto v = n["eds"]) set(nodes.eds, v), nodes.dcf.reset();
     if (const auto v = n["dcf"]) set(nodes.dcf, v), nodes.eds.reset();
@@ -659,7 +659,14 @@ class Parser : public yaml::Reader {
       fail(root, "", "expected a mapping with 'backend' and 'drives' (or the path of a hardware file)");
     }
     require_map(root, "",
-                {"backend", "cart", "canopen", "drive_defaults", "drives", "sensors", "measurements"});
+                {"backend", "cart", "canopen", "drive_defaults", "drives", "sensors", "measurements",
+                 "master", "defaults", "nodes"});
+    // ros2_canopen's bus.yml names: master (canopen), defaults (drive_defaults), nodes (drives).
+    for (const auto& [ours, theirs] : {std::pair{"canopen", "master"},
+                                       std::pair{"drive_defaults", "defaults"}, std::pair{"drives", "nodes"}})
+      if (root[ours] && root[theirs])
+        fail(root[theirs], theirs,
+             std::string("give either '") + ours + "' or '" + theirs + "' (ros2_canopen's name), not both");
     for (const auto& kv : root) {
       const std::string k = key(kv.first, "");
       c.lines[k] = kv.first.Mark().line + 1;
@@ -681,25 +688,59 @@ class Parser : public yaml::Reader {
       if (const auto v = s["wheel_radius"]) c.cart.wheel_radius = number(v, "cart.wheel_radius", 0, 10);
       if (const auto v = s["track"]) c.cart.track = number(v, "cart.track", 0, 100);
     }
-    if (const auto s = root["canopen"]) {
+    const std::string sec = root["master"] ? "master" : "canopen";
+    if (const auto s = root[sec]) {
       auto& o = c.canopen;
-      require_map(s, "canopen",
-                  {"interface", "master_node_id", "sync_period_ms", "sync_cob_id", "heartbeat_producer_ms",
-                   "heartbeat_consumer_ms", "master_heartbeat_ms", "drive_consumer_ms", "max_missed_tpdo",
-                   "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms", "stop_timeout_ms", "on_exit_nmt"});
+      std::vector<std::string_view> known = {"interface",
+                                             "master_node_id",
+                                             "sync_period_ms",
+                                             "sync_cob_id",
+                                             "heartbeat_producer_ms",
+                                             "heartbeat_consumer_ms",
+                                             "master_heartbeat_ms",
+                                             "drive_consumer_ms",
+                                             "max_missed_tpdo",
+                                             "sdo_timeout_ms",
+                                             "sdo_retries",
+                                             "enable_timeout_ms",
+                                             "stop_timeout_ms",
+                                             "on_exit_nmt"};
+      if (sec == "master")  // bus.yml's names too
+        for (const char* k :
+             {"node_id", "sync_period", "heartbeat_producer", "driver", "package", "baudrate"})
+          known.push_back(k);
+      require_map(s, sec, known);
+      for (const char* key : {"driver", "package"})
+        if (const auto v = s[key])
+          fail(v, sec + "." + key, "a ros2_canopen launch field: tasc loads no driver plugins (remove it)");
+      if (const auto v = s["baudrate"])
+        fail(v, sec + ".baudrate", "the bit rate is the interface's (ip link set can0 type can bitrate ...)");
+      const auto alias = [&](const char* theirs, const char* ours) {
+        if (s[theirs] && s[ours])
+          fail(s[theirs], sec + "." + theirs,
+               std::string("give either '") + ours + "' or '" + theirs + "', not both");
+      };
+      alias("node_id", "master_node_id");
+      alias("sync_period", "sync_period_ms");
+      alias("heartbeat_producer", "master_heartbeat_ms");
       if (const auto v = s["interface"]) {
-        o.interface = text(v, "canopen.interface");
-        if (o.interface.size() >= 16) fail(v, "canopen.interface", "longer than 15 characters (IFNAMSIZ)");
+        o.interface = text(v, sec + ".interface");
+        if (o.interface.size() >= 16) fail(v, sec + ".interface", "longer than 15 characters (IFNAMSIZ)");
       }
       if (const auto v = s["master_node_id"])
-        o.master_node_id = static_cast<int>(integer(v, "canopen.master_node_id", 1, 127));
+        o.master_node_id = static_cast<int>(integer(v, sec + ".master_node_id", 1, 127));
+      if (const auto v = s["node_id"])
+        o.master_node_id = static_cast<int>(integer(v, sec + ".node_id", 1, 127));
+      if (const auto v = s["sync_period"])  // bus.yml: microseconds
+        o.sync_period_s = number(v, sec + ".sync_period", 100, 1e6, false, "us") / 1e6;
+      if (const auto v = s["heartbeat_producer"])  // bus.yml: the master's heartbeat, ms
+        o.master_heartbeat_ms = static_cast<int>(integer(v, sec + ".heartbeat_producer", 0, 65535));
       if (const auto v = s["sync_period_ms"])
-        o.sync_period_s = number(v, "canopen.sync_period_ms", 0.1, 1000, false) / 1000;
+        o.sync_period_s = number(v, sec + ".sync_period_ms", 0.1, 1000, false) / 1000;
       if (const auto v = s["sync_cob_id"])
-        o.sync_cob_id = static_cast<std::uint32_t>(integer(v, "canopen.sync_cob_id", 1, 0x7FF));
+        o.sync_cob_id = static_cast<std::uint32_t>(integer(v, sec + ".sync_cob_id", 1, 0x7FF));
       const auto ms = [&](const char* key, int& out, int lo) {
-        if (const auto v = s[key])
-          out = static_cast<int>(integer(v, std::string("canopen.") + key, lo, 65535));
+        if (const auto v = s[key]) out = static_cast<int>(integer(v, sec + "." + key, lo, 65535));
       };
       ms("heartbeat_producer_ms", o.heartbeat_producer_ms, 1);
       ms("heartbeat_consumer_ms", o.heartbeat_consumer_ms, 1);
@@ -709,7 +750,7 @@ class Parser : public yaml::Reader {
       ms("enable_timeout_ms", o.enable_timeout_ms, 1);
       ms("stop_timeout_ms", o.stop_timeout_ms, 1);
       if (const auto v = s["on_exit_nmt"]) {
-        const std::string e = text(v, "canopen.on_exit_nmt");
+        const std::string e = text(v, sec + ".on_exit_nmt");
         if (e == "pre_operational")
           o.on_exit_nmt = ExitNmt::pre_operational;
         else if (e == "stopped")
@@ -717,63 +758,76 @@ class Parser : public yaml::Reader {
         else if (e == "reset_communication")
           o.on_exit_nmt = ExitNmt::reset_communication;
         else
-          fail(v, "canopen.on_exit_nmt", "expected 'pre_operational', 'stopped' or 'reset_communication'");
+          fail(v, sec + ".on_exit_nmt", "expected 'pre_operational', 'stopped' or 'reset_communication'");
       }
       if (const auto v = s["max_missed_tpdo"])
-        o.max_missed_tpdo = static_cast<int>(integer(v, "canopen.max_missed_tpdo", 1, 1000));
+        o.max_missed_tpdo = static_cast<int>(integer(v, sec + ".max_missed_tpdo", 1, 1000));
       if (const auto v = s["sdo_retries"])
-        o.sdo_retries = static_cast<int>(integer(v, "canopen.sdo_retries", 0, 100));
+        o.sdo_retries = static_cast<int>(integer(v, sec + ".sdo_retries", 0, 100));
       // The master checks the drives' heartbeats once per SYNC period, and sends its own with
       // a SYNC: every heartbeat time is seen with up to one period of jitter.
       const double sync_ms = o.sync_period_s * 1000;
-      const auto field = [&](const char* key) { return s[key] ? s[key] : s; };
+      const auto field = [&](const char* key) {
+        const char* theirs = std::string_view(key) == "master_heartbeat_ms" ? "heartbeat_producer" : key;
+        return s[key] ? s[key] : s[theirs] ? s[theirs] : s;
+      };
       const auto num = [](double v) {
         std::ostringstream b;
         b << v;
         return b.str();
       };
       if (o.heartbeat_consumer_ms <= o.heartbeat_producer_ms + sync_ms)
-        fail(field("heartbeat_consumer_ms"), "canopen.heartbeat_consumer_ms",
+        fail(field("heartbeat_consumer_ms"), sec + ".heartbeat_consumer_ms",
              "must exceed heartbeat_producer_ms (" + std::to_string(o.heartbeat_producer_ms) +
                  ") plus one SYNC period (" + num(sync_ms) + " ms) of jitter");
       if (o.master_heartbeat_ms > 0) {
         const double cycles = o.master_heartbeat_ms / sync_ms;
         if (cycles < 1 - 1e-6)
-          fail(field("master_heartbeat_ms"), "canopen.master_heartbeat_ms",
+          fail(field("master_heartbeat_ms"), sec + ".master_heartbeat_ms",
                std::to_string(o.master_heartbeat_ms) + " ms is shorter than sync_period_ms (" + num(sync_ms) +
                    " ms): the heartbeat goes out with a SYNC; use a multiple of it");
         if (std::abs(cycles - std::round(cycles)) > 1e-6)
-          fail(field("master_heartbeat_ms"), "canopen.master_heartbeat_ms",
+          fail(field("master_heartbeat_ms"), sec + ".master_heartbeat_ms",
                std::to_string(o.master_heartbeat_ms) + " ms is not a multiple of sync_period_ms (" +
                    num(sync_ms) + " ms): the heartbeat goes out with a SYNC, so it would come every " +
                    num(std::ceil(cycles) * sync_ms) + " or " + num(std::floor(cycles) * sync_ms) +
                    " ms; use a multiple, e.g. " + num(std::round(cycles) * sync_ms));
       }
       if (o.drive_consumer_ms != 0 && o.master_heartbeat_ms == 0)
-        fail(field("drive_consumer_ms"), "canopen.drive_consumer_ms", "needs master_heartbeat_ms > 0");
+        fail(field("drive_consumer_ms"), sec + ".drive_consumer_ms", "needs master_heartbeat_ms > 0");
       if (o.drive_consumer_ms != 0 && o.drive_consumer_ms <= o.master_heartbeat_ms + sync_ms)
-        fail(field("drive_consumer_ms"), "canopen.drive_consumer_ms",
+        fail(field("drive_consumer_ms"), sec + ".drive_consumer_ms",
              "must exceed master_heartbeat_ms (" + std::to_string(o.master_heartbeat_ms) +
                  ") plus one SYNC period (" + num(sync_ms) + " ms) of jitter, or be 0");
     }
 
     DriveConfig defaults;
     DriveNodes default_nodes;
-    if (const auto d = root["drive_defaults"]) {
-      require_map(d, "drive_defaults",
+    const std::string defaults_name = root["defaults"] ? "defaults" : "drive_defaults";
+    if (const auto d = root[defaults_name]) {
+      require_map(d, defaults_name,
                   {"encoder_counts", "gear_ratio", "max_velocity", "mode", "torque_gain", "rated_torque",
                    "max_torque", "eds", "dcf", "sdo", "rpdo", "tpdo"});
-      drive_fields(d, "drive_defaults", defaults, true, default_nodes);
+      drive_fields(d, defaults_name, defaults, true, default_nodes);
     }
-    const auto drives = root["drives"];
+    // `drives:` a list, or ros2_canopen's `nodes:` a mapping name -> node.
+    const std::string drives_name = root["nodes"] ? "nodes" : "drives";
+    const auto drives = root[drives_name];
     if (!drives) fail(root, "drives", "missing");
-    if (!drives.IsSequence() || drives.size() == 0) fail(drives, "drives", "expected a non-empty list");
+    std::vector<std::pair<YAML::Node, std::string>> entries;  // the drive, its field
+    if (drives_name == "nodes") {
+      if (!drives.IsMap() || drives.size() == 0)
+        fail(drives, "nodes", "expected a mapping: node name -> node");
+      for (const auto& kv : drives) entries.emplace_back(kv.second, "nodes." + name(kv.first, "nodes"));
+    } else {
+      if (!drives.IsSequence() || drives.size() == 0) fail(drives, "drives", "expected a non-empty list");
+      for (std::size_t i = 0; i < drives.size(); ++i)
+        entries.emplace_back(drives[i], "drives[" + std::to_string(i) + "]");
+    }
     std::set<int> ids;
     std::set<std::uint32_t> cobs;
     std::set<std::string> names;
-    for (std::size_t i = 0; i < drives.size(); ++i) {
-      const YAML::Node n = drives[i];
-      const std::string f = "drives[" + std::to_string(i) + "]";
+    for (const auto& [n, f] : entries) {
       require_map(
           n, f,
           {"name",        "coordinate",   "wheel",        "kind",         "node_id",      "encoder_counts",
@@ -782,6 +836,7 @@ class Parser : public yaml::Reader {
            "rpdo",        "tpdo"});
       DriveConfig d = defaults;
       DriveNodes nodes = default_nodes;
+      if (drives_name == "nodes" && !n["name"]) d.name = f.substr(6);  // the node's name is its key
       d.line = line_of(n);
       d.field = f;
       c.lines[f] = d.line;
@@ -807,11 +862,11 @@ class Parser : public yaml::Reader {
       c.drives.push_back(d);
     }
     if (c.wheel_count() != 0 && c.wheel_count() != 2)
-      fail(drives, "drives",
+      fail(drives, drives_name,
            "a differential-drive cart has exactly 2 wheels (wheel: left, wheel: right), found " +
                std::to_string(c.wheel_count()));
     if (static_cast<int>(c.drives.size()) > kMaxDrives)
-      fail(drives, "drives", "at most " + std::to_string(kMaxDrives) + " drives");
+      fail(drives, drives_name, "at most " + std::to_string(kMaxDrives) + " drives");
     // The backends' order: the joints as in the file, then the left and the right wheel
     // (the odometry's); the task binds them by coordinate, not by this order.
     std::vector<DriveConfig> ordered;  // (not std::stable_sort: libstdc++'s deprecated get_temporary_buffer)

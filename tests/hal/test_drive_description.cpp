@@ -344,3 +344,56 @@ TEST(DescribedMaster, APlanTheDescriptionForbidsIsNeverSent) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DriveDescription, Ros2CanopensBusYmlLayout) {
+  const HalConfig c = load_hal_config(std::string(TASC_SOURCE_DIR) + "/tests/hal/configs/bus_yml_style.yaml");
+  EXPECT_EQ(c.canopen.master_node_id, 127);
+  EXPECT_DOUBLE_EQ(c.canopen.sync_period_s, 0.01);
+  EXPECT_EQ(c.canopen.master_heartbeat_ms, 50);
+  ASSERT_EQ(c.drives.size(), 3u);
+  EXPECT_EQ(c.drives[0].name, "joint1");  // the node's key
+  EXPECT_EQ(c.drives[0].field, "nodes.joint1");
+  EXPECT_EQ(c.drives[0].mode, DriveMode::position);
+  EXPECT_EQ(c.drives[1].gear_ratio, 100);
+  ASSERT_NE(c.drives[1].description, nullptr);  // defaults.eds, resolved with node 2
+  EXPECT_EQ(c.drives[1].description->find(0x1800, 1)->default_value, 0x80000182);
+  ASSERT_EQ(c.drives[1].sdo.size(), 1u);  // the defaults' list
+  EXPECT_TRUE(c.drives[2].sdo.empty());   // its own (empty) list replaces it
+  EXPECT_TRUE(c.drives[2].description->dcf);
+  // bus.yml fields tasc has no use for are errors that say so; a layout mixed with tasc's is refused.
+  const auto err = [](const std::string& text) {
+    try {
+      parse_hal_config(text, "bus.yml");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(
+      err("backend: socketcan\nmaster: {driver: ros2_canopen::MasterDriver}\nnodes: {j: {node_id: 1, "
+          "coordinate: q}}\n"),
+      "bus.yml:2:18: error: field 'master.driver': a ros2_canopen launch field: tasc loads no driver plugins "
+      "(remove it) (value 'ros2_canopen::MasterDriver')");
+  EXPECT_NE(
+      err("backend: socketcan\nmaster: {sync_period: 10000, sync_period_ms: 10}\nnodes: {j: {node_id: 1, "
+          "coordinate: q}}\n")
+          .find("field 'master.sync_period': give either 'sync_period_ms' or 'sync_period', not both"),
+      std::string::npos);
+  EXPECT_NE(err("backend: socketcan\nmaster: {sync_period: 50}\nnodes: {j: {node_id: 1, coordinate: q}}\n")
+                .find("field 'master.sync_period': out of range [100, 1e+06] us (value '50')"),
+            std::string::npos);
+  EXPECT_NE(err("backend: socketcan\ndrives: [{node_id: 1, coordinate: q}]\nnodes: {j: {node_id: 2, "
+                "coordinate: r}}\n")
+                .find("field 'nodes': give either 'drives' or 'nodes' (ros2_canopen's name), not both"),
+            std::string::npos);
+  EXPECT_NE(err("backend: socketcan\nnodes: {j: {node_id: 1, coordinate: q, eds: nowhere.eds}}\n")
+                .find("bus.yml:2:45: error: field 'nodes.j.eds': node 1: nowhere.eds: error: cannot read"),
+            std::string::npos);
+  EXPECT_NE(err("backend: socketcan\ncanopen: {sync_period: 2}\ndrives: [{node_id: 1, coordinate: q}]\n")
+                .find("field 'canopen.sync_period': unknown field"),
+            std::string::npos);  // bus.yml's names only under 'master'
+}
+
+}  // namespace
