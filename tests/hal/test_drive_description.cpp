@@ -397,3 +397,26 @@ TEST(DriveDescription, Ros2CanopensBusYmlLayout) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DriveDescription, TheDocumentedTorqueDriveParses) {
+  // docs/hal.md "Device descriptions": a torque-mode drive with its own PDOs.
+  const HalConfig c = parse_hal_config(
+      "backend: socketcan\ncanopen: {interface: vcan0}\ndrives:\n  - name: joint2\n    coordinate: arm.q2\n"
+      "    node_id: 2\n    mode: torque\n    torque_gain: 2.0\n    rated_torque: 1.0\n    eds: " +
+          eds +
+          "\n    rpdo:\n      1: {mapping: [{index: 0x6040}, {index: 0x6071}]}\n    tpdo:\n"
+          "      1: {cob_id: auto, transmission: 1, mapping: [{index: 0x6041}, {index: 0x6064}]}\n"
+          "      2: {mapping: [{index: 0x606C}, {index: 0x6077}]}\n",
+      "robot.yaml");
+  const DriveConfig& d = c.drives[0];
+  EXPECT_EQ(d.mode, DriveMode::torque);
+  EXPECT_DOUBLE_EQ(d.max_torque, 1.0);
+  ASSERT_EQ(d.rpdo.size(), 1u);
+  EXPECT_EQ(d.rpdo[0].mapping[1].bits, 16);  // 0x6071 INTEGER16, from the EDS
+  EXPECT_EQ(d.tpdo[1].bytes(), 6);
+  EXPECT_EQ(check_sdo_plan(d, sdo_plan(d, c.canopen), nullptr), "");
+}
+
+}  // namespace

@@ -246,3 +246,22 @@ TEST(Eds, HugeFilesAreRefusedAndLargeOnesParse) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Eds, CompactSubObjectsAreExpanded) {
+  const auto d = parse_device_description(
+      eds("[OptionalObjects]\nSupportedObjects=1\n1=0x1016\n",
+          "[1016]\nParameterName=Consumer heartbeat time\nObjectType=0x8\nCompactSubObj=3\nDataType=0x0007\n"
+          "AccessType=rw\nDefaultValue=0\n"),
+      "c.eds", 1);
+  ASSERT_NE(d.find(0x1016, 0), nullptr);
+  EXPECT_EQ(d.find(0x1016, 0)->default_value, 3);
+  EXPECT_EQ(d.find(0x1016, 0)->access, EdsAccess::ro);
+  ASSERT_NE(d.find(0x1016, 3), nullptr);
+  EXPECT_EQ(d.find(0x1016, 3)->name, "Consumer heartbeat time 3");
+  EXPECT_EQ(d.check_write(0x1016, 2, 0x7F0064, 4), "");
+  EXPECT_EQ(d.find(0x1016, 4), nullptr);
+}
+
+}  // namespace

@@ -1,9 +1,9 @@
 // The hardware configuration file (YAML): which backend, the drives (name, the task
 // coordinate or cart wheel each one drives, CANopen node id, encoder resolution, gear
-// ratio, velocity limit, PDO COB-IDs), the bus timing, the sensors (CANopen sensor nodes,
-// DDS inputs, the simulated world) and the binding of the task's measurements to sensor
-// values by name. Read once at start-up; every error names the file, line, field and
-// value. The format is documented in docs/hal.md.
+// ratio, velocity limit, mode, EDS/DCF, SDO list, PDO mapping), the bus timing, the sensors (CANopen sensor
+// nodes, DDS inputs, the simulated world) and the binding of the task's measurements to sensor values by
+// name. Read once at start-up; every error names the file, line, field and value. The format is documented in
+// docs/hal.md.
 #pragma once
 
 #include <tasc/hal/canopen/eds.hpp>

@@ -1,8 +1,9 @@
-// The CANopen master for CiA 402 velocity drives: SDO configuration at start-up, NMT,
-// SYNC at the control rate, RPDO1 commands, TPDO feedback, heartbeat consumer, EMCY
-// decoding and the fault reaction. A pure function of the frames it receives and the
-// time it is given: no clock, no socket, no thread; everything is allocated in the
-// constructor, read() and write() never allocate, lock or block.
+// The CANopen master for CiA 402 drives in cyclic synchronous velocity, position or torque
+// mode: SDO configuration at start-up (checked against each drive's EDS/DCF first, the PDO
+// mapping of the configuration), NMT, SYNC at the control rate, RPDO commands, TPDO
+// feedback by each drive's PDO layout, heartbeat consumer, EMCY decoding and the fault reaction. A pure
+// function of the frames it receives and the time it is given: no clock, no socket, no thread; everything is
+// allocated in the constructor, read() and write() never allocate, lock or block.
 //
 // Fault reaction: a drive fault (statusword or EMCY), a missed heartbeat, a NMT state
 // change of a drive, bus-off, a missing TPDO1 for more than max_missed_tpdo SYNC periods
