@@ -82,10 +82,12 @@ bool CanopenBackend::report_master_fault() {
   int index = -1;
   for (int i = 0; i < master_.drive_count(); ++i)
     if (config_.drives[static_cast<std::size_t>(i)].node_id == k.node) index = i;
-  char b[160];
+  char b[256];
   std::snprintf(b, sizeof b, "canopen: %s, node %d, code 0x%04X, error register 0x%02X",
                 canopen::to_string(k.kind), k.node, static_cast<unsigned>(k.code),
                 static_cast<unsigned>(k.error_register));
+  if (k.kind == canopen::FaultKind::sdo_refused && index >= 0)  // (configure: not the real-time path)
+    std::snprintf(b, sizeof b, "canopen: %s", master_.plan_error(index).c_str());
   if (!fault().active) set_fault(index, k.code, b);  // the first cause stays (a sensor's, a stop request)
   return false;
 }

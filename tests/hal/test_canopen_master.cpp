@@ -1,6 +1,8 @@
 // The CANopen master against simulated CiA 402 drives on an in-memory bus (no socket):
 // SDO configuration, bring-up, cyclic motion, every fault reaction within one cycle of
 // detection, the explicit reset, NaN commands, and no allocation in the cycle.
+#include "hal/master_bring_up.hpp"
+
 #include <gtest/gtest.h>
 #include <tasc/hal/canopen/master.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
@@ -59,15 +61,8 @@ class MasterTest : public ::testing::Test {
     master.write(now, velocity);
   }
   void bring_up() {
-    master.configure(now);
-    for (int k = 0; k < 1000 && master.phase() == MasterPhase::configuring; ++k) {
-      settle(100'000);
-      master.read(now);
-    }
-    ASSERT_EQ(master.phase(), MasterPhase::configured) << master.fault().describe();
-    master.start(now);
-    for (int k = 0; k < 100 && master.phase() == MasterPhase::enabling; ++k) cycle();
-    ASSERT_EQ(master.phase(), MasterPhase::operational) << master.fault().describe();
+    ASSERT_TRUE(tasc::hal::test::bring_up_master(
+        master, now, [&](std::int64_t ns) { settle(ns); }, [&] { cycle(); }));
   }
   // Cycles until the master latches a fault; returns the cycles it took (-1: never).
   int cycles_to_fault(int limit) {

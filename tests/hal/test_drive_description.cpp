@@ -2,6 +2,8 @@
 // rpdo, tpdo), the SDO plan in CiA 301's order, every write the description forbids as a
 // start-up error naming node, object and EDS line, and the master against simulated drives
 // that load the same files: position and torque mode, the DCF's values applied.
+#include "hal/master_bring_up.hpp"
+
 #include <gtest/gtest.h>
 #include <tasc/hal/canopen/master.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
@@ -23,12 +25,7 @@ const std::string dcf = eds_dir + "cia402_drive_node3.dcf";
 const std::string head = "backend: socketcan\ncanopen: {interface: vcan0}\ndrives:\n";
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_hal_config(text, "robot.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return tasc::hal::test::config_error_of(text, "robot.yaml");
 }
 
 TEST(DriveDescription, ThePlanFollowsCia301sOrder) {
@@ -98,6 +95,10 @@ TEST(DriveDescription, FieldErrorsNameFileLineFieldAndValue) {
   EXPECT_NE(error_of(drive("mode: speed"))
                 .find("field 'drives[0].mode': expected one of 'velocity', 'position', 'torque'"),
             std::string::npos);
+  EXPECT_EQ(parse_hal_config(drive("mode: 8"), "x").drives[0].mode,
+            DriveMode::position);  // CiA 402's numbers
+  EXPECT_EQ(parse_hal_config(drive("mode: 10, torque_gain: 1, rated_torque: 2"), "x").drives[0].mode,
+            DriveMode::torque);
   EXPECT_NE(error_of(drive("eds: a.eds, dcf: b.dcf")).find("a drive has either 'eds' or 'dcf', not both"),
             std::string::npos);
   EXPECT_NE(
@@ -235,15 +236,8 @@ class DescribedDrives : public ::testing::Test {
     master.write(now, velocity);
   }
   void bring_up() {
-    master.configure(now);
-    for (int k = 0; k < 2000 && master.phase() == MasterPhase::configuring; ++k) {
-      settle(100'000);
-      master.read(now);
-    }
-    ASSERT_EQ(master.phase(), MasterPhase::configured) << master.fault().describe();
-    master.start(now);
-    for (int k = 0; k < 100 && master.phase() == MasterPhase::enabling; ++k) cycle();
-    ASSERT_EQ(master.phase(), MasterPhase::operational) << master.fault().describe();
+    ASSERT_TRUE(tasc::hal::test::bring_up_master(
+        master, now, [&](std::int64_t ns) { settle(ns); }, [&] { cycle(); }));
   }
   HalConfig config;
   InMemoryCanNetwork net;

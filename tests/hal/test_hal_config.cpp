@@ -1,5 +1,7 @@
 // The hardware configuration: the shipped examples parse, unit conversion, and every
 // error names file:line:column, the field and the value.
+#include "hal/master_bring_up.hpp"
+
 #include <gtest/gtest.h>
 #include <tasc/hal/hal_config.hpp>
 
@@ -17,12 +19,7 @@ namespace {
 using namespace tasc::hal;
 
 std::string error_of(const std::string& text) {
-  try {
-    parse_hal_config(text, "robot.yaml");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "no error";
+  return tasc::hal::test::config_error_of(text, "robot.yaml");
 }
 
 const std::string head = "backend: socketcan\ndrives:\n";

@@ -265,19 +265,13 @@ class EdsParser {
     const Entry* a = s.get("ACCESSTYPE");
     if (!a) fail(s.line, "[" + s.name + "]: missing AccessType (ro, wo, rw, rwr, rww or const)");
     const std::string acc = upper(a->value);
-    if (acc == "RO")
-      o.access = EdsAccess::ro;
-    else if (acc == "WO")
-      o.access = EdsAccess::wo;
-    else if (acc == "RW")
-      o.access = EdsAccess::rw;
-    else if (acc == "RWR")
-      o.access = EdsAccess::rwr;
-    else if (acc == "RWW")
-      o.access = EdsAccess::rww;
-    else if (acc == "CONST")
-      o.access = EdsAccess::constant;
-    else
+    bool known = false;
+    for (const auto& [text, access] :
+         {std::pair{"RO", EdsAccess::ro}, std::pair{"WO", EdsAccess::wo}, std::pair{"RW", EdsAccess::rw},
+          std::pair{"RWR", EdsAccess::rwr}, std::pair{"RWW", EdsAccess::rww},
+          std::pair{"CONST", EdsAccess::constant}})
+      if (acc == text) o.access = access, known = true;
+    if (!known)
       fail(a->line,
            "[" + s.name + "]: AccessType '" + a->value + "' is not one of ro, wo, rw, rwr, rww, const");
     o.access_line = a->line;
