@@ -4,6 +4,7 @@
 // over the hardware configuration parser. The first byte chooses: even = frames, odd =
 // configuration text.
 #include <tasc/hal/canopen/cia402.hpp>
+#include <tasc/hal/canopen/eds.hpp>
 #include <tasc/hal/canopen/master.hpp>
 #include <tasc/hal/canopen/protocol.hpp>
 #include <tasc/hal/canopen/simulated_drive.hpp>
@@ -75,9 +76,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if ((data[0] & 1) == 0) {
     frames(data + 1, size - 1);
   } else {
+    const std::string_view text(reinterpret_cast<const char*>(data + 1), size - 1);
     try {
-      (void)parse_hal_config(std::string_view(reinterpret_cast<const char*>(data + 1), size - 1),
-                             "fuzz.yaml");
+      if ((data[0] & 2) != 0)  // an EDS / DCF (CiA 306) for node 5
+        (void)tasc::hal::canopen::parse_device_description(text, "fuzz.eds", 5);
+      else
+        (void)parse_hal_config(text, "fuzz.yaml");
     } catch (const ConfigError&) {
     }
   }

@@ -12,6 +12,7 @@ set(hal ${TASC_SOURCE_DIR}/hal)
 add_executable(fuzz_hal ${TASC_SOURCE_DIR}/tests/hal/fuzz/fuzz_hal.cpp
   ${hal}/src/yaml_reader.cpp ${hal}/src/hal_config.cpp ${hal}/src/canopen/protocol.cpp ${hal}/src/canopen/cia402.cpp
   ${hal}/src/canopen/can_bus.cpp ${hal}/src/canopen/master.cpp ${hal}/src/canopen/sensor_node.cpp
+  ${hal}/src/canopen/eds.cpp ${hal}/src/drive_plan.cpp
   ${hal}/simulated/src/simulated_drive.cpp ${hal}/simulated/src/simulated_sensor_node.cpp)
 target_include_directories(fuzz_hal PRIVATE ${hal}/include ${hal}/simulated/include)
 target_compile_options(fuzz_hal PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined
