@@ -164,9 +164,9 @@ class Parser : public yaml::Reader {
           {{"canopen", SensorKind::canopen}, {"dds", SensorKind::dds}, {"sim", SensorKind::sim}});
       switch (sc.kind) {
         case SensorKind::canopen:
-          require_map(
-              n, f,
-              {"name", "kind", "node_id", "heartbeat_consumer_ms", "on_loss", "on_out_of_range", "values"});
+          require_map(n, f,
+                      {"name", "kind", "node_id", "heartbeat_consumer_ms", "on_loss", "on_out_of_range",
+                       "values", "eds", "dcf"});
           break;
         case SensorKind::dds: require_map(n, f, {"name", "kind", "topic", "values"}); break;
         case SensorKind::sim: require_map(n, f, {"name", "kind", "values"}); break;
@@ -210,6 +210,7 @@ class Parser : public yaml::Reader {
           }
           sc.values.push_back(v);
         }
+        sensor_description(n, f, sc);
       } else {
         if (sc.kind == SensorKind::dds) {
           const auto t = n["topic"];
@@ -219,6 +220,83 @@ class Parser : public yaml::Reader {
         if (vals) sc.value_names = name_list(vals, f + ".values");
       }
       c.sensors.push_back(std::move(sc));
+    }
+  }
+
+  /// A sensor node's EDS / DCF: tasc writes nothing to it, but every value must be where the
+  /// description's TPDOs put an object of its type (COB-ID enabled, the byte, the data type).
+  void sensor_description(const YAML::Node& n, const std::string& f, SensorConfig& sc) {
+    if (n["eds"] && n["dcf"]) fail(n["dcf"], f + ".dcf", "a sensor has either 'eds' or 'dcf', not both");
+    const YAML::Node v = n["eds"] ? n["eds"] : n["dcf"];
+    if (!v) return;
+    const std::string field = f + (n["eds"] ? ".eds" : ".dcf");
+    sc.description_path = relative_path(text(v, field));
+    try {
+      sc.description = canopen::load_device_description(sc.description_path, sc.node_id);
+    } catch (const ConfigError& e) {
+      fail(v, field, std::string("node ") + std::to_string(sc.node_id) + ": " + e.what());
+    }
+    const canopen::DeviceDescription& d = *sc.description;
+    const auto value = [](const canopen::EdsObject* o) {
+      return !o ? std::int64_t{-1} : o->has_parameter ? o->parameter_value : o->default_value;
+    };
+    const auto type_of = [](SensorValueType t) {
+      switch (t) {
+        case SensorValueType::integer16: return canopen::data_type::integer16;
+        case SensorValueType::integer32: return canopen::data_type::integer32;
+        case SensorValueType::unsigned16: return canopen::data_type::unsigned16;
+        case SensorValueType::unsigned32: return canopen::data_type::unsigned32;
+        case SensorValueType::real32: return canopen::data_type::real32;
+      }
+      return std::uint16_t{0};
+    };
+    for (std::size_t j = 0; j < sc.values.size(); ++j) {
+      const SensorValueConfig& x = sc.values[j];
+      const YAML::Node at = n["values"][j];
+      const std::string vf = f + ".values[" + std::to_string(j) + "]";
+      std::string tpdos;
+      int number = -1;
+      for (int k = 0; k < 512; ++k) {
+        const std::int64_t cob = value(d.find(static_cast<std::uint16_t>(0x1800 + k), 1));
+        if (cob < 0) continue;
+        char b[48];
+        std::snprintf(b, sizeof b, "%s0x%04X:01 = 0x%llX", tpdos.empty() ? "" : ", ", 0x1800 + k,
+                      static_cast<unsigned long long>(cob));
+        tpdos += b;
+        if ((cob & 0x80000000LL) == 0 && (cob & 0x7FF) == x.cob_id) number = k;
+      }
+      if (number < 0)
+        fail(at["cob_id"], vf + ".cob_id",
+             "node " + std::to_string(sc.node_id) + ": COB-ID 0x" + hex(x.cob_id) +
+                 " is no enabled TPDO of " + d.source + " (" + (tpdos.empty() ? "it has no TPDO" : tpdos) +
+                 ")");
+      const auto map = static_cast<std::uint16_t>(0x1A00 + number);
+      const std::int64_t count = value(d.find(map, 0));
+      int byte = 0;
+      const canopen::EdsObject* entry = nullptr;
+      for (std::int64_t s = 1; s <= count && byte <= x.byte; ++s) {
+        const canopen::EdsObject* e = d.find(map, static_cast<std::uint8_t>(s));
+        const std::int64_t w = value(e);
+        if (byte == x.byte) entry = e;
+        byte += static_cast<int>((w & 0xFF) / 8);
+      }
+      char id[16];
+      std::snprintf(id, sizeof id, "0x%04X", static_cast<unsigned>(map));
+      if (!entry)
+        fail(at["byte"], vf + ".byte",
+             "node " + std::to_string(sc.node_id) + ": no object of " + d.source + "'s mapping " + id +
+                 " starts at byte " + std::to_string(x.byte));
+      const auto w = static_cast<std::uint32_t>(value(entry));
+      const canopen::EdsObject* o =
+          d.find(static_cast<std::uint16_t>(w >> 16), static_cast<std::uint8_t>(w >> 8));
+      if (!o || o->data_type != type_of(x.type))
+        fail(at["type"], vf + ".type",
+             "node " + std::to_string(sc.node_id) + ": " + to_string(x.type) + ", but " + d.source + ":" +
+                 std::to_string(entry->has_parameter ? entry->parameter_line : entry->default_line) +
+                 " maps " +
+                 (o ? "'" + o->name + "' (" + canopen::data_type_name(o->data_type) + ")"
+                    : "an unknown object") +
+                 " at byte " + std::to_string(x.byte));
     }
   }
 

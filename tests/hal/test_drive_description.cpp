@@ -414,3 +414,29 @@ TEST(DriveDescription, TheDocumentedTorqueDriveParses) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(DriveDescription, ASensorNodesValuesAreWhereItsTpdosMapThem) {
+  const std::string head =
+      "backend: socketcan\ncanopen: {interface: vcan0}\ndrives:\n  - {node_id: 1, coordinate: j1}\n"
+      "sensors:\n  - name: ft\n    kind: canopen\n    node_id: 20\n    eds: " +
+      eds_dir + "ft_sensor.eds\n    values:\n";
+  const std::string ok =
+      "      - {name: fz, cob_id: 0x194, byte: 0, type: INTEGER16}\n"
+      "      - {name: ty, cob_id: 0x194, byte: 4, type: INTEGER16}\n";
+  const HalConfig c = parse_hal_config(head + ok, "robot.yaml");
+  ASSERT_NE(c.sensors[0].description, nullptr);
+  EXPECT_EQ(error_of(head + "      - {name: fz, cob_id: 0x195, byte: 0, type: INTEGER16}\n"),
+            "robot.yaml:11:28: error: field 'sensors[0].values[0].cob_id': node 20: COB-ID 0x195 is no "
+            "enabled TPDO of " +
+                eds_dir + "ft_sensor.eds (0x1800:01 = 0x194) (value '0x195')");
+  EXPECT_EQ(error_of(head + "      - {name: fz, cob_id: 0x194, byte: 1, type: INTEGER16}\n"),
+            "robot.yaml:11:41: error: field 'sensors[0].values[0].byte': node 20: no object of " + eds_dir +
+                "ft_sensor.eds's mapping 0x1A00 starts at byte 1 (value '1')");
+  EXPECT_EQ(error_of(head + "      - {name: tx, cob_id: 0x194, byte: 2, type: UNSIGNED32}\n"),
+            "robot.yaml:11:50: error: field 'sensors[0].values[0].type': node 20: UNSIGNED32, but " +
+                eds_dir + "ft_sensor.eds:85 maps 'Tx' (INTEGER16) at byte 2 (value 'UNSIGNED32')");
+}
+
+}  // namespace

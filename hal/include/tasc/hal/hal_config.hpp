@@ -148,6 +148,10 @@ struct SensorConfig {
   SensorReaction on_loss = SensorReaction::invalid;          // heartbeat lost, not operational, EMCY
   SensorReaction on_out_of_range = SensorReaction::invalid;  // a value outside [min, max]
   std::vector<SensorValueConfig> values;
+  /// Its EDS / DCF (`eds:` / `dcf:`): checked against values (each where a TPDO maps an
+  /// object of its type); tasc writes nothing to a sensor node. null: none.
+  std::string description_path;
+  std::shared_ptr<const canopen::DeviceDescription> description;
   // dds
   std::string topic;
   // dds and sim: the value names if the file lists them (checked again when bound)
