@@ -11,6 +11,7 @@ set(tasc_hal_sources
   src/sim_backend.cpp
   src/yaml_reader.cpp
   src/hal_config.cpp
+  src/drive_plan.cpp
   src/canopen_backend.cpp
   src/backend_factory.cpp
   src/socketcan_bus.cpp
@@ -20,6 +21,7 @@ set(tasc_hal_sources
   src/canopen/can_bus.cpp
   src/canopen/master.cpp
   src/canopen/sensor_node.cpp
+  src/canopen/eds.cpp
 )
 # One set of objects for the ordinary library and for the statically linked tools.
 add_library(tasc_hal_objects OBJECT ${tasc_hal_sources})

@@ -8,6 +8,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -161,9 +164,9 @@ class Parser : public yaml::Reader {
           {{"canopen", SensorKind::canopen}, {"dds", SensorKind::dds}, {"sim", SensorKind::sim}});
       switch (sc.kind) {
         case SensorKind::canopen:
-          require_map(
-              n, f,
-              {"name", "kind", "node_id", "heartbeat_consumer_ms", "on_loss", "on_out_of_range", "values"});
+          require_map(n, f,
+                      {"name", "kind", "node_id", "heartbeat_consumer_ms", "on_loss", "on_out_of_range",
+                       "values", "eds", "dcf"});
           break;
         case SensorKind::dds: require_map(n, f, {"name", "kind", "topic", "values"}); break;
         case SensorKind::sim: require_map(n, f, {"name", "kind", "values"}); break;
@@ -207,6 +210,7 @@ class Parser : public yaml::Reader {
           }
           sc.values.push_back(v);
         }
+        sensor_description(n, f, sc);
       } else {
         if (sc.kind == SensorKind::dds) {
           const auto t = n["topic"];
@@ -216,6 +220,83 @@ class Parser : public yaml::Reader {
         if (vals) sc.value_names = name_list(vals, f + ".values");
       }
       c.sensors.push_back(std::move(sc));
+    }
+  }
+
+  /// A sensor node's EDS / DCF: tasc writes nothing to it, but every value must be where the
+  /// description's TPDOs put an object of its type (COB-ID enabled, the byte, the data type).
+  void sensor_description(const YAML::Node& n, const std::string& f, SensorConfig& sc) {
+    if (n["eds"] && n["dcf"]) fail(n["dcf"], f + ".dcf", "a sensor has either 'eds' or 'dcf', not both");
+    const YAML::Node v = n["eds"] ? n["eds"] : n["dcf"];
+    if (!v) return;
+    const std::string field = f + (n["eds"] ? ".eds" : ".dcf");
+    sc.description_path = relative_path(text(v, field));
+    try {
+      sc.description = canopen::load_device_description(sc.description_path, sc.node_id);
+    } catch (const ConfigError& e) {
+      fail(v, field, std::string("node ") + std::to_string(sc.node_id) + ": " + e.what());
+    }
+    const canopen::DeviceDescription& d = *sc.description;
+    const auto value = [](const canopen::EdsObject* o) {
+      return !o ? std::int64_t{-1} : o->has_parameter ? o->parameter_value : o->default_value;
+    };
+    const auto type_of = [](SensorValueType t) {
+      switch (t) {
+        case SensorValueType::integer16: return canopen::data_type::integer16;
+        case SensorValueType::integer32: return canopen::data_type::integer32;
+        case SensorValueType::unsigned16: return canopen::data_type::unsigned16;
+        case SensorValueType::unsigned32: return canopen::data_type::unsigned32;
+        case SensorValueType::real32: return canopen::data_type::real32;
+      }
+      return std::uint16_t{0};
+    };
+    for (std::size_t j = 0; j < sc.values.size(); ++j) {
+      const SensorValueConfig& x = sc.values[j];
+      const YAML::Node at = n["values"][j];
+      const std::string vf = f + ".values[" + std::to_string(j) + "]";
+      std::string tpdos;
+      int number = -1;
+      for (int k = 0; k < 512; ++k) {
+        const std::int64_t cob = value(d.find(static_cast<std::uint16_t>(0x1800 + k), 1));
+        if (cob < 0) continue;
+        char b[48];
+        std::snprintf(b, sizeof b, "%s0x%04X:01 = 0x%llX", tpdos.empty() ? "" : ", ", 0x1800 + k,
+                      static_cast<unsigned long long>(cob));
+        tpdos += b;
+        if ((cob & 0x80000000LL) == 0 && (cob & 0x7FF) == x.cob_id) number = k;
+      }
+      if (number < 0)
+        fail(at["cob_id"], vf + ".cob_id",
+             "node " + std::to_string(sc.node_id) + ": COB-ID 0x" + hex(x.cob_id) +
+                 " is no enabled TPDO of " + d.source + " (" + (tpdos.empty() ? "it has no TPDO" : tpdos) +
+                 ")");
+      const auto map = static_cast<std::uint16_t>(0x1A00 + number);
+      const std::int64_t count = value(d.find(map, 0));
+      int byte = 0;
+      const canopen::EdsObject* entry = nullptr;
+      for (std::int64_t s = 1; s <= count && byte <= x.byte; ++s) {
+        const canopen::EdsObject* e = d.find(map, static_cast<std::uint8_t>(s));
+        const std::int64_t w = value(e);
+        if (byte == x.byte) entry = e;
+        byte += static_cast<int>((w & 0xFF) / 8);
+      }
+      char id[16];
+      std::snprintf(id, sizeof id, "0x%04X", static_cast<unsigned>(map));
+      if (!entry)
+        fail(at["byte"], vf + ".byte",
+             "node " + std::to_string(sc.node_id) + ": no object of " + d.source + "'s mapping " + id +
+                 " starts at byte " + std::to_string(x.byte));
+      const auto w = static_cast<std::uint32_t>(value(entry));
+      const canopen::EdsObject* o =
+          d.find(static_cast<std::uint16_t>(w >> 16), static_cast<std::uint8_t>(w >> 8));
+      if (!o || o->data_type != type_of(x.type))
+        fail(at["type"], vf + ".type",
+             "node " + std::to_string(sc.node_id) + ": " + to_string(x.type) + ", but " + d.source + ":" +
+                 std::to_string(entry->has_parameter ? entry->parameter_line : entry->default_line) +
+                 " maps " +
+                 (o ? "'" + o->name + "' (" + canopen::data_type_name(o->data_type) + ")"
+                    : "an unknown object") +
+                 " at byte " + std::to_string(x.byte));
     }
   }
 
@@ -229,9 +310,10 @@ class Parser : public yaml::Reader {
     own(0x700u + static_cast<std::uint32_t>(c.canopen.master_node_id), "the master's heartbeat");
     for (const auto& d : c.drives) {
       const auto node = static_cast<std::uint32_t>(d.node_id);
-      own(d.rpdo1_cob_id, "drive '" + d.name + "' RPDO1");
-      own(d.tpdo1_cob_id, "drive '" + d.name + "' TPDO1");
-      own(d.tpdo2_cob_id, "drive '" + d.name + "' TPDO2");
+      for (const auto& p : rpdo_layout(d))
+        if (p.enabled) own(p.cob_id, "drive '" + d.name + "' RPDO" + std::to_string(p.number));
+      for (const auto& p : tpdo_layout(d))
+        if (p.enabled) own(p.cob_id, "drive '" + d.name + "' TPDO" + std::to_string(p.number));
       own(0x80 + node, "drive '" + d.name + "' EMCY");
       own(0x580 + node, "drive '" + d.name + "' SDO");
       own(0x600 + node, "drive '" + d.name + "' SDO");
@@ -313,7 +395,38 @@ class Parser : public yaml::Reader {
     }
   }
 
-  void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults) {
+  /// The fields of a drive that are read once its node id (and description) is known.
+  // (std::optional, never assigned: a YAML::Node's operator= writes into the node it refers to,
+  // which a copy of the defaults shares.)
+  struct DriveNodes {
+    std::optional<YAML::Node> eds, dcf, sdo, rpdo, tpdo;
+  };
+  static void set(std::optional<YAML::Node>& o, const YAML::Node& v) {
+    o.reset();
+    o.emplace(v);
+  }
+
+  void drive_fields(const YAML::Node& n, const std::string& f, DriveConfig& d, bool defaults,
+                    DriveNodes& nodes) {
+    if (const auto v = n["mode"])
+      d.mode = choice<DriveMode>(v, f + ".mode",
+                                 {{"velocity", DriveMode::velocity},
+                                  {"position", DriveMode::position},
+                                  {"torque", DriveMode::torque},
+                                  {"9", DriveMode::velocity},
+                                  {"8", DriveMode::position},
+                                  {"10", DriveMode::torque}});
+    if (const auto v = n["torque_gain"])
+      d.torque_gain = number(v, f + ".torque_gain", 0, 1e6, true, "N m per rad/s");
+    if (const auto v = n["rated_torque"])
+      d.rated_torque = number(v, f + ".rated_torque", 0, 1e6, true, "N m");
+    if (const auto v = n["max_torque"]) d.max_torque = number(v, f + ".max_torque", 0, 1e6, true, "N m");
+    if (n["eds"] && n["dcf"]) fail(n["dcf"], f + ".dcf", "a drive has either 'eds' or 'dcf', not both");
+    if (const auto v = n["eds"]) set(nodes.eds, v), nodes.dcf.reset();
+    if (const auto v = n["dcf"]) set(nodes.dcf, v), nodes.eds.reset();
+    if (const auto v = n["sdo"]) set(nodes.sdo, v);
+    if (const auto v = n["rpdo"]) set(nodes.rpdo, v);
+    if (const auto v = n["tpdo"]) set(nodes.tpdo, v);
     if (const auto v = n["encoder_counts"])
       d.encoder_counts = static_cast<double>(integer(v, f + ".encoder_counts", 1, 1LL << 30));
     if (const auto v = n["gear_ratio"]) d.gear_ratio = number(v, f + ".gear_ratio", 0, 1e6);
@@ -353,11 +466,259 @@ class Parser : public yaml::Reader {
     cob("rpdo1_cob_id", d.rpdo1_cob_id, 0x200);
     cob("tpdo1_cob_id", d.tpdo1_cob_id, 0x180);
     cob("tpdo2_cob_id", d.tpdo2_cob_id, 0x280);
+    for (const char* key : {"rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id"})
+      if (n[key] && (nodes.rpdo || nodes.tpdo))
+        fail(n[key], f + "." + key, "with 'rpdo'/'tpdo' the COB-IDs are theirs (rpdo: {1: {cob_id: ...}})");
+    device(n, f, d, nodes);
     // A velocity limit must be representable in the 32-bit target velocity.
     if (d.max_velocity * d.counts_per_rad() > 2147483647.0)
       fail(n, f + ".max_velocity",
            "exceeds the 32-bit target velocity at this encoder resolution and gear ratio");
   }
+
+  /// A path in the configuration: relative to the directory of the file that names it.
+  std::string relative_path(const std::string& path) const {
+    if (path.empty() || path.front() == '/') return path;
+    const auto slash = source().rfind('/');
+    return slash == std::string::npos ? path : source().substr(0, slash + 1) + path;
+  }
+
+  static bool signed_type(const std::string& t) { return t.rfind("INTEGER", 0) == 0; }
+
+  /// The object's length in bits for a PDO entry without a description: CiA 402's objects.
+  static int known_bits(std::uint16_t index) {
+    switch (index) {
+      case 0x6060:
+      case 0x6061: return 8;
+      case 0x6040:
+      case 0x6041:
+      case 0x6071:
+      case 0x6077: return 16;
+      case 0x6064:
+      case 0x606C:
+      case 0x607A:
+      case 0x60FF: return 32;
+      default: return 0;
+    }
+  }
+
+  static std::string object_id(std::uint16_t index, std::uint8_t sub) {
+    char b[16];
+    std::snprintf(b, sizeof b, "0x%04X:%02X", static_cast<unsigned>(index), static_cast<unsigned>(sub));
+    return b;
+  }
+
+  /// The drive's description, SDO list, PDO mapping and the mode's fields.
+  void device(const YAML::Node& n, const std::string& f, DriveConfig& d, const DriveNodes& nodes) {
+    if (d.name.empty()) d.name = "drive" + std::to_string(d.node_id);
+    const canopen::DeviceDescription* desc = nullptr;
+    if (nodes.eds || nodes.dcf) {
+      const YAML::Node v = nodes.eds ? *nodes.eds : *nodes.dcf;
+      const std::string field = f + (nodes.eds ? ".eds" : ".dcf");
+      d.description_path = relative_path(text(v, field));
+      try {
+        d.description = canopen::load_device_description(d.description_path, d.node_id);
+      } catch (const ConfigError& e) {
+        fail(v, field, std::string("node ") + std::to_string(d.node_id) + ": " + e.what());
+      }
+      if (nodes.dcf && !d.description->dcf)
+        fail(v, field, "'" + d.description_path + "' has no [DeviceComissioning]: an EDS, give it as 'eds'");
+      desc = d.description.get();
+    }
+    if (d.mode == DriveMode::torque) {
+      if (d.torque_gain == 0)
+        fail(n, f + ".torque_gain", "missing: mode torque needs the velocity loop's gain (N m per rad/s)");
+      if (d.rated_torque == 0)
+        fail(n, f + ".rated_torque", "missing: mode torque needs the motor's rated torque (N m)");
+      if (d.max_torque == 0) d.max_torque = d.rated_torque;
+      if (d.max_torque > 32.767 * d.rated_torque)
+        fail(n["max_torque"] ? n["max_torque"] : n, f + ".max_torque",
+             "exceeds the 16-bit target torque (32.767 times rated_torque)");
+    }
+    if (nodes.sdo) sdo_list(*nodes.sdo, f + ".sdo", d, desc);
+    if (nodes.rpdo) d.rpdo = pdos(*nodes.rpdo, f + ".rpdo", d, desc, true);
+    if (nodes.tpdo) d.tpdo = pdos(*nodes.tpdo, f + ".tpdo", d, desc, false);
+    const YAML::Node rpdo_at = nodes.rpdo ? *nodes.rpdo : n, tpdo_at = nodes.tpdo ? *nodes.tpdo : n;
+    // What the master needs in the PDOs, whichever layout.
+    const auto find = [](const std::vector<PdoConfig>& ps, std::uint16_t index) -> const PdoConfig* {
+      for (const auto& p : ps)
+        for (const auto& e : p.mapping)
+          if (p.enabled && e.index == index && e.subindex == 0) return &p;
+      return nullptr;
+    };
+    const auto rp = rpdo_layout(d), tp = tpdo_layout(d);
+    const std::uint16_t target = d.mode == DriveMode::velocity   ? 0x60FF
+                                 : d.mode == DriveMode::position ? 0x607A
+                                                                 : 0x6071;
+    const char* target_name = d.mode == DriveMode::velocity   ? "target velocity"
+                              : d.mode == DriveMode::position ? "target position"
+                                                              : "target torque";
+    const auto need = [&](const PdoConfig* p, const YAML::Node& at, const std::string& field,
+                          const std::string& what) {
+      if (!p) fail(at, field, what + " is mapped in no enabled PDO; the master needs it");
+      return p;
+    };
+    d.rpdo1_cob_id = need(find(rp, 0x6040), rpdo_at, f + ".rpdo", "0x6040 (controlword)")->cob_id;
+    need(find(rp, target), rpdo_at, f + ".rpdo",
+         object_id(target, 0).substr(0, 6) + " (" + target_name + ", mode " + to_string(d.mode) + ")");
+    const PdoConfig* status = need(find(tp, 0x6041), tpdo_at, f + ".tpdo", "0x6041 (statusword)");
+    d.tpdo1_cob_id = status->cob_id;
+    need(find(tp, 0x6064), tpdo_at, f + ".tpdo", "0x6064 (position actual value)");
+    d.tpdo2_cob_id = need(find(tp, 0x606C), tpdo_at, f + ".tpdo", "0x606C (velocity actual value)")->cob_id;
+    if (status->transmission != 1)
+      fail(tpdo_at, f + ".tpdo",
+           "the TPDO with the statusword must have transmission 1 (every SYNC): the master supervises it");
+  }
+
+  void sdo_list(const YAML::Node& list, const std::string& f, DriveConfig& d,
+                const canopen::DeviceDescription* desc) {
+    if (!list.IsSequence()) fail(list, f, "expected a list of {index, sub_index, value}");
+    if (list.size() > 256) fail(list, f, "at most 256 entries");
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      const YAML::Node e = list[k];
+      const std::string ef = f + "[" + std::to_string(k) + "]";
+      require_map(e, ef, {"index", "sub_index", "value", "type"});
+      lines_[ef] = line_of(e);
+      SdoInit w;
+      w.field = ef;
+      if (!e["index"]) fail(e, ef + ".index", "missing");
+      w.index = static_cast<std::uint16_t>(integer(e["index"], ef + ".index", 0x1000, 0xFFFF));
+      if (e["sub_index"])
+        w.subindex = static_cast<std::uint8_t>(integer(e["sub_index"], ef + ".sub_index", 0, 255));
+      if (!e["value"]) fail(e, ef + ".value", "missing");
+      const char* owner = w.index == 0x6060                          ? "mode"
+                          : w.index == 0x6076                        ? "rated_torque"
+                          : w.index == 0x1016                        ? "canopen.drive_consumer_ms"
+                          : w.index == 0x1017                        ? "canopen.heartbeat_producer_ms"
+                          : (w.index >= 0x1400 && w.index <= 0x1BFF) ? "rpdo / tpdo"
+                                                                     : nullptr;
+      if (owner)
+        fail(e["index"], ef + ".index",
+             object_id(w.index, w.subindex) + " is set by '" + owner + "', not by the sdo list");
+      std::string type;
+      if (const auto t = e["type"])
+        type = choice<std::string>(t, ef + ".type",
+                                   {{"INTEGER8", "INTEGER8"},
+                                    {"INTEGER16", "INTEGER16"},
+                                    {"INTEGER32", "INTEGER32"},
+                                    {"UNSIGNED8", "UNSIGNED8"},
+                                    {"UNSIGNED16", "UNSIGNED16"},
+                                    {"UNSIGNED32", "UNSIGNED32"},
+                                    {"REAL32", "REAL32"}});
+      const canopen::EdsObject* o = desc ? desc->find(w.index, w.subindex) : nullptr;
+      if (desc && !o)
+        fail(e["index"], ef + ".index",
+             "node " + std::to_string(d.node_id) + " (drive '" + d.name + "'): object " +
+                 object_id(w.index, w.subindex) + " is not in its " + (desc->dcf ? "DCF" : "EDS") + " " +
+                 desc->source);
+      if (o) {
+        if (!type.empty() && type != canopen::data_type_name(o->data_type))
+          fail(e["type"], ef + ".type",
+               type + ", but " + desc->where(*o) + " says " + canopen::data_type_name(o->data_type));
+        type = canopen::data_type_name(o->data_type);
+        w.size = canopen::expedited_size(o->data_type);
+      }
+      if (type.empty())
+        fail(e, ef + ".type", "missing: without the drive's 'eds' or 'dcf' give the object's type");
+      if (!o) w.size = type.find("8") != std::string::npos ? 1 : type.find("16") != std::string::npos ? 2 : 4;
+      if (type == "REAL32") {
+        const float v = static_cast<float>(number(e["value"], ef + ".value", -3.4e38, 3.4e38, false));
+        std::uint32_t bits = 0;
+        std::memcpy(&bits, &v, sizeof bits);
+        w.value = bits;
+      } else {
+        const int b = w.size * 8;
+        const long long lo = signed_type(type) ? -(1LL << (b - 1)) : 0;
+        const long long hi = signed_type(type) ? (1LL << (b - 1)) - 1 : (1LL << b) - 1;
+        w.value = integer(e["value"], ef + ".value", lo, hi);
+      }
+      d.sdo.push_back(w);
+    }
+  }
+
+  std::vector<PdoConfig> pdos(const YAML::Node& m, const std::string& f, const DriveConfig& d,
+                              const canopen::DeviceDescription* desc, bool rpdo) {
+    if (!m.IsMap())
+      fail(m, f, "expected a mapping: PDO number (1..4) -> {enabled, cob_id, transmission, mapping}");
+    std::vector<PdoConfig> out;
+    for (const auto& kv : m) {
+      const auto number = static_cast<int>(integer(kv.first, f, 1, 4));
+      const std::string pf = f + "." + std::to_string(number);
+      lines_[pf] = line_of(kv.first);
+      const YAML::Node p = kv.second;
+      require_map(p, pf, {"enabled", "cob_id", "transmission", "mapping"});
+      PdoConfig pc;
+      pc.number = number;
+      pc.field = pf;
+      if (const auto v = p["enabled"]) pc.enabled = boolean(v, pf + ".enabled");
+      pc.cob_id = static_cast<std::uint32_t>((rpdo ? 0x200 : 0x180) + 0x100 * (number - 1) + d.node_id);
+      if (const auto v = p["cob_id"]; v && !(v.IsScalar() && v.Scalar() == "auto"))
+        pc.cob_id = static_cast<std::uint32_t>(integer(v, pf + ".cob_id", 0x181, 0x57F));
+      if (const auto v = p["transmission"])
+        pc.transmission =
+            static_cast<std::uint8_t>(integer(v, pf + ".transmission", rpdo ? 0 : 1, rpdo ? 255 : 240));
+      const YAML::Node map = p["mapping"];
+      if (pc.enabled && (!map || !map.IsSequence() || map.size() == 0))
+        fail(map ? map : p, pf + ".mapping", "expected a non-empty list of {index, sub_index}");
+      if (map && map.size() > 8) fail(map, pf + ".mapping", "at most 8 entries");
+      int bits = 0;
+      for (std::size_t k = 0; map && k < map.size(); ++k) {
+        const YAML::Node e = map[k];
+        const std::string ef = pf + ".mapping[" + std::to_string(k) + "]";
+        require_map(e, ef, {"index", "sub_index", "bits"});
+        PdoEntry pe;
+        if (!e["index"]) fail(e, ef + ".index", "missing");
+        pe.index = static_cast<std::uint16_t>(integer(e["index"], ef + ".index", 0x2000, 0xFFFF));
+        if (e["sub_index"])
+          pe.subindex = static_cast<std::uint8_t>(integer(e["sub_index"], ef + ".sub_index", 0, 255));
+        int b = pe.subindex == 0 ? known_bits(pe.index) : 0;
+        if (desc) {
+          const canopen::EdsObject* o = desc->find(pe.index, pe.subindex);
+          const std::string who =
+              "node " + std::to_string(d.node_id) + ": object " + object_id(pe.index, pe.subindex);
+          if (!o) fail(e, ef, who + " is not in its EDS " + desc->source);
+          if (!o->pdo_mapping)
+            fail(e, ef, who + " '" + o->name + "' is not mappable: " + desc->where(*o) + " PDOMapping=0");
+          const bool ok = rpdo ? canopen::writable(o->access) : o->access != canopen::EdsAccess::wo;
+          if (!ok)
+            fail(e, ef,
+                 who + " '" + o->name + "' is AccessType=" + canopen::to_string(o->access) + " at " +
+                     desc->source + ":" + std::to_string(o->access_line) + ": " +
+                     (rpdo ? "an RPDO writes it" : "a TPDO reads it"));
+          b = canopen::expedited_size(o->data_type) * 8;
+        }
+        if (const auto v = e["bits"]) {
+          const int given = static_cast<int>(integer(v, ef + ".bits", 8, 32));
+          if (b != 0 && given != b) fail(v, ef + ".bits", "the object has " + std::to_string(b) + " bits");
+          b = given;
+        }
+        if (b == 0 || b % 8 != 0)
+          fail(e, ef + ".bits", "missing: the object's length (8, 16, 24 or 32 bits)");
+        for (const auto& o : pc.mapping)
+          if (o.index == pe.index && o.subindex == pe.subindex) fail(e, ef, "mapped twice in the PDO");
+        pe.bits = static_cast<std::uint8_t>(b);
+        bits += b;
+        pc.mapping.push_back(pe);
+      }
+      if (bits > 64) fail(map, pf + ".mapping", std::to_string(bits) + " bits exceed the 64 of a CAN frame");
+      out.push_back(pc);
+    }
+    return out;
+  }
+
+  /// Every drive's SDO plan against its description, with the bus settings of the file.
+  void check_plans(const YAML::Node& drives, HalConfig& c) {
+    for (std::size_t i = 0; i < c.drives.size(); ++i) {
+      const DriveConfig& d = c.drives[i];
+      std::string field;
+      const std::string why = check_sdo_plan(d, sdo_plan(d, c.canopen), &field);
+      if (why.empty()) continue;
+      (void)drives;
+      throw ConfigError(c.error_prefix(field) + why);
+    }
+  }
+
+  std::map<std::string, int> lines_;  // lines of the fields read in device()
 
   /// The document's fields (an exception of yaml-cpp becomes a ConfigError at its position).
   HalConfig parse(const YAML::Node& root) {
@@ -376,7 +737,14 @@ class Parser : public yaml::Reader {
       fail(root, "", "expected a mapping with 'backend' and 'drives' (or the path of a hardware file)");
     }
     require_map(root, "",
-                {"backend", "cart", "canopen", "drive_defaults", "drives", "sensors", "measurements"});
+                {"backend", "cart", "canopen", "drive_defaults", "drives", "sensors", "measurements",
+                 "master", "defaults", "nodes"});
+    // ros2_canopen's bus.yml names: master (canopen), defaults (drive_defaults), nodes (drives).
+    for (const auto& [ours, theirs] : {std::pair{"canopen", "master"},
+                                       std::pair{"drive_defaults", "defaults"}, std::pair{"drives", "nodes"}})
+      if (root[ours] && root[theirs])
+        fail(root[theirs], theirs,
+             std::string("give either '") + ours + "' or '" + theirs + "' (ros2_canopen's name), not both");
     for (const auto& kv : root) {
       const std::string k = key(kv.first, "");
       c.lines[k] = kv.first.Mark().line + 1;
@@ -398,25 +766,59 @@ class Parser : public yaml::Reader {
       if (const auto v = s["wheel_radius"]) c.cart.wheel_radius = number(v, "cart.wheel_radius", 0, 10);
       if (const auto v = s["track"]) c.cart.track = number(v, "cart.track", 0, 100);
     }
-    if (const auto s = root["canopen"]) {
+    const std::string sec = root["master"] ? "master" : "canopen";
+    if (const auto s = root[sec]) {
       auto& o = c.canopen;
-      require_map(s, "canopen",
-                  {"interface", "master_node_id", "sync_period_ms", "sync_cob_id", "heartbeat_producer_ms",
-                   "heartbeat_consumer_ms", "master_heartbeat_ms", "drive_consumer_ms", "max_missed_tpdo",
-                   "sdo_timeout_ms", "sdo_retries", "enable_timeout_ms", "stop_timeout_ms", "on_exit_nmt"});
+      std::vector<std::string_view> known = {"interface",
+                                             "master_node_id",
+                                             "sync_period_ms",
+                                             "sync_cob_id",
+                                             "heartbeat_producer_ms",
+                                             "heartbeat_consumer_ms",
+                                             "master_heartbeat_ms",
+                                             "drive_consumer_ms",
+                                             "max_missed_tpdo",
+                                             "sdo_timeout_ms",
+                                             "sdo_retries",
+                                             "enable_timeout_ms",
+                                             "stop_timeout_ms",
+                                             "on_exit_nmt"};
+      if (sec == "master")  // bus.yml's names too
+        for (const char* k :
+             {"node_id", "sync_period", "heartbeat_producer", "driver", "package", "baudrate"})
+          known.push_back(k);
+      require_map(s, sec, known);
+      for (const char* key : {"driver", "package"})
+        if (const auto v = s[key])
+          fail(v, sec + "." + key, "a ros2_canopen launch field: tasc loads no driver plugins (remove it)");
+      if (const auto v = s["baudrate"])
+        fail(v, sec + ".baudrate", "the bit rate is the interface's (ip link set can0 type can bitrate ...)");
+      const auto alias = [&](const char* theirs, const char* ours) {
+        if (s[theirs] && s[ours])
+          fail(s[theirs], sec + "." + theirs,
+               std::string("give either '") + ours + "' or '" + theirs + "', not both");
+      };
+      alias("node_id", "master_node_id");
+      alias("sync_period", "sync_period_ms");
+      alias("heartbeat_producer", "master_heartbeat_ms");
       if (const auto v = s["interface"]) {
-        o.interface = text(v, "canopen.interface");
-        if (o.interface.size() >= 16) fail(v, "canopen.interface", "longer than 15 characters (IFNAMSIZ)");
+        o.interface = text(v, sec + ".interface");
+        if (o.interface.size() >= 16) fail(v, sec + ".interface", "longer than 15 characters (IFNAMSIZ)");
       }
       if (const auto v = s["master_node_id"])
-        o.master_node_id = static_cast<int>(integer(v, "canopen.master_node_id", 1, 127));
+        o.master_node_id = static_cast<int>(integer(v, sec + ".master_node_id", 1, 127));
+      if (const auto v = s["node_id"])
+        o.master_node_id = static_cast<int>(integer(v, sec + ".node_id", 1, 127));
+      if (const auto v = s["sync_period"])  // bus.yml: microseconds
+        o.sync_period_s = number(v, sec + ".sync_period", 100, 1e6, false, "us") / 1e6;
+      if (const auto v = s["heartbeat_producer"])  // bus.yml: the master's heartbeat, ms
+        o.master_heartbeat_ms = static_cast<int>(integer(v, sec + ".heartbeat_producer", 0, 65535));
       if (const auto v = s["sync_period_ms"])
-        o.sync_period_s = number(v, "canopen.sync_period_ms", 0.1, 1000, false) / 1000;
+        o.sync_period_s = number(v, sec + ".sync_period_ms", 0.1, 1000, false) / 1000;
       if (const auto v = s["sync_cob_id"])
-        o.sync_cob_id = static_cast<std::uint32_t>(integer(v, "canopen.sync_cob_id", 1, 0x7FF));
+        o.sync_cob_id = static_cast<std::uint32_t>(integer(v, sec + ".sync_cob_id", 1, 0x7FF));
       const auto ms = [&](const char* key, int& out, int lo) {
-        if (const auto v = s[key])
-          out = static_cast<int>(integer(v, std::string("canopen.") + key, lo, 65535));
+        if (const auto v = s[key]) out = static_cast<int>(integer(v, sec + "." + key, lo, 65535));
       };
       ms("heartbeat_producer_ms", o.heartbeat_producer_ms, 1);
       ms("heartbeat_consumer_ms", o.heartbeat_consumer_ms, 1);
@@ -426,7 +828,7 @@ class Parser : public yaml::Reader {
       ms("enable_timeout_ms", o.enable_timeout_ms, 1);
       ms("stop_timeout_ms", o.stop_timeout_ms, 1);
       if (const auto v = s["on_exit_nmt"]) {
-        const std::string e = text(v, "canopen.on_exit_nmt");
+        const std::string e = text(v, sec + ".on_exit_nmt");
         if (e == "pre_operational")
           o.on_exit_nmt = ExitNmt::pre_operational;
         else if (e == "stopped")
@@ -434,68 +836,89 @@ class Parser : public yaml::Reader {
         else if (e == "reset_communication")
           o.on_exit_nmt = ExitNmt::reset_communication;
         else
-          fail(v, "canopen.on_exit_nmt", "expected 'pre_operational', 'stopped' or 'reset_communication'");
+          fail(v, sec + ".on_exit_nmt", "expected 'pre_operational', 'stopped' or 'reset_communication'");
       }
       if (const auto v = s["max_missed_tpdo"])
-        o.max_missed_tpdo = static_cast<int>(integer(v, "canopen.max_missed_tpdo", 1, 1000));
+        o.max_missed_tpdo = static_cast<int>(integer(v, sec + ".max_missed_tpdo", 1, 1000));
       if (const auto v = s["sdo_retries"])
-        o.sdo_retries = static_cast<int>(integer(v, "canopen.sdo_retries", 0, 100));
+        o.sdo_retries = static_cast<int>(integer(v, sec + ".sdo_retries", 0, 100));
       // The master checks the drives' heartbeats once per SYNC period, and sends its own with
       // a SYNC: every heartbeat time is seen with up to one period of jitter.
       const double sync_ms = o.sync_period_s * 1000;
-      const auto field = [&](const char* key) { return s[key] ? s[key] : s; };
+      const auto field = [&](const char* key) {
+        const char* theirs = std::string_view(key) == "master_heartbeat_ms" ? "heartbeat_producer" : key;
+        return s[key] ? s[key] : s[theirs] ? s[theirs] : s;
+      };
       const auto num = [](double v) {
         std::ostringstream b;
         b << v;
         return b.str();
       };
       if (o.heartbeat_consumer_ms <= o.heartbeat_producer_ms + sync_ms)
-        fail(field("heartbeat_consumer_ms"), "canopen.heartbeat_consumer_ms",
+        fail(field("heartbeat_consumer_ms"), sec + ".heartbeat_consumer_ms",
              "must exceed heartbeat_producer_ms (" + std::to_string(o.heartbeat_producer_ms) +
                  ") plus one SYNC period (" + num(sync_ms) + " ms) of jitter");
       if (o.master_heartbeat_ms > 0) {
         const double cycles = o.master_heartbeat_ms / sync_ms;
         if (cycles < 1 - 1e-6)
-          fail(field("master_heartbeat_ms"), "canopen.master_heartbeat_ms",
+          fail(field("master_heartbeat_ms"), sec + ".master_heartbeat_ms",
                std::to_string(o.master_heartbeat_ms) + " ms is shorter than sync_period_ms (" + num(sync_ms) +
                    " ms): the heartbeat goes out with a SYNC; use a multiple of it");
         if (std::abs(cycles - std::round(cycles)) > 1e-6)
-          fail(field("master_heartbeat_ms"), "canopen.master_heartbeat_ms",
+          fail(field("master_heartbeat_ms"), sec + ".master_heartbeat_ms",
                std::to_string(o.master_heartbeat_ms) + " ms is not a multiple of sync_period_ms (" +
                    num(sync_ms) + " ms): the heartbeat goes out with a SYNC, so it would come every " +
                    num(std::ceil(cycles) * sync_ms) + " or " + num(std::floor(cycles) * sync_ms) +
                    " ms; use a multiple, e.g. " + num(std::round(cycles) * sync_ms));
       }
       if (o.drive_consumer_ms != 0 && o.master_heartbeat_ms == 0)
-        fail(field("drive_consumer_ms"), "canopen.drive_consumer_ms", "needs master_heartbeat_ms > 0");
+        fail(field("drive_consumer_ms"), sec + ".drive_consumer_ms", "needs master_heartbeat_ms > 0");
       if (o.drive_consumer_ms != 0 && o.drive_consumer_ms <= o.master_heartbeat_ms + sync_ms)
-        fail(field("drive_consumer_ms"), "canopen.drive_consumer_ms",
+        fail(field("drive_consumer_ms"), sec + ".drive_consumer_ms",
              "must exceed master_heartbeat_ms (" + std::to_string(o.master_heartbeat_ms) +
                  ") plus one SYNC period (" + num(sync_ms) + " ms) of jitter, or be 0");
     }
 
     DriveConfig defaults;
-    if (const auto d = root["drive_defaults"]) {
-      require_map(d, "drive_defaults", {"encoder_counts", "gear_ratio", "max_velocity"});
-      drive_fields(d, "drive_defaults", defaults, true);
+    DriveNodes default_nodes;
+    const std::string defaults_name = root["defaults"] ? "defaults" : "drive_defaults";
+    if (const auto d = root[defaults_name]) {
+      require_map(d, defaults_name,
+                  {"encoder_counts", "gear_ratio", "max_velocity", "mode", "torque_gain", "rated_torque",
+                   "max_torque", "eds", "dcf", "sdo", "rpdo", "tpdo"});
+      drive_fields(d, defaults_name, defaults, true, default_nodes);
     }
-    const auto drives = root["drives"];
+    // `drives:` a list, or ros2_canopen's `nodes:` a mapping name -> node.
+    const std::string drives_name = root["nodes"] ? "nodes" : "drives";
+    const auto drives = root[drives_name];
     if (!drives) fail(root, "drives", "missing");
-    if (!drives.IsSequence() || drives.size() == 0) fail(drives, "drives", "expected a non-empty list");
+    std::vector<std::pair<YAML::Node, std::string>> entries;  // the drive, its field
+    if (drives_name == "nodes") {
+      if (!drives.IsMap() || drives.size() == 0)
+        fail(drives, "nodes", "expected a mapping: node name -> node");
+      for (const auto& kv : drives) entries.emplace_back(kv.second, "nodes." + name(kv.first, "nodes"));
+    } else {
+      if (!drives.IsSequence() || drives.size() == 0) fail(drives, "drives", "expected a non-empty list");
+      for (std::size_t i = 0; i < drives.size(); ++i)
+        entries.emplace_back(drives[i], "drives[" + std::to_string(i) + "]");
+    }
     std::set<int> ids;
     std::set<std::uint32_t> cobs;
     std::set<std::string> names;
-    for (std::size_t i = 0; i < drives.size(); ++i) {
-      const YAML::Node n = drives[i];
-      const std::string f = "drives[" + std::to_string(i) + "]";
-      require_map(n, f,
-                  {"name", "coordinate", "wheel", "kind", "node_id", "encoder_counts", "gear_ratio",
-                   "max_velocity", "rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id"});
+    for (const auto& [n, f] : entries) {
+      require_map(
+          n, f,
+          {"name",        "coordinate",   "wheel",        "kind",         "node_id",      "encoder_counts",
+           "gear_ratio",  "max_velocity", "rpdo1_cob_id", "tpdo1_cob_id", "tpdo2_cob_id", "mode",
+           "torque_gain", "rated_torque", "max_torque",   "eds",          "dcf",          "sdo",
+           "rpdo",        "tpdo"});
       DriveConfig d = defaults;
+      DriveNodes nodes = default_nodes;
+      if (drives_name == "nodes" && !n["name"]) d.name = f.substr(6);  // the node's name is its key
       d.line = line_of(n);
       d.field = f;
       c.lines[f] = d.line;
-      drive_fields(n, f, d, false);
+      drive_fields(n, f, d, false, nodes);
       for (const auto& o : c.drives) {
         if (d.kind == DriveKind::joint && o.coordinate == d.coordinate)
           fail(n["coordinate"], f + ".coordinate",
@@ -510,16 +933,18 @@ class Parser : public yaml::Reader {
       if (!ids.insert(d.node_id).second) fail(n["node_id"], f + ".node_id", "duplicate node id");
       if (!names.insert(d.name).second)
         fail(n["name"] ? n["name"] : n, f + ".name", "duplicate name '" + d.name + "'");
-      for (const auto cob : {d.rpdo1_cob_id, d.tpdo1_cob_id, d.tpdo2_cob_id})
-        if (!cobs.insert(cob).second) fail(n, f, "COB-ID 0x" + hex(cob) + " used twice");
+      for (const auto& layout : {rpdo_layout(d), tpdo_layout(d)})
+        for (const auto& p : layout)
+          if (p.enabled && !cobs.insert(p.cob_id).second)
+            fail(n, f, "COB-ID 0x" + hex(p.cob_id) + " used twice");
       c.drives.push_back(d);
     }
     if (c.wheel_count() != 0 && c.wheel_count() != 2)
-      fail(drives, "drives",
+      fail(drives, drives_name,
            "a differential-drive cart has exactly 2 wheels (wheel: left, wheel: right), found " +
                std::to_string(c.wheel_count()));
     if (static_cast<int>(c.drives.size()) > kMaxDrives)
-      fail(drives, "drives", "at most " + std::to_string(kMaxDrives) + " drives");
+      fail(drives, drives_name, "at most " + std::to_string(kMaxDrives) + " drives");
     // The backends' order: the joints as in the file, then the left and the right wheel
     // (the odometry's); the task binds them by coordinate, not by this order.
     std::vector<DriveConfig> ordered;  // (not std::stable_sort: libstdc++'s deprecated get_temporary_buffer)
@@ -527,6 +952,8 @@ class Parser : public yaml::Reader {
       for (const auto& d : c.drives)
         if (d.wheel == side) ordered.push_back(d);
     c.drives = std::move(ordered);
+    for (const auto& [k, v] : lines_) c.lines[k] = v;
+    check_plans(drives, c);
     if (const auto s = root["sensors"]) sensors(s, c);
     check_sensor_ids(root["sensors"], c);
     if (const auto m = root["measurements"]) measurements(m, c);
