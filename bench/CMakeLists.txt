@@ -3,7 +3,9 @@ find_package(benchmark REQUIRED)
 
 # tasc-bench-task: exact Jacobians of the compiled RoSta task against its values and
 # against central finite differences of its own value code; prints the two ratios.
-add_executable(tasc-bench-task bench_task_jacobians.cpp)
+# bench/baseline: the generator's output for RoSta before the fast generator (issue 14), under
+# its own namespace, compiled in for the side-by-side BM_ValuesBaseline case.
+add_executable(tasc-bench-task bench_task_jacobians.cpp baseline/rosta_baseline.cpp)
 target_link_libraries(tasc-bench-task PRIVATE tasc::task::rosta tasc::allocation_counter tasc::json benchmark::benchmark)
 tasc_warnings(tasc-bench-task)
 

@@ -1,6 +1,8 @@
-// tasc-bench-task: what the exact Jacobians the task compiler generates cost for the RoSta
-// task, measured side by side in one run against
-//   * the values alone (l, y, z)                        goal: Jacobians / values <= 3x
+// tasc-bench-task: what the code the task compiler generates costs for the RoSta task,
+// measured side by side in one run:
+//   * the values (l, y, z) against the same values from the generator as it was before the
+//     fast generator (bench/baseline, compiled in)       goal: baseline values / values >= 2x
+//   * values and exact Jacobians against the values     goal: Jacobians / values <= 1.5x
 //   * central finite differences of the generated value code, the alternative to
 //     compiling Jacobians at all                        goal: finite differences / Jacobians >= 20x
 //
@@ -18,6 +20,8 @@
 
 #include <rosta/rosta.hpp>
 
+#include "baseline/rosta_baseline.hpp"
+
 #include <tasc/realtime/allocation_counter.hpp>
 #include "bench_support.hpp"
 
@@ -28,11 +32,16 @@
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace {
 
 using Task = tasc::tasks::rosta::Task;
+/// Today's generator's output before the fast generator, same task (bench/baseline/README.md).
+using Baseline = tasc::bench::rosta_baseline::Task;
+static_assert(std::is_same_v<Task::VectorL, Baseline::VectorL> && std::is_same_v<Task::VectorU, Baseline::VectorU>,
+              "the baseline is the same task: same sizes");
 
 constexpr int kVariants = 16;  // the measured inputs cycle through these (power of two)
 static_assert((kVariants & (kVariants - 1)) == 0);
@@ -76,14 +85,24 @@ struct FiniteDifferences {
 
 // ----------------------------------------------------------------- the measured bodies
 
+template <class T = Task>
 void values(const Task::VectorP& P, const Inputs& x, Values& v) {
-  Task::loop_constraints(P, x.q, x.f, x.u, v.l);
-  Task::outputs(P, x.q, x.f, v.y);
-  Task::measurements(P, x.q, x.f, v.z);
+  T::loop_constraints(P, x.q, x.f, x.u, v.l);
+  T::outputs(P, x.q, x.f, v.y);
+  T::measurements(P, x.q, x.f, v.z);
 }
 
+template <class T = Task>
 void values_and_jacobians(const Task::VectorP& P, const Inputs& x, Exact& e) {
-  Task::loop_jacobians(P, x.q, x.f, x.u, e.v.l, e.J);
+  T::loop_jacobians(P, x.q, x.f, x.u, e.v.l, e.J);
+  T::output_jacobians(P, x.q, x.f, e.v.y, e.F);
+  T::measurement_jacobians(P, x.q, x.f, e.v.z, e.H);
+}
+
+/// As values_and_jacobians without L_u (loop_jacobians_qf: the kernel's path when it does
+/// not estimate).
+void values_and_jacobians_qf(const Task::VectorP& P, const Inputs& x, Exact& e) {
+  Task::loop_jacobians_qf(P, x.q, x.f, x.u, e.v.l, e.J);
   Task::output_jacobians(P, x.q, x.f, e.v.y, e.F);
   Task::measurement_jacobians(P, x.q, x.f, e.v.z, e.H);
 }
@@ -191,12 +210,13 @@ const Setup& setup() {
 // Each iteration takes the next input variant (so no work is loop-invariant) and makes its
 // results observable (DoNotOptimize on the outputs, then ClobberMemory).
 
-void BM_Values(benchmark::State& state) {
+template <class T>
+void values_case(benchmark::State& state) {
   const Setup& s = setup();
   Values v;
   unsigned k = 0;
   for (auto _ : state) {
-    values(s.P, s.variants[k], v);
+    values<T>(s.P, s.variants[k], v);
     k = (k + 1) & (kVariants - 1);
     benchmark::DoNotOptimize(v.l.data());
     benchmark::DoNotOptimize(v.y.data());
@@ -205,12 +225,13 @@ void BM_Values(benchmark::State& state) {
   }
 }
 
-void BM_ValuesAndJacobians(benchmark::State& state) {
+template <void (*Body)(const Task::VectorP&, const Inputs&, Exact&)>
+void jacobians_case(benchmark::State& state) {
   const Setup& s = setup();
   Exact e;
   unsigned k = 0;
   for (auto _ : state) {
-    values_and_jacobians(s.P, s.variants[k], e);
+    Body(s.P, s.variants[k], e);
     k = (k + 1) & (kVariants - 1);
     benchmark::DoNotOptimize(e.v.l.data());
     benchmark::DoNotOptimize(e.v.y.data());
@@ -225,6 +246,14 @@ void BM_ValuesAndJacobians(benchmark::State& state) {
     benchmark::ClobberMemory();
   }
 }
+
+void BM_Values(benchmark::State& state) { values_case<Task>(state); }
+void BM_ValuesBaseline(benchmark::State& state) { values_case<Baseline>(state); }
+void BM_ValuesAndJacobians(benchmark::State& state) { jacobians_case<values_and_jacobians<Task>>(state); }
+void BM_ValuesAndJacobiansBaseline(benchmark::State& state) {
+  jacobians_case<values_and_jacobians<Baseline>>(state);
+}
+void BM_ValuesAndJacobiansQf(benchmark::State& state) { jacobians_case<values_and_jacobians_qf>(state); }
 
 void BM_FiniteDifferences(benchmark::State& state) {
   const Setup& s = setup();
@@ -278,7 +307,10 @@ void BM_FeaturesDirect(benchmark::State& state) {
 using tasc::bench::fastest;
 
 BENCHMARK(BM_Values)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
+BENCHMARK(BM_ValuesBaseline)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_ValuesAndJacobians)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
+BENCHMARK(BM_ValuesAndJacobiansBaseline)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
+BENCHMARK(BM_ValuesAndJacobiansQf)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_FiniteDifferences)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_FeatureJacobians)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
 BENCHMARK(BM_FeaturesDirect)->Unit(benchmark::kNanosecond)->ComputeStatistics("min", fastest);
@@ -293,11 +325,13 @@ struct SelfCheck {
   double max_rel_error = 0;  // exact vs finite differences, worst entry of any block
   std::string worst_block;
   double feature_jacobians_mismatch = 0;  // feature_jacobians vs loop_jacobians' L_f
+  double baseline_mismatch = 0;           // this generator vs the baseline's, worst rel. entry
+  double qf_mismatch = 0;                 // loop_jacobians_qf vs loop_jacobians (l, L_q, L_f)
   std::uint64_t allocations = 0;          // in one call of each measured body
   bool heap_guard_works = false;          // the counter saw a deliberate allocation
   bool ok() const {
     return direct_ok && closure_residual < 1e-9 && max_rel_error < 1e-5 && feature_jacobians_mismatch == 0 &&
-           allocations == 0 && heap_guard_works;
+           baseline_mismatch < 1e-9 && qf_mismatch == 0 && allocations == 0 && heap_guard_works;
   }
 };
 
@@ -312,9 +346,9 @@ SelfCheck self_check() {
   c.direct_ok = s.direct_ok;
   c.closure_residual = s.closure_residual;
 
-  Exact e;
+  Exact e, eb, eq;
   FiniteDifferences d;
-  Values v;
+  Values v, vb;
   Task::VectorL l;
   Task::FeatureBlocks Lf;
   for (auto& b : Lf) b.setZero();
@@ -322,6 +356,9 @@ SelfCheck self_check() {
   tasc::realtime::AllocationGuard guard;  // this thread's heap traffic from here on
   values(s.P, s.base, v);
   values_and_jacobians(s.P, s.base, e);
+  values_and_jacobians_qf(s.P, s.base, eq);
+  values<Baseline>(s.P, s.base, vb);
+  values_and_jacobians<Baseline>(s.P, s.base, eb);
   finite_differences(s.P, s.base, d);
   Task::feature_jacobians(s.P, s.base.q, s.base.f, s.base.u, l, Lf);
   const bool ok = Task::features_direct(s.P, s.base.q, s.base.u, f);
@@ -354,13 +391,27 @@ SelfCheck self_check() {
     c.feature_jacobians_mismatch =
         std::max(c.feature_jacobians_mismatch, (Lf[i] - e.J.Lf[i]).cwiseAbs().maxCoeff());
   c.feature_jacobians_mismatch = std::max(c.feature_jacobians_mismatch, (l - e.v.l).cwiseAbs().maxCoeff());
+  c.baseline_mismatch = std::max({max_rel_error(v.l, vb.l), max_rel_error(v.y, vb.y), max_rel_error(v.z, vb.z),
+                                  max_rel_error(e.J.Lq, eb.J.Lq), max_rel_error(e.J.Lu, eb.J.Lu),
+                                  max_rel_error(e.F.dq, eb.F.dq), max_rel_error(e.H.df, eb.H.df)});
+  for (int i = 0; i < Task::nloops; ++i)
+    c.baseline_mismatch = std::max(c.baseline_mismatch, max_rel_error(e.J.Lf[i], eb.J.Lf[i]));
+  c.qf_mismatch = std::max((eq.v.l - e.v.l).cwiseAbs().maxCoeff(), (eq.J.Lq - e.J.Lq).cwiseAbs().maxCoeff());
+  for (int i = 0; i < Task::nloops; ++i)
+    c.qf_mismatch = std::max(c.qf_mismatch, (eq.J.Lf[i] - e.J.Lf[i]).cwiseAbs().maxCoeff());
   return c;
 }
 
 // -------------------------------------------------------------- reporting and main
 
-constexpr const char* kCaseOrder[] = {"BM_Values", "BM_ValuesAndJacobians", "BM_FiniteDifferences",
-                                      "BM_FeatureJacobians", "BM_FeaturesDirect"};
+constexpr const char* kCaseOrder[] = {"BM_Values",
+                                      "BM_ValuesBaseline",
+                                      "BM_ValuesAndJacobians",
+                                      "BM_ValuesAndJacobiansBaseline",
+                                      "BM_ValuesAndJacobiansQf",
+                                      "BM_FiniteDifferences",
+                                      "BM_FeatureJacobians",
+                                      "BM_FeaturesDirect"};
 
 }  // namespace
 
@@ -380,9 +431,10 @@ int main(int argc, char** argv) {
   const SelfCheck check = self_check();
   std::printf(
       "self check: features_direct %s, |l| at chi_f_direct %.2e, exact vs finite differences "
-      "max rel error %.2e (%s), feature_jacobians vs loop_jacobians %.2e, heap allocations %llu%s: %s\n",
+      "max rel error %.2e (%s), feature_jacobians vs loop_jacobians %.2e, vs the baseline generator "
+      "%.2e, loop_jacobians_qf vs loop_jacobians %.2e, heap allocations %llu%s: %s\n",
       check.direct_ok ? "ok" : "FAILED", check.closure_residual, check.max_rel_error,
-      check.worst_block.c_str(), check.feature_jacobians_mismatch,
+      check.worst_block.c_str(), check.feature_jacobians_mismatch, check.baseline_mismatch, check.qf_mismatch,
       static_cast<unsigned long long>(check.allocations),
       check.heap_guard_works ? "" : " (counter not working)", check.ok() ? "ok" : "WARNING");
   std::fflush(stdout);
@@ -400,7 +452,8 @@ int main(int argc, char** argv) {
   const double load_end = load_average();
 
   std::vector<Ratio> ratios = {
-      {"jacobians_over_values", "Jacobians / values", "BM_ValuesAndJacobians", "BM_Values", 3.0, true},
+      {"values_baseline_over_values", "values_baseline / values", "BM_ValuesBaseline", "BM_Values", 2.0, false},
+      {"jacobians_over_values", "Jacobians / values", "BM_ValuesAndJacobians", "BM_Values", 1.5, true},
       {"finite_differences_over_jacobians", "finite differences / Jacobians", "BM_FiniteDifferences",
        "BM_ValuesAndJacobians", 20.0, false},
   };
@@ -410,6 +463,18 @@ int main(int argc, char** argv) {
     std::printf("\nreal time per call (%s, %d CPUs, %s):\n", Task::name, cpus, cpu.c_str());
     print_case_table(reporter);
     for (const Ratio& r : ratios) print_ratio(r);
+    // For information (no goal): what the Jacobians gained, and the kernel's path without L_u.
+    std::vector<Ratio> info = {
+        {"jacobians_baseline_over_jacobians", "Jacobians_baseline / Jacobians", "BM_ValuesAndJacobiansBaseline",
+         "BM_ValuesAndJacobians", 0, false},
+        {"jacobians_qf_over_values", "Jacobians without L_u / values", "BM_ValuesAndJacobiansQf", "BM_Values", 0,
+         false},
+        {"jacobians_baseline_over_values_baseline", "baseline: Jacobians / values",
+         "BM_ValuesAndJacobiansBaseline", "BM_ValuesBaseline", 0, false},
+    };
+    compute_ratios(reporter, info);
+    for (const Ratio& r : info)
+      if (r.measured()) std::printf("  %-31s %11.2fx %11.2fx   (information)\n", r.label, r.value, r.value_min);
   }
 
   if (!json_path.empty()) {

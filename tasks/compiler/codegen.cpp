@@ -1,10 +1,12 @@
 #include "codegen.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
+#include <cctype>
 #include <sstream>
 
 namespace tasc::taskc {
@@ -61,6 +63,79 @@ std::string identifier(const std::string& name) {
   return s;
 }
 
+/// Dead-code elimination of generated straight-line code: drops every `const double`
+/// line whose names nothing kept reads (the chain walks compute all twelve entries of each
+/// pose; a loop's value needs only some). A kept line that defines a name nothing reads
+/// (one of a cos/sin pair) gets [[maybe_unused]].
+std::string prune(const std::string& text) {
+  std::vector<std::string> lines;
+  {
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) lines.push_back(line);
+  }
+  auto identifiers = [](const std::string& s, size_t from, std::set<std::string>& out) {
+    for (size_t i = from; i < s.size();) {
+      if (std::isalpha(static_cast<unsigned char>(s[i])) || s[i] == '_') {
+        size_t j = i;
+        while (j < s.size() && (std::isalnum(static_cast<unsigned char>(s[j])) || s[j] == '_')) ++j;
+        out.insert(s.substr(i, j - i));
+        i = j;
+      } else {
+        ++i;
+      }
+    }
+  };
+  const std::string def = "const double ";
+  std::set<std::string> live;
+  std::vector<std::string> kept;
+  for (size_t n = lines.size(); n-- > 0;) {
+    const std::string& line = lines[n];
+    const size_t start = line.find_first_not_of(' ');
+    if (start == std::string::npos || line.compare(start, def.size(), def) != 0) {
+      if (start == std::string::npos || line.compare(start, 2, "//") != 0) identifiers(line, 0, live);
+      kept.push_back(line);
+      continue;
+    }
+    // const double a = ..., b = ...;  (names at depth 0, after "const double " or ", ")
+    std::vector<std::string> names;
+    size_t i = start + def.size();
+    int depth = 0;
+    bool expect_name = true;
+    std::string rhs;
+    for (; i < line.size(); ++i) {
+      const char c = line[i];
+      if (expect_name) {
+        size_t j = i;
+        while (j < line.size() && (std::isalnum(static_cast<unsigned char>(line[j])) || line[j] == '_')) ++j;
+        names.push_back(line.substr(i, j - i));
+        i = line.find('=', j);
+        expect_name = false;
+        continue;
+      }
+      if (c == '(') ++depth;
+      if (c == ')') --depth;
+      if (c == ',' && depth == 0) {
+        expect_name = true;
+        i = line.find_first_not_of(' ', i + 1) - 1;
+      }
+    }
+    bool any = false, all = true;
+    for (const auto& nm : names) {
+      if (live.count(nm))
+        any = true;
+      else
+        all = false;
+    }
+    if (!any) continue;
+    identifiers(line, start + def.size(), live);
+    kept.push_back(all ? line : line.substr(0, start) + "[[maybe_unused]] " + line.substr(start));
+  }
+  std::string out;
+  for (size_t n = kept.size(); n-- > 0;) out += kept[n] + "\n";
+  return out;
+}
+
 const char* axis_name(int a) {
   return a == 0 ? "x" : a == 1 ? "y" : "z";
 }
@@ -72,7 +147,10 @@ class Generator {
   GeneratedCode run() {
     GeneratedCode out;
     out.header = header();
-    out.source = source();
+    out.files.push_back({s_.name + ".hpp", out.header});
+    sources(out);
+    for (const auto& [file, text] : out.files)
+      if (file.size() > 4 && file.substr(file.size() - 4) == ".cpp") out.source += text;
     return out;
   }
 
@@ -182,6 +260,9 @@ class Generator {
       << "                               const VectorU& u, VectorL& l);\n"
       << "  static void loop_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
       << "                             const VectorU& u, VectorL& l, LoopJacobians& J);\n"
+      << "  /// l, L_q and the L_f blocks of loop_jacobians(); J.Lu is not written.\n"
+      << "  static void loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "                                VectorL& l, LoopJacobians& J);\n"
       << "  static void feature_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
       << "                                const VectorU& u, VectorL& l, FeatureBlocks& Lf);\n"
       << "  static void outputs(const VectorP& P, const VectorQ& q, const VectorF& f, VectorY& y);\n"
@@ -201,19 +282,22 @@ class Generator {
   }
 
   // ----- source ------------------------------------------------------------------------
-  std::string pose_literal(const Pose<double>& T) const {
+  std::string pose_array(const Pose<double>& T) const {
     std::ostringstream o;
-    o << "make_pose(";
+    o << "{";
     for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) o << lit(T.R(r, c)) << ", ";
-    o << lit(T.p(0)) << ", " << lit(T.p(1)) << ", " << lit(T.p(2)) << ")";
+      for (int c = 0; c < 3; ++c) o << lit(T.R(r, c) == 0 ? 0.0 : T.R(r, c)) << ", ";
+    o << lit(T.p(0) == 0 ? 0.0 : T.p(0)) << ", " << lit(T.p(1) == 0 ? 0.0 : T.p(1)) << ", "
+      << lit(T.p(2) == 0 ? 0.0 : T.p(2)) << "}";
     return o.str();
   }
 
-  /// Applies elementary `e` to pose variable `T`, one line of C++.
-  std::string apply(const std::string& T, const Elementary& e, const std::string& constant) {
+  /// Applies elementary `e` to pose variable `T`, one line of C++ (features_direct).
+  std::string apply(const std::string& T, const Elementary& e) {
     switch (e.kind) {
-      case Kind::Constant: return T + " = " + T + " * " + constant + ";";
+      case Kind::Constant:
+        return "{ static constexpr double c[12] = " + pose_array(e.constant) + "; " + T + " = " + T +
+               " * constant_pose(c); }";
       case Kind::Rotation: return T + ".rotate_" + axis_name(e.axis) + "(" + code(e.amount) + ");";
       case Kind::Translation:
         return T + ".translate_axis(" + std::to_string(e.axis) + ", " + code(e.amount) + ");";
@@ -232,109 +316,471 @@ class Generator {
     return "";
   }
 
-  enum class Mode { Value, Full, Feature };
+  // ----- source: straight-line scalar code with constants folded at generation ----------
+  //
+  // Every pose of a chain walk is kept here as twelve symbolic scalars: a number known at
+  // generation (exact 0, +-1 of an axis permutation, a folded constant) or the name of a
+  // `const double` of the generated code. Products with known entries are folded, so an
+  // identity start, a +-90 degree constant or a pure translation costs only what it changes.
+  struct Sym {
+    bool known = true;
+    double c = 0;
+    std::string n;
+    static Sym k(double v) {
+      Sym s;
+      s.c = v == 0 ? 0.0 : v;  // no -0.0
+      return s;
+    }
+    static Sym v(std::string name) {
+      Sym s;
+      s.known = false;
+      s.n = std::move(name);
+      return s;
+    }
+    bool is(double v) const { return known && c == v; }
+  };
+  struct Term {
+    double sign;
+    Sym a, b;  // sign * a * b
+  };
+  struct SPose {
+    Sym R[3][3], p[3];
+    SPose() {
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R[r][c] = Sym::k(r == c ? 1.0 : 0.0);
+      for (auto& x : p) x = Sym::k(0);
+    }
+  };
+  /// A coordinate-dependent elementary of a walk: its axis and origin (rotation) or its
+  /// direction (translation), in the frame the walk started in.
+  struct Record {
+    ExprPtr amount;  // of the elementary
+    bool rotation = true;
+    Sym w[3], o[3];
+  };
 
-  void emit_loop(std::ostringstream& o, size_t li, Mode mode) {
+  std::ostringstream* out_ = nullptr;  // where sum() writes its temporaries
+  std::string indent_ = "  ";
+
+  std::string num_text(double v) const { return lit(v); }
+  std::string sym_text(const Sym& s) const { return s.known ? lit(s.c) : s.n; }
+
+  /// Sum of sign * a * b over `terms` (plus `constant`), folded; one `const double` line
+  /// unless the result is known or a single existing name.
+  Sym sum(const std::vector<Term>& terms, double constant = 0) {
+    double k = constant;
+    std::string e;
+    int n = 0;
+    Sym single;
+    bool single_plain = false;
+    for (const Term& t : terms) {
+      if (t.a.is(0) || t.b.is(0) || t.sign == 0) continue;
+      if (t.a.known && t.b.known) {
+        k += t.sign * t.a.c * t.b.c;
+        continue;
+      }
+      double coef = t.sign;
+      std::string v;
+      bool plain = false;
+      if (t.a.known) {
+        coef *= t.a.c, v = t.b.n, plain = true;
+      } else if (t.b.known) {
+        coef *= t.b.c, v = t.a.n, plain = true;
+      } else {
+        v = t.a.n + " * " + t.b.n;
+      }
+      const double mag = std::abs(coef);
+      e += coef < 0 ? " - " : " + ";
+      if (mag != 1) e += num_text(mag) + " * ";
+      e += v;
+      if (n++ == 0) single = Sym::v(v), single_plain = plain && coef == 1;
+    }
+    if (n == 0) return Sym::k(k);
+    if (n == 1 && k == 0 && single_plain) return single;
+    if (k != 0) e += (k < 0 ? " - " : " + ") + num_text(std::abs(k));
+    e = e.rfind(" + ", 0) == 0 ? e.substr(3) : "-" + e.substr(3);
+    return named(e);
+  }
+  Sym named(const std::string& expr) {
+    const std::string name = "t" + std::to_string(next_scalar_++);
+    *out_ << indent_ << "const double " << name << " = " << expr << ";\n";
+    return Sym::v(name);
+  }
+  static Term term(double sign, const Sym& a, const Sym& b = Sym::k(1)) { return Term{sign, a, b}; }
+
+  /// The amount of an elementary as a symbol and a sign: a coordinate (or its negation)
+  /// directly, anything else as one named temporary.
+  std::pair<Sym, double> amount(const ExprPtr& e) {
+    if (e->op == Expr::Op::Var) return {Sym::v(cpp_var(e->var)), 1.0};
+    if (e->op == Expr::Op::Neg && e->args[0]->op == Expr::Op::Var)
+      return {Sym::v(cpp_var(e->args[0]->var)), -1.0};
+    if (e->is_num()) return {Sym::k(e->value), 1.0};
+    const std::string c = code(e, indent_.c_str());
+    flush(*out_);
+    return {named(c), 1.0};
+  }
+
+  void rotate(SPose& T, int axis, const ExprPtr& angle) {
+    auto [a, sign] = amount(angle);
+    Sym c, s;
+    if (a.known) {
+      c = Sym::k(std::cos(a.c)), s = Sym::k(sign * std::sin(a.c));
+      sign = 1;
+    } else {
+      const std::string id = std::to_string(next_scalar_++);
+      *out_ << indent_ << "const double c" << id << " = std::cos(" << a.n << "), s" << id << " = std::sin("
+            << a.n << ");\n";
+      c = Sym::v("c" + id), s = Sym::v("s" + id);
+    }
+    // T <- T * Rot_axis: columns (i, j) with (i, j, axis) cyclic mix, as Pose::rotate_columns.
+    const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+    for (int r = 0; r < 3; ++r) {
+      const Sym ci = T.R[r][i], cj = T.R[r][j];
+      T.R[r][i] = sum({term(1, ci, c), term(sign, cj, s)});
+      T.R[r][j] = sum({term(1, cj, c), term(-sign, ci, s)});
+    }
+  }
+  void translate(SPose& T, int axis, const ExprPtr& distance) {
+    auto [d, sign] = amount(distance);
+    for (int r = 0; r < 3; ++r) T.p[r] = sum({term(1, T.p[r]), term(sign, T.R[r][axis], d)});
+  }
+  void multiply_constant(SPose& T, const Pose<double>& C) {
+    SPose out;
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        out.R[r][c] = sum({term(1, T.R[r][0], Sym::k(C.R(0, c))), term(1, T.R[r][1], Sym::k(C.R(1, c))),
+                           term(1, T.R[r][2], Sym::k(C.R(2, c)))});
+      out.p[r] = sum({term(1, T.p[r]), term(1, T.R[r][0], Sym::k(C.p(0))), term(1, T.R[r][1], Sym::k(C.p(1))),
+                      term(1, T.R[r][2], Sym::k(C.p(2)))});
+    }
+    T = out;
+  }
+  static void compose_into(SPose& out, const SPose& A, const SPose& B, Generator& g) {
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c)
+        out.R[r][c] = g.sum({term(1, A.R[r][0], B.R[0][c]), term(1, A.R[r][1], B.R[1][c]),
+                             term(1, A.R[r][2], B.R[2][c])});
+      out.p[r] = g.sum({term(1, A.p[r]), term(1, A.R[r][0], B.p[0]), term(1, A.R[r][1], B.p[1]),
+                        term(1, A.R[r][2], B.p[2])});
+    }
+  }
+  /// Whether elementary `e` depends on a coordinate that the Jacobians take (not a tunable
+  /// parameter).
+  static bool has_coordinates(const Elementary& e) {
+    if (e.kind == Kind::Constant) return false;
+    std::set<Var> vars;
+    collect_vars(e.amount, vars);
+    for (const Var& v : vars)
+      if (v.kind != VarKind::Tunable) return true;
+    return false;
+  }
+  static bool only_uncertainty(const ExprPtr& amount) {
+    std::set<Var> vars;
+    collect_vars(amount, vars);
+    for (const Var& v : vars)
+      if (v.kind != VarKind::Tunable && v.kind != VarKind::Uncertainty) return false;
+    return true;
+  }
+  /// Walks ch[from, to) on T, one comment per elementary; records the coordinate-dependent
+  /// ones when `records` is given.
+  void walk(SPose& T, const Chain& ch, size_t from, size_t to, std::vector<Record>* records) {
+    for (size_t k = from; k < to; ++k) {
+      const Elementary& e = ch[k];
+      *out_ << indent_ << "// " << comment(describe(e) + ": " + e.origin) << "\n";
+      if (e.kind == Kind::Constant) {
+        multiply_constant(T, e.constant);
+        continue;
+      }
+      if (e.kind == Kind::Rotation)
+        rotate(T, e.axis, e.amount);
+      else
+        translate(T, e.axis, e.amount);
+      if (!records || !has_coordinates(e)) continue;
+      Record rec;
+      rec.amount = e.amount;
+      rec.rotation = e.kind == Kind::Rotation;
+      for (int r = 0; r < 3; ++r) rec.w[r] = T.R[r][e.axis], rec.o[r] = T.p[r];
+      records->push_back(rec);
+    }
+  }
+  std::array<Sym, 3> cross(const Sym a[3], const Sym b[3]) {
+    return {sum({term(1, a[1], b[2]), term(-1, a[2], b[1])}), sum({term(1, a[2], b[0]), term(-1, a[0], b[2])}),
+            sum({term(1, a[0], b[1]), term(-1, a[1], b[0])})};
+  }
+
+  // ----- sharing: the prefix and suffix all loops have in common ----------------------
+  static bool same(const Elementary& a, const Elementary& b, const Generator& g) {
+    if (a.kind != b.kind || a.axis != b.axis) return false;
+    if (a.kind == Kind::Constant) return a.constant.R == b.constant.R && a.constant.p == b.constant.p;
+    auto name = [&g](Var v) { return g.cpp_var(v); };
+    return to_cpp(a.amount, name) == to_cpp(b.amount, name);
+  }
+  static bool has_features(const Elementary& e) {
+    if (e.kind == Kind::Constant) return false;
+    std::set<Var> vars;
+    collect_vars(e.amount, vars);
+    for (const Var& v : vars)
+      if (v.kind == VarKind::Feature) return true;
+    return false;
+  }
+  /// np_: the length of the prefix every loop starts with, ns_: of the suffix every loop
+  /// ends with (never a feature coordinate: those are a loop's own). Needs two loops.
+  void find_shared() {
+    np_ = ns_ = 0;
+    if (s_.loops.size() < 2) return;
+    size_t shortest = s_.loops[0].chain.size();
+    for (const auto& l : s_.loops) shortest = std::min(shortest, l.chain.size());
+    auto all_same = [&](auto index) {
+      const Elementary& e0 = s_.loops[0].chain[index(s_.loops[0].chain)];
+      if (has_features(e0)) return false;
+      for (const auto& l : s_.loops)
+        if (!same(l.chain[index(l.chain)], e0, *this)) return false;
+      return true;
+    };
+    while (np_ < shortest && all_same([&](const Chain&) { return np_; })) ++np_;
+    while (np_ + ns_ < shortest && all_same([&](const Chain& c) { return c.size() - 1 - ns_; })) ++ns_;
+  }
+
+  /// The shared poses and columns as the per-loop code sees them: known numbers, or
+  /// `sh.v[i]` slots that the shared function fills.
+  struct SharedSyms {
+    SPose A, B;                      // prefix pose (in the world), suffix pose (in its start)
+    std::vector<Record> pre;         // prefix records, world frame; o holds o x w
+    std::vector<Record> suf;         // suffix records: w = dw, o = dp of the suffix end, suffix frame
+    int slots = 0;
+  };
+  Sym slot(const Sym& s, SharedSyms& sh) {
+    if (s.known) return s;
+    const std::string name = "sh.v[" + std::to_string(sh.slots++) + "]";
+    *out_ << indent_ << name << " = " << s.n << ";\n";
+    return Sym::v(name);
+  }
+
+  /// The body of shared_values (jacobians = false) or shared_jacobians; returns the slots.
+  SharedSyms emit_shared(std::ostringstream& o, bool jacobians) {
+    SharedSyms sh;
+    out_ = &o;
+    const Chain& ch = s_.loops.empty() ? Chain{} : s_.loops[0].chain;
+    SPose A, B;
+    std::vector<Record> pre, suf;
+    if (np_) o << "  // The prefix all loops start with (world frame):\n";
+    walk(A, ch, 0, np_, jacobians ? &pre : nullptr);
+    if (ns_) o << "  // The suffix all loops end with (in the frame it starts in):\n";
+    walk(B, ch, ch.size() - ns_, ch.size(), jacobians ? &suf : nullptr);
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) sh.A.R[r][c] = slot(A.R[r][c], sh);
+      sh.A.p[r] = slot(A.p[r], sh);
+    }
+    for (int r = 0; r < 3; ++r) {
+      for (int c = 0; c < 3; ++c) sh.B.R[r][c] = slot(B.R[r][c], sh);
+      sh.B.p[r] = slot(B.p[r], sh);
+    }
+    if (!jacobians) return sh;
+    auto columns = [&](bool uncertainty) {
+      for (const Record& rec : pre) {
+        if (only_uncertainty(rec.amount) != uncertainty) continue;
+        Record x = rec;
+        if (rec.rotation) {
+          const auto m = cross(rec.o, rec.w);  // o x w: dp = w x p + o x w in each loop
+          for (int r = 0; r < 3; ++r) x.o[r] = slot(m[r], sh);
+        }
+        for (int r = 0; r < 3; ++r) x.w[r] = slot(rec.w[r], sh);
+        sh.pre.push_back(x);
+      }
+      for (const Record& rec : suf) {
+        if (only_uncertainty(rec.amount) != uncertainty) continue;
+        Record x = rec;
+        if (rec.rotation) {
+          Sym d[3];
+          for (int r = 0; r < 3; ++r) d[r] = sum({term(1, B.p[r]), term(-1, rec.o[r])});
+          const auto dp = cross(rec.w, d);
+          for (int r = 0; r < 3; ++r) x.o[r] = slot(dp[r], sh), x.w[r] = slot(rec.w[r], sh);
+        } else {
+          for (int r = 0; r < 3; ++r) x.o[r] = slot(rec.w[r], sh), x.w[r] = Sym::k(0);
+        }
+        sh.suf.push_back(x);
+      }
+    };
+    o << "  // Their columns: the prefix's axes and moments, the suffix's twists.\n";
+    columns(false);
+    o << "  if (!with_u) return;\n";
+    columns(true);
+    return sh;
+  }
+
+  enum class Mode { Value, Jacobian };
+
+  std::string loop_signature(size_t li, Mode mode) const {
+    std::ostringstream o;
+    o << (mode == Mode::Value ? "void loop_" + identifier(s_.loops[li].name) + "_value"
+                              : "void loop_" + identifier(s_.loops[li].name) + "_jacobian")
+      << "([[maybe_unused]] const Task::VectorP& P, [[maybe_unused]] const Task::VectorQ& q,\n"
+      << "    [[maybe_unused]] const Task::VectorF& f, [[maybe_unused]] const Task::VectorU& u,\n"
+      << "    [[maybe_unused]] const Shared& sh, Task::VectorL& l";
+    if (mode == Mode::Jacobian)
+      o << ", [[maybe_unused]] Task::Matrix6& Lf,\n    [[maybe_unused]] Task::LoopJacobians* J, "
+           "[[maybe_unused]] bool with_u";
+    o << ")";
+    return o.str();
+  }
+
+  /// One loop: T = A (shared) * middle (walked here) * B (shared), l = (p, rpy) of T; in
+  /// Jacobian mode also its columns: L_f into Lf always, L_q when J, L_u when J and with_u.
+  void emit_loop(std::ostringstream& out, size_t li, Mode mode) {
+    std::ostringstream body;
+    emit_loop_body(body, li, mode);
+    out << prune(body.str());
+  }
+  void emit_loop_body(std::ostringstream& o, size_t li, Mode mode) {
     const Loop& loop = s_.loops[li];
-    const std::string id = identifier(loop.name);
-    const char* suffix = mode == Mode::Value ? "value" : mode == Mode::Full ? "jacobian" : "feature_jacobian";
+    out_ = &o;
     o << "// Loop '" << loop.name << "' (" << loop.where.str() << "), rows " << loop.row << ".."
       << loop.row + 5 << ":\n";
     for (const auto& st : loop.steps) o << "//   " << comment(st) << "\n";
-    o << "void loop_" << id << "_" << suffix
-      << "([[maybe_unused]] const Task::VectorP& P, [[maybe_unused]] const Task::VectorQ& q,\n"
-      << "    [[maybe_unused]] const Task::VectorF& f, [[maybe_unused]] const Task::VectorU& u, "
-         "Task::VectorL& l";
-    if (mode == Mode::Full) o << ", Task::LoopJacobians& J";
-    if (mode == Mode::Feature) o << ", Task::FeatureBlocks& Lf";
-    o << ") {\n";
-
-    // Which variables each elementary depends on, and the records the Jacobian needs.
-    std::map<Var, std::vector<std::pair<size_t, ExprPtr>>> contributions;
+    o << loop_signature(li, mode) << " {\n";
     const Chain& ch = loop.chain;
-    size_t start = 0;
-    if (!ch.empty() && ch[0].kind == Kind::Constant) {
-      o << "  tasc::Pose<double> T = " << constant_name(li, 0) << ";  // " << comment(ch[0].origin) << "\n";
-      start = 1;
+    const size_t mid_end = ch.size() - ns_;
+    SPose T = shared_.A;
+    std::vector<Record> mid;
+    walk(T, ch, np_, mid_end, mode == Mode::Jacobian ? &mid : nullptr);
+    SPose F;
+    if (ns_) {
+      o << "  // * the shared suffix\n";
+      compose_into(F, T, shared_.B, *this);
     } else {
-      o << "  tasc::Pose<double> T;\n";
-    }
-    for (size_t k = start; k < ch.size(); ++k) {
-      const Elementary& e = ch[k];
-      const std::string line = apply("T", e, constant_name(li, k));
-      flush(o);
-      o << "  " << line << "  // " << comment(describe(e) + ": " + e.origin) << "\n";
-      if (mode == Mode::Value || e.kind == Kind::Constant) continue;
-      std::set<Var> vars;
-      collect_vars(e.amount, vars);
-      bool recorded = false;
-      for (const Var& v : vars) {
-        if (v.kind == VarKind::Tunable) continue;
-        if (mode == Mode::Feature && v.kind != VarKind::Feature) continue;
-        contributions[v].push_back({k, derivative(e.amount, v)});
-        recorded = true;
-      }
-      if (!recorded) continue;
-      if (e.kind == Kind::Rotation)
-        o << "  const Eigen::Vector3d w" << k << " = T.R.col(" << e.axis << "), o" << k << " = T.p;\n";
-      else
-        o << "  const Eigen::Vector3d d" << k << " = T.R.col(" << e.axis << ");\n";
+      F = T;
     }
     const int row = loop.row;
+    auto write = [&](const std::string& target, const Sym& v) {
+      o << indent_ << target << " = " << sym_text(v) << ";\n";
+    };
+    for (int r = 0; r < 3; ++r) write("l[" + std::to_string(row + r) + "]", F.p[r]);
+    const Sym h = sum({term(1, F.R[0][0], F.R[0][0]), term(1, F.R[1][0], F.R[1][0])});
+    const Sym hs = h.known ? Sym::k(std::sqrt(h.c)) : named("std::sqrt(" + h.n + ")");
+    o << "  l[" << row + 3 << "] = std::atan2(" << sym_text(F.R[2][1]) << ", " << sym_text(F.R[2][2]) << ");\n"
+      << "  l[" << row + 4 << "] = std::atan2(-(" << sym_text(F.R[2][0]) << "), " << sym_text(hs) << ");\n"
+      << "  l[" << row + 5 << "] = std::atan2(" << sym_text(F.R[1][0]) << ", " << sym_text(F.R[0][0]) << ");\n";
     if (mode == Mode::Value) {
-      o << "  l.segment<3>(" << row << ") = T.p;\n"
-        << "  l.segment<3>(" << row + 3 << ") = tasc::rpy_from_rotation(T.R);\n}\n\n";
+      o << "}\n\n";
       return;
     }
-    o << "  const Eigen::Vector3d rpy = tasc::rpy_from_rotation(T.R);\n"
-      << "  l.segment<3>(" << row << ") = T.p;\n"
-      << "  l.segment<3>(" << row + 3 << ") = rpy;\n"
-      << "  const tasc::RpyRateMap<double> rate(rpy);\n"
-      << "  // Column for coordinate s: each elementary E_k(s) after prefix P_k adds the spatial\n"
-      << "  // twist of its axis: rotation -> dw = c w_k, dp = c w_k x (p - o_k); translation -> dp = c "
-         "d_k.\n";
+    // The rpy rate map of tasc::RpyRateMap from R itself: cos(theta) = h / n, sin(theta) =
+    // -R20 / n (n = |R col 0| = 1 up to rounding), cos(psi) = R00 / h, sin(psi) = R10 / h.
+    o << "  // Rate map (tasc::RpyRateMap) from R: w -> (phi', theta', psi').\n";
+    const Sym n2 = sum({term(1, h), term(1, F.R[2][0], F.R[2][0])});
+    const Sym n = n2.known ? Sym::k(std::sqrt(n2.c)) : named("std::sqrt(" + n2.n + ")");
+    const Sym ih = named("1.0 / " + sym_text(hs));
+    const Sym cpsi = named(sym_text(hs) + " > 0 ? " + sym_text(F.R[0][0]) + " * " + ih.n + " : 1.0");
+    const Sym spsi = named(sym_text(hs) + " > 0 ? " + sym_text(F.R[1][0]) + " * " + ih.n + " : 0.0");
+    const Sym ict = named(sym_text(n) + " * " + ih.n);
+    const Sym sth = named("-(" + sym_text(F.R[2][0]) + ") / " + sym_text(n));
+    const Sym a = sum({term(1, cpsi, ict)}), b = sum({term(1, spsi, ict)});
+    auto rate = [&](const Sym w[3]) -> std::array<Sym, 3> {
+      const Sym r0 = sum({term(1, a, w[0]), term(1, b, w[1])});
+      return {r0, sum({term(1, cpsi, w[1]), term(-1, spsi, w[0])}), sum({term(1, w[2]), term(1, sth, r0)})};
+    };
+    // G = rate map * R of (prefix * middle): the suffix's dw columns map straight to rpy rates.
+    Sym G[3][3];
+    bool have_g = false;
+    auto make_g = [&]() {
+      if (have_g) return;
+      have_g = true;
+      for (int c = 0; c < 3; ++c) {
+        const Sym col[3] = {T.R[0][c], T.R[1][c], T.R[2][c]};
+        const auto g = rate(col);
+        for (int r = 0; r < 3; ++r) G[r][c] = g[r];
+      }
+    };
+    // Contributions per coordinate: which records, with which coefficient.
+    struct Contribution {
+      int segment;  // 0 prefix, 1 middle, 2 suffix
+      const Record* rec;
+      ExprPtr coef;
+    };
+    std::map<Var, std::vector<Contribution>> by_var;
+    auto collect = [&](int segment, const std::vector<Record>& recs) {
+      for (const Record& rec : recs) {
+        std::set<Var> vars;
+        collect_vars(rec.amount, vars);
+        for (const Var& v : vars)
+          if (v.kind != VarKind::Tunable) by_var[v].push_back({segment, &rec, derivative(rec.amount, v)});
+      }
+    };
+    collect(0, shared_.pre);
+    collect(1, mid);
+    collect(2, shared_.suf);
     const int feature_offset = s_.groups[1][loop.feature_group].offset;
-    for (const auto& [v, list] : contributions) {
-      std::string dw, dp;
-      auto scaled = [&](const ExprPtr& c, const std::string& term) {
-        if (c->is_num(1)) return " + " + term;
-        if (c->is_num(-1)) return " - " + term;
-        return " + (" + code(c, "    ") + ") * " + term;
-      };
-      for (const auto& [k, c] : list) {
-        if (ch[k].kind == Kind::Rotation) {
-          dw += scaled(c, "w" + std::to_string(k));
-          dp += scaled(c, "w" + std::to_string(k) + ".cross(T.p - o" + std::to_string(k) + ")");
+    auto column = [&](const Var& v, const std::vector<Contribution>& list) {
+      std::vector<Term> dp[3], dw[3], rr[3];
+      for (const Contribution& c : list) {
+        Sym coef = Sym::k(1);
+        if (!c.coef->is_num()) {
+          const std::string e = code(c.coef, indent_.c_str());
+          flush(o);
+          coef = named(e);
         } else {
-          dp += scaled(c, "d" + std::to_string(k));
+          coef = Sym::k(c.coef->value);
         }
+        const Record& rec = *c.rec;
+        if (c.segment == 2) {
+          make_g();
+          for (int r = 0; r < 3; ++r) {
+            const Sym x = sum({term(1, T.R[r][0], rec.o[0]), term(1, T.R[r][1], rec.o[1]),
+                               term(1, T.R[r][2], rec.o[2])});
+            const Sym y = sum({term(1, G[r][0], rec.w[0]), term(1, G[r][1], rec.w[1]),
+                               term(1, G[r][2], rec.w[2])});
+            dp[r].push_back(term(1, coef, x));
+            rr[r].push_back(term(1, coef, y));
+          }
+          continue;
+        }
+        if (!rec.rotation) {
+          for (int r = 0; r < 3; ++r) dp[r].push_back(term(1, coef, rec.w[r]));
+          continue;
+        }
+        std::array<Sym, 3> x;
+        if (c.segment == 0) {  // w x p + (o x w)
+          x = {sum({term(1, rec.w[1], F.p[2]), term(-1, rec.w[2], F.p[1]), term(1, rec.o[0])}),
+               sum({term(1, rec.w[2], F.p[0]), term(-1, rec.w[0], F.p[2]), term(1, rec.o[1])}),
+               sum({term(1, rec.w[0], F.p[1]), term(-1, rec.w[1], F.p[0]), term(1, rec.o[2])})};
+        } else {  // w x (p - o)
+          Sym d[3];
+          for (int r = 0; r < 3; ++r) d[r] = sum({term(1, F.p[r]), term(-1, rec.o[r])});
+          x = cross(rec.w, d);
+        }
+        for (int r = 0; r < 3; ++r) dp[r].push_back(term(1, coef, x[r])), dw[r].push_back(term(1, coef, rec.w[r]));
       }
-      auto clean = [](std::string s) {
-        if (s.rfind(" + ", 0) == 0) return s.substr(3);
-        if (s.rfind(" - ", 0) == 0) return "-" + s.substr(3);
-        return s;
-      };
+      Sym w[3], p[3];
+      for (int r = 0; r < 3; ++r) w[r] = sum(dw[r]), p[r] = sum(dp[r]);
+      const auto rates = rate(w);
+      Sym rpy[3];
+      for (int r = 0; r < 3; ++r) {
+        rr[r].push_back(term(1, rates[r]));
+        rpy[r] = sum(rr[r]);
+      }
       std::string target;
-      int col = v.index;
-      if (v.kind == VarKind::Robot) target = "J.Lq";
-      if (v.kind == VarKind::Uncertainty) target = "J.Lu";
-      if (v.kind == VarKind::Feature) {
-        target = mode == Mode::Full ? "J.Lf[" + std::to_string(li) + "]" : "Lf[" + std::to_string(li) + "]";
-        col = v.index - feature_offset;
+      int col = v.index, r0 = row;
+      if (v.kind == VarKind::Robot) target = "J->Lq";
+      if (v.kind == VarKind::Uncertainty) target = "J->Lu";
+      if (v.kind == VarKind::Feature) target = "Lf", col = v.index - feature_offset, r0 = 0;
+      o << indent_ << "// d l / d " << s_.var_name(v) << "\n";
+      for (int r = 0; r < 6; ++r) {
+        const Sym& x = r < 3 ? p[r] : rpy[r - 3];
+        if (x.is(0)) continue;  // structurally zero: the zeroed container keeps it
+        write(target + "(" + std::to_string(r0 + r) + ", " + std::to_string(col) + ")", x);
       }
-      int r = v.kind == VarKind::Feature ? 0 : row;
-      o << "  {  // d l / d " << s_.var_name(v) << "\n";
-      flush(o);
-      if (!dw.empty()) o << "    const Eigen::Vector3d dw = " << clean(dw) << ";\n";
-      o << "    " << target << ".block<3, 1>(" << r << ", " << col << ") = " << clean(dp) << ";\n";
-      if (!dw.empty()) o << "    " << target << ".block<3, 1>(" << r + 3 << ", " << col << ") = rate(dw);\n";
-      o << "  }\n";
-    }
+    };
+    o << "  // Columns: each elementary E_k(s) after prefix P_k adds the spatial twist of its axis:\n"
+      << "  // rotation -> dw = c w_k, dp = c w_k x (p - o_k); translation -> dp = c d_k.\n";
+    for (const auto& [v, list] : by_var)
+      if (v.kind == VarKind::Feature) column(v, list);
+    o << "  if (!J) return;\n";
+    for (const auto& [v, list] : by_var)
+      if (v.kind == VarKind::Robot) column(v, list);
+    o << "  if (!with_u) return;\n";
+    for (const auto& [v, list] : by_var)
+      if (v.kind == VarKind::Uncertainty) column(v, list);
     o << "}\n\n";
-  }
-
-  std::string constant_name(size_t loop, size_t k) const {
-    return "kLoop" + std::to_string(loop) + "_C" + std::to_string(k);
   }
 
   // Direct feature resolution (the seed's compute_feat_coord): F(chi_f) = inv(pre) inv(post).
@@ -452,14 +898,14 @@ class Generator {
       flush(o);
       o << "  " << line << "\n";
     };
-    for (size_t k = 0; k < d.first; ++k) statement(apply("pre", ch[k], constant_name(li, k)));
-    for (size_t k = d.last + 1; k < ch.size(); ++k) statement(apply("post", ch[k], constant_name(li, k)));
+    for (size_t k = 0; k < d.first; ++k) statement(apply("pre", ch[k]));
+    for (size_t k = d.last + 1; k < ch.size(); ++k) statement(apply("post", ch[k]));
     o << "  const tasc::Pose<double> M = pre.inverse() * post.inverse();  // = F(chi_f)\n"
       << "  tasc::Pose<double> A, B;  // rotations around the rpy triple\n";
     for (size_t k = d.first; k < d.r1; ++k)
-      if (ch[k].kind != Kind::Translation) statement(apply("A", ch[k], constant_name(li, k)));
+      if (ch[k].kind != Kind::Translation) statement(apply("A", ch[k]));
     for (size_t k = d.r3 + 1; k <= d.last; ++k)
-      if (ch[k].kind != Kind::Translation) statement(apply("B", ch[k], constant_name(li, k)));
+      if (ch[k].kind != Kind::Translation) statement(apply("B", ch[k]));
     o << "  const Eigen::Matrix3d R_rpy = "
       << (d.inverted ? "(A.R.transpose() * M.R * B.R.transpose()).transpose()"
                      : "A.R.transpose() * M.R * B.R.transpose()")
@@ -483,7 +929,7 @@ class Generator {
       } else if (e.kind == Kind::Translation) {
         statement("c += S.R.col(" + std::to_string(e.axis) + ") * (" + code(e.amount) + ");");
       } else {
-        statement(apply("S", e, constant_name(li, k)));
+        statement(apply("S", e));
         if (e.kind == Kind::Constant) o << "  c += S.p;  S.p.setZero();\n";
       }
     }
@@ -523,65 +969,135 @@ class Generator {
     o << "}\n\n";
   }
 
-  std::string source() {
-    std::ostringstream o;
-    o << "// Generated by tasc-taskc from " << comment(s_.source_file) << ".\n"
-      << "// Do not edit: edit the task file; the build regenerates this file when it changes.\n"
-      << "#include \"" << s_.name
-      << ".hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <Eigen/LU>\n#include <cmath>\n\n"
-      << "namespace tasc::tasks::" << s_.name << " {\n\nnamespace {\n\n"
-      << "[[maybe_unused]] tasc::Pose<double> make_pose(double r00, double r01, double r02, double r10,\n"
-      << "    double r11, double r12, double r20, double r21, double r22, double x, double y, double z) {\n"
-      << "  tasc::Pose<double> T;\n  T.R << r00, r01, r02, r10, r11, r12, r20, r21, r22;\n"
-      << "  T.p << x, y, z;\n  return T;\n}\n\n";
-    // Constant poses, folded at compile time.
+  std::string banner(const std::string& what) const {
+    return "// Generated by tasc-taskc from " + comment(s_.source_file) + ": " + what +
+           ".\n// Do not edit: edit the task file; the build regenerates this file when it changes.\n";
+  }
+  static std::string args_decl() {
+    return "[[maybe_unused]] const Task::VectorP& P, [[maybe_unused]] const Task::VectorQ& q,\n"
+           "    [[maybe_unused]] const Task::VectorF& f, [[maybe_unused]] const Task::VectorU& u";
+  }
+
+  /// The loops of part `k` of kParts (loop i is in part i % kParts).
+  std::vector<size_t> loops_of_part(int k) const {
+    std::vector<size_t> v;
     for (size_t li = 0; li < s_.loops.size(); ++li)
-      for (size_t k = 0; k < s_.loops[li].chain.size(); ++k)
-        if (s_.loops[li].chain[k].kind == Kind::Constant)
-          o << "const tasc::Pose<double> " << constant_name(li, k) << " = "
-            << pose_literal(s_.loops[li].chain[k].constant) << ";\n";
-    o << "\n";
+      if (static_cast<int>(li % kParts) == k) v.push_back(li);
+    return v;
+  }
+
+  void sources(GeneratedCode& out) {
+    find_shared();
+    const std::string ns = "tasc::tasks::" + s_.name;
+    // Shared sub-chains: generated once for the Jacobians (which fixes the slots), once for
+    // the values (the same pose slots first).
+    std::ostringstream shared_j, shared_v;
+    shared_ = emit_shared(shared_j, true);
+    emit_shared(shared_v, false);
+
+    // The internal header: the shared slots and the per-loop functions.
+    std::ostringstream ih;
+    ih << banner("the internal interface of its translation units")
+       << "#pragma once\n\n#include \"" << s_.name << ".hpp\"\n\n"
+       << "namespace " << ns << "::detail {\n\n"
+       << "/// What all loops share, evaluated once per call: the first " << np_
+       << " elementaries of every loop (from the world)\n/// and the last " << ns_
+       << " (to the world), their poses and, for the Jacobians, their columns.\n"
+       << "struct Shared {\n  double v[" << std::max(1, shared_.slots) << "];\n};\n"
+       << "void shared_values(" << args_decl() << ", Shared& sh);\n"
+       << "void shared_jacobians(" << args_decl() << ", Shared& sh, bool with_u);\n\n";
+    for (size_t li = 0; li < s_.loops.size(); ++li)
+      ih << loop_signature(li, Mode::Value) << ";\n" << loop_signature(li, Mode::Jacobian) << ";\n";
+    ih << "\n}  // namespace " << ns << "::detail\n";
+    out.files.push_back({s_.name + "_internal.hpp", ih.str()});
+
+    // The kinematics: shared sub-chains, the public loop functions, features_direct.
+    std::ostringstream k;
+    k << banner("shared sub-chains, loop entry points, direct feature resolution") << "#include \""
+      << s_.name << "_internal.hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <Eigen/LU>\n#include <cmath>\n\n"
+      << "namespace " << ns << " {\n\nnamespace detail {\n\n"
+      << "void shared_values(" << args_decl() << ", [[maybe_unused]] Shared& sh) {\n"
+      << prune(shared_v.str()) << "}\n\n"
+      << "void shared_jacobians(" << args_decl()
+      << ", [[maybe_unused]] Shared& sh,\n    [[maybe_unused]] bool with_u) {\n"
+      << prune(shared_j.str()) << "}\n\n}  // namespace detail\n\nnamespace {\n\n"
+      << "[[maybe_unused]] tasc::Pose<double> constant_pose(const double (&c)[12]) {\n"
+      << "  tasc::Pose<double> T;\n  T.R << c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8];\n"
+      << "  T.p << c[9], c[10], c[11];\n  return T;\n}\n\n";
     std::vector<Direct> direct;
     for (size_t li = 0; li < s_.loops.size(); ++li) {
-      emit_loop(o, li, Mode::Value);
-      emit_loop(o, li, Mode::Full);
-      emit_loop(o, li, Mode::Feature);
       direct.push_back(analyse_direct(s_.loops[li]));
       if (direct.back().ok)
-        emit_direct(o, li, direct.back());
+        emit_direct(k, li, direct.back());
       else
-        o << "// Loop '" << s_.loops[li].name << "' has no direct solution: " << direct.back().why << ".\n\n";
+        k << "// Loop '" << s_.loops[li].name << "' has no direct solution: " << direct.back().why << ".\n\n";
     }
-    o << "}  // namespace\n\n";
-
-    // Public functions.
-    auto each_loop = [&](const char* suffix, const char* args) {
+    k << "}  // namespace\n\n";
+    auto each_loop = [&](const char* what) {
       std::string body;
-      for (const auto& l : s_.loops)
-        body += "  loop_" + identifier(l.name) + "_" + suffix + "(" + args + ");\n";
+      for (size_t li = 0; li < s_.loops.size(); ++li) {
+        const std::string id = identifier(s_.loops[li].name), i = std::to_string(li);
+        if (std::string(what) == "value")
+          body += "  detail::loop_" + id + "_value(P, q, f, u, sh, l);\n";
+        else if (std::string(what) == "full")
+          body += "  detail::loop_" + id + "_jacobian(P, q, f, u, sh, l, J.Lf[" + i + "], &J, true);\n";
+        else if (std::string(what) == "qf")
+          body += "  detail::loop_" + id + "_jacobian(P, q, f, u, sh, l, J.Lf[" + i + "], &J, false);\n";
+        else
+          body += "  detail::loop_" + id + "_jacobian(P, q, f, u, sh, l, Lf[" + i + "], nullptr, false);\n";
+      }
       return body;
     };
-    o << "void Task::loop_constraints(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& "
-         "u,\n"
-      << "                            VectorL& l) {\n"
-      << each_loop("value", "P, q, f, u, l") << "}\n\n"
+    k << "void Task::loop_constraints(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "                            VectorL& l) {\n  detail::Shared sh;\n  detail::shared_values(P, q, f, u, sh);\n"
+      << each_loop("value") << "}\n\n"
       << "void Task::loop_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
-      << "                          VectorL& l, LoopJacobians& J) {\n"
-      << each_loop("jacobian", "P, q, f, u, l, J") << "}\n\n"
-      << "void Task::feature_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& "
-         "u,\n"
-      << "                             VectorL& l, FeatureBlocks& Lf) {\n"
-      << each_loop("feature_jacobian", "P, q, f, u, l, Lf") << "}\n\n";
-    o << "bool Task::features_direct([[maybe_unused]] const VectorP& P, [[maybe_unused]] const VectorQ& q,\n"
+      << "                          VectorL& l, LoopJacobians& J) {\n  detail::Shared sh;\n"
+      << "  detail::shared_jacobians(P, q, f, u, sh, true);\n"
+      << each_loop("full") << "}\n\n"
+      << "void Task::loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "                             VectorL& l, LoopJacobians& J) {\n  detail::Shared sh;\n"
+      << "  detail::shared_jacobians(P, q, f, u, sh, false);\n"
+      << each_loop("qf") << "}\n\n"
+      << "void Task::feature_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "                             VectorL& l, FeatureBlocks& Lf) {\n  detail::Shared sh;\n"
+      << "  detail::shared_values(P, q, f, u, sh);\n"
+      << each_loop("feature") << "}\n\n";
+    k << "bool Task::features_direct([[maybe_unused]] const VectorP& P, [[maybe_unused]] const VectorQ& q,\n"
       << "                           [[maybe_unused]] const VectorU& u, [[maybe_unused]] VectorF& f) {\n"
       << "  bool ok = true;\n";
     for (size_t li = 0; li < s_.loops.size(); ++li) {
       if (direct[li].ok)
-        o << "  ok = loop_" << identifier(s_.loops[li].name) << "_direct(P, q, u, f) && ok;\n";
+        k << "  ok = loop_" << identifier(s_.loops[li].name) << "_direct(P, q, u, f) && ok;\n";
       else
-        o << "  ok = false;  // loop '" << s_.loops[li].name << "': " << direct[li].why << "\n";
+        k << "  ok = false;  // loop '" << s_.loops[li].name << "': " << direct[li].why << "\n";
     }
-    o << "  return ok;\n}\n\n";
+    k << "  return ok;\n}\n\n}  // namespace " << ns << "\n";
+    out.files.push_back({s_.name + "_kinematics.cpp", k.str()});
+
+    // The loops, split into kParts translation units (compiled in parallel).
+    for (int part = 0; part < kParts; ++part) {
+      std::ostringstream p;
+      p << banner("loops, part " + std::to_string(part) + " of " + std::to_string(kParts));
+      const auto loops = loops_of_part(part);
+      if (loops.empty()) {
+        p << "// (no loop in this part)\n";
+      } else {
+        p << "#include \"" << s_.name << "_internal.hpp\"\n\n#include <cmath>\n\n"
+          << "namespace " << ns << "::detail {\n\n";
+        for (size_t li : loops) {
+          emit_loop(p, li, Mode::Value);
+          emit_loop(p, li, Mode::Jacobian);
+        }
+        p << "}  // namespace " << ns << "::detail\n";
+      }
+      out.files.push_back({s_.name + "_loops_" + std::to_string(part) + ".cpp", p.str()});
+    }
+
+    // Output and measurement equations.
+    std::ostringstream o;
+    o << banner("output and measurement equations") << "#include \"" << s_.name
+      << ".hpp\"\n\n#include <cmath>\n\nnamespace " << ns << " {\n\n";
     emit_equations(o, s_.outputs, "outputs", "output_jacobians", "VectorY", "y", "OutputJacobians", "F");
     emit_equations(o, s_.measurements, "measurements", "measurement_jacobians", "VectorZ", "z",
                    "MeasurementJacobians", "H");
@@ -602,7 +1118,12 @@ class Generator {
     }
     o << "}\n\n";
 
-    // Parameters and metadata.
+    o << "}  // namespace " << ns << "\n";
+    out.files.push_back({s_.name + "_equations.cpp", o.str()});
+
+    // Parameters and metadata (what a nominal value or a range changes).
+    o.str("");
+    o << banner("parameters and metadata") << "#include \"" << s_.name << ".hpp\"\n\nnamespace " << ns << " {\n\n";
     o << "Task::VectorP Task::default_parameters() {\n  VectorP P;\n";
     for (const auto& p : s_.parameters)
       if (p.tunable) o << "  P[" << p.index << "] = " << lit(p.value) << ";  // " << p.name << "\n";
@@ -669,10 +1190,14 @@ class Generator {
     else
       o << "      {false, -1, -1, -1, \"\", \"\"},\n";
     o << "  };\n  return info;\n}\n\n}  // namespace tasc::tasks::" << s_.name << "\n";
-    return o.str();
+    out.files.push_back({s_.name + ".cpp", o.str()});
   }
 
+  static constexpr int kParts = 4;  // translation units of the loops (cmake/TascTask.cmake)
   const TaskSpec& s_;
+  size_t np_ = 0, ns_ = 0;  // shared prefix and suffix lengths (find_shared)
+  SharedSyms shared_;
+  int next_scalar_ = 0;
   std::string pending_;  // temporaries of the expressions of the next statement
   int next_temporary_ = 0;
 };

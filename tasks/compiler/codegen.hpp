@@ -1,6 +1,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "task_spec.hpp"
 
@@ -8,7 +10,10 @@ namespace tasc::taskc {
 
 struct GeneratedCode {
   std::string header;  // <name>.hpp
-  std::string source;  // <name>.cpp
+  std::string source;  // every generated .cpp, concatenated (for tests that search it)
+  /// Every file to write, by file name: <name>.hpp, <name>_internal.hpp, <name>.cpp (parameters
+  /// and metadata), <name>_kinematics.cpp, <name>_loops_0..3.cpp, <name>_equations.cpp.
+  std::vector<std::pair<std::string, std::string>> files;
 };
 
 /// Emits readable, fixed-size, allocation-free C++ for the task: loop constraints and

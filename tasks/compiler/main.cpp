@@ -80,8 +80,7 @@ int main(int argc, char** argv) {
     tasc::taskc::GeneratedCode code = tasc::taskc::generate(spec);
     std::filesystem::create_directories(out_dir);
     std::filesystem::path dir(out_dir);
-    write_if_changed(dir / (spec.name + ".hpp"), code.header);
-    write_if_changed(dir / (spec.name + ".cpp"), code.source);
+    for (const auto& [file, text] : code.files) write_if_changed(dir / file, text);
     if (!depfile.empty()) {
       std::ostringstream d;
       d << (dir / (spec.name + ".cpp")).string() << ":";

@@ -17,13 +17,32 @@ namespace fs = std::filesystem;
 // ---------------------------------------------------------------------------------------
 // Chains
 
+namespace {
+/// Rotation about a coordinate axis; an angle within rounding of a multiple of pi/2 gives
+/// exact 0 and +-1 (an axis permutation, no 6.12e-17 for cos(pi/2)), so that the products
+/// of constants stay exact and the generated code can fold them.
+Matrix3<double> exact_rotation(int axis, double angle) {
+  double c = std::cos(angle), s = std::sin(angle);
+  const double quarter = angle / (M_PI / 2), k = std::round(quarter);
+  if (std::abs(quarter - k) <= 1e-14 * std::max(1.0, std::abs(quarter))) {
+    const long m = static_cast<long>(std::fmod(k, 4.0) + 4) % 4;
+    c = m == 0 ? 1 : m == 2 ? -1 : 0;
+    s = m == 1 ? 1 : m == 3 ? -1 : 0;
+  }
+  Matrix3<double> R = Matrix3<double>::Identity();
+  const int i = (axis + 1) % 3, j = (axis + 2) % 3;
+  R(i, i) = c, R(j, i) = s, R(i, j) = -s, R(j, j) = c;
+  return R;
+}
+}  // namespace
+
 Chain normalize(const Chain& chain) {
   Chain out;
   for (Elementary e : chain) {
     if (e.kind != Elementary::Kind::Constant && e.amount->is_num()) {
       Pose<double> c;
       if (e.kind == Elementary::Kind::Rotation)
-        c.rotate_axis(e.axis, e.amount->value);
+        c.R = exact_rotation(e.axis, e.amount->value);
       else
         c.translate_axis(e.axis, e.amount->value);
       e.kind = Elementary::Kind::Constant;

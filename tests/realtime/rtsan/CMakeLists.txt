@@ -33,6 +33,8 @@ endif()
 if(NOT EXISTS "${TASC_GENERATED_DIR}/rosta/rosta.cpp")
   message(FATAL_ERROR "tasc rtsan: no generated RoSta task in '${TASC_GENERATED_DIR}' (build tasc first)")
 endif()
+# The generated task is several translation units (tasc-taskc writes them all).
+file(GLOB tasc_rosta_sources "${TASC_GENERATED_DIR}/rosta/*.cpp")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
@@ -55,7 +57,7 @@ add_executable(tasc-rtsan-closed-loop
   "${TASC_SOURCE_DIR}/hal/src/hardware.cpp"
   "${TASC_SOURCE_DIR}/hal/src/sim_backend.cpp"
   "${TASC_SOURCE_DIR}/kernel/src/realtime/rt_setup.cpp"
-  "${TASC_GENERATED_DIR}/rosta/rosta.cpp")
+  ${tasc_rosta_sources})
 target_include_directories(tasc-rtsan-closed-loop PRIVATE
   "${TASC_SOURCE_DIR}/kernel/include"
   "${TASC_SOURCE_DIR}/hal/include"
