@@ -33,6 +33,11 @@ tasc_test(test_no_allocation tasc::task::rosta tasc::task::tripod_laser)
 target_compile_definitions(test_no_allocation PRIVATE EIGEN_RUNTIME_NO_MALLOC)
 tasc_test(test_task_errors tasc_taskc_lib tasc::task::minimal tasc::task::bare tasc::task::edge_cases)
 tasc_test(test_expression tasc_taskc_lib)
+# The generated code's shape, and RoSta against the frozen output of the previous generator
+# (bench/baseline, compiled in under its own namespace).
+tasc_test(test_generated_code tasc_taskc_lib tasc::tasks tasc::task::minimal tasc::task::bare tasc::task::edge_cases)
+target_sources(test_generated_code PRIVATE ${PROJECT_SOURCE_DIR}/bench/baseline/rosta_baseline.cpp)
+target_include_directories(test_generated_code PRIVATE ${PROJECT_SOURCE_DIR}/bench)
 tasc_test(test_differential_drive tasc::task::rosta)
 
 # ----- command-line tests ------------------------------------------------------------------

@@ -367,7 +367,9 @@ class Generator {
 
   /// Sum of sign * a * b over `terms` (plus `constant`), folded; one `const double` line
   /// unless the result is known or a single existing name.
-  Sym sum(const std::vector<Term>& terms, double constant = 0) {
+  /// Folds sign * a * b over `terms` (plus `constant`): the result when it is known or a
+  /// single existing name (`trivial`), else the C++ expression of the sum.
+  std::string fold(const std::vector<Term>& terms, double constant, Sym& trivial, bool& is_trivial) const {
     double k = constant;
     std::string e;
     int n = 0;
@@ -395,11 +397,27 @@ class Generator {
       e += v;
       if (n++ == 0) single = Sym::v(v), single_plain = plain && coef == 1;
     }
-    if (n == 0) return Sym::k(k);
-    if (n == 1 && k == 0 && single_plain) return single;
+    is_trivial = n == 0 || (n == 1 && k == 0 && single_plain);
+    if (n == 0) trivial = Sym::k(k);
+    if (is_trivial) {
+      if (n) trivial = single;
+      return sym_text(trivial);
+    }
     if (k != 0) e += (k < 0 ? " - " : " + ") + num_text(std::abs(k));
-    e = e.rfind(" + ", 0) == 0 ? e.substr(3) : "-" + e.substr(3);
-    return named(e);
+    return e.rfind(" + ", 0) == 0 ? e.substr(3) : "-" + e.substr(3);
+  }
+  /// The sum as a symbol: one `const double` line unless it is trivial.
+  Sym sum(const std::vector<Term>& terms, double constant = 0) {
+    Sym trivial;
+    bool is_trivial = false;
+    const std::string e = fold(terms, constant, trivial, is_trivial);
+    return is_trivial ? trivial : named(e);
+  }
+  /// The sum as C++ text, no line emitted.
+  std::string sum_text(const std::vector<Term>& terms) const {
+    Sym trivial;
+    bool is_trivial = false;
+    return fold(terms, 0, trivial, is_trivial);
   }
   Sym named(const std::string& expr) {
     const std::string name = "t" + std::to_string(next_scalar_++);
@@ -546,7 +564,15 @@ class Generator {
   struct SharedSyms {
     SPose A, B;                      // prefix pose (in the world), suffix pose (in its start)
     std::vector<Record> pre;         // prefix records, world frame; o holds o x w
-    std::vector<Record> suf;         // suffix records: w = dw, o = dp of the suffix end, suffix frame
+    /// The suffix's columns, in the suffix's start frame, in sh.sc[index] as (dp_x, dw_x, dp_y,
+    /// dw_y, dp_z, dw_z) (dp of the suffix end); the first n_sq are not uncertainty columns.
+    struct Column {
+      Var v;
+      ExprPtr coef;  // the chain rule's factor; null: folded into the column (a number)
+      int index;
+    };
+    std::vector<Column> scols;
+    int n_sq = 0;
     int slots = 0;
   };
   Sym slot(const Sym& s, SharedSyms& sh) {
@@ -588,18 +614,33 @@ class Generator {
         sh.pre.push_back(x);
       }
       for (const Record& rec : suf) {
-        if (only_uncertainty(rec.amount) != uncertainty) continue;
-        Record x = rec;
-        if (rec.rotation) {
-          Sym d[3];
-          for (int r = 0; r < 3; ++r) d[r] = sum({term(1, B.p[r]), term(-1, rec.o[r])});
-          const auto dp = cross(rec.w, d);
-          for (int r = 0; r < 3; ++r) x.o[r] = slot(dp[r], sh), x.w[r] = slot(rec.w[r], sh);
-        } else {
-          for (int r = 0; r < 3; ++r) x.o[r] = slot(rec.w[r], sh), x.w[r] = Sym::k(0);
+        std::set<Var> vars;
+        collect_vars(rec.amount, vars);
+        std::array<Sym, 3> dp{}, dw{};
+        bool made = false;
+        for (const Var& v : vars) {
+          if (v.kind == VarKind::Tunable || (v.kind == VarKind::Uncertainty) != uncertainty) continue;
+          if (!made) {
+            made = true;
+            if (rec.rotation) {
+              Sym d[3];
+              for (int r = 0; r < 3; ++r) d[r] = sum({term(1, B.p[r]), term(-1, rec.o[r])});
+              dp = cross(rec.w, d);
+              for (int r = 0; r < 3; ++r) dw[r] = rec.w[r];
+            } else {
+              for (int r = 0; r < 3; ++r) dp[r] = rec.w[r], dw[r] = Sym::k(0);
+            }
+          }
+          const ExprPtr c = derivative(rec.amount, v);
+          const double k = c->is_num() ? c->value : 1.0;
+          const int i = static_cast<int>(sh.scols.size());
+          sh.scols.push_back({v, c->is_num() ? nullptr : c, i});
+          for (int r = 0; r < 3; ++r)
+            o << "  sh.sc[" << i << "][" << 2 * r << "] = " << sum_text({term(k, dp[r])}) << ";\n"
+              << "  sh.sc[" << i << "][" << 2 * r + 1 << "] = " << sum_text({term(k, dw[r])}) << ";\n";
         }
-        sh.suf.push_back(x);
       }
+      if (!uncertainty) sh.n_sq = static_cast<int>(sh.scols.size());
     };
     o << "  // Their columns: the prefix's axes and moments, the suffix's twists.\n";
     columns(false);
@@ -696,6 +737,7 @@ class Generator {
       int segment;  // 0 prefix, 1 middle, 2 suffix
       const Record* rec;
       ExprPtr coef;
+      int index = -1;  // suffix: the column in sh.sc
     };
     std::map<Var, std::vector<Contribution>> by_var;
     auto collect = [&](int segment, const std::vector<Record>& recs) {
@@ -708,7 +750,29 @@ class Generator {
     };
     collect(0, shared_.pre);
     collect(1, mid);
-    collect(2, shared_.suf);
+    for (const auto& sc : shared_.scols) by_var[sc.v].push_back({2, nullptr, sc.coef ? sc.coef : num(1), sc.index});
+    // The suffix's columns mapped into this loop, one loop over the columns that the compiler
+    // vectorizes: mp = R (prefix * middle) sdp, mr = G sdw (G = rate map * R).
+    bool suffix_declared = false, suffix_mapped[2] = {false, false};
+    auto map_suffix = [&](bool uncertainty) {
+      if (suffix_mapped[uncertainty]) return;
+      suffix_mapped[uncertainty] = true;
+      make_g();
+      const size_t n = shared_.scols.size();
+      if (!suffix_declared) o << "  double mp[3][" << n << "], mr[3][" << n << "];\n";
+      suffix_declared = true;
+      o << "  for (int c = " << (uncertainty ? shared_.n_sq : 0) << "; c < "
+        << (uncertainty ? n : static_cast<size_t>(shared_.n_sq)) << "; ++c) {\n";
+      for (int r = 0; r < 3; ++r) {
+        std::vector<Term> tp, tr;
+        for (int i = 0; i < 3; ++i) {
+          tp.push_back(term(1, T.R[r][i], Sym::v("sh.sc[c][" + std::to_string(2 * i) + "]")));
+          tr.push_back(term(1, G[r][i], Sym::v("sh.sc[c][" + std::to_string(2 * i + 1) + "]")));
+        }
+        o << "    mp[" << r << "][c] = " << sum_text(tp) << ";\n    mr[" << r << "][c] = " << sum_text(tr) << ";\n";
+      }
+      o << "  }\n";
+    };
     const int feature_offset = s_.groups[1][loop.feature_group].offset;
     auto column = [&](const Var& v, const std::vector<Contribution>& list) {
       std::vector<Term> dp[3], dw[3], rr[3];
@@ -721,19 +785,16 @@ class Generator {
         } else {
           coef = Sym::k(c.coef->value);
         }
-        const Record& rec = *c.rec;
         if (c.segment == 2) {
-          make_g();
+          map_suffix(v.kind == VarKind::Uncertainty);
+          const std::string i = std::to_string(c.index);
           for (int r = 0; r < 3; ++r) {
-            const Sym x = sum({term(1, T.R[r][0], rec.o[0]), term(1, T.R[r][1], rec.o[1]),
-                               term(1, T.R[r][2], rec.o[2])});
-            const Sym y = sum({term(1, G[r][0], rec.w[0]), term(1, G[r][1], rec.w[1]),
-                               term(1, G[r][2], rec.w[2])});
-            dp[r].push_back(term(1, coef, x));
-            rr[r].push_back(term(1, coef, y));
+            dp[r].push_back(term(1, coef, Sym::v("mp[" + std::to_string(r) + "][" + i + "]")));
+            rr[r].push_back(term(1, coef, Sym::v("mr[" + std::to_string(r) + "][" + i + "]")));
           }
           continue;
         }
+        const Record& rec = *c.rec;
         if (!rec.rotation) {
           for (int r = 0; r < 3; ++r) dp[r].push_back(term(1, coef, rec.w[r]));
           continue;
@@ -774,12 +835,44 @@ class Generator {
       << "  // rotation -> dw = c w_k, dp = c w_k x (p - o_k); translation -> dp = c d_k.\n";
     for (const auto& [v, list] : by_var)
       if (v.kind == VarKind::Feature) column(v, list);
+    // A coordinate whose one contribution is a suffix column with a number as factor (folded
+    // into the column): its six rows are R dp and G dw straight into J, one loop over them
+    // (pairs of adjacent rows, which the compiler can vectorize).
+    auto direct_suffix = [](const std::vector<Contribution>& list) {
+      return list.size() == 1 && list[0].segment == 2 && list[0].coef->is_num(1);
+    };
+    auto suffix_loop = [&](VarKind kind) {
+      std::string sc, col;
+      for (const auto& [v, list] : by_var)
+        if (v.kind == kind && direct_suffix(list)) {
+          sc += (sc.empty() ? "" : ", ") + std::to_string(list[0].index);
+          col += (col.empty() ? "" : ", ") + std::to_string(v.index);
+        }
+      if (sc.empty()) return;
+      make_g();
+      const std::string m = kind == VarKind::Robot ? "Lq" : "Lu";
+      o << "  {  // the suffix's columns of " << (kind == VarKind::Robot ? "chi_q" : "chi_u") << "\n"
+        << "    static constexpr int sc[] = {" << sc << "}, col[] = {" << col << "};\n"
+        << "    for (int k = 0; k < " << std::count(sc.begin(), sc.end(), ',') + 1 << "; ++k) {\n"
+        << "      const double* a = sh.sc[sc[k]];\n"
+        << "      double* out = &J->" << m << "(" << row << ", col[k]);\n";
+      for (int r = 0; r < 6; ++r) {
+        std::vector<Term> t;
+        for (int i = 0; i < 3; ++i)
+          t.push_back(r < 3 ? term(1, T.R[r][i], Sym::v("a[" + std::to_string(2 * i) + "]"))
+                            : term(1, G[r - 3][i], Sym::v("a[" + std::to_string(2 * i + 1) + "]")));
+        o << "      out[" << r << "] = " << sum_text(t) << ";\n";
+      }
+      o << "    }\n  }\n";
+    };
     o << "  if (!J) return;\n";
+    suffix_loop(VarKind::Robot);
     for (const auto& [v, list] : by_var)
-      if (v.kind == VarKind::Robot) column(v, list);
+      if (v.kind == VarKind::Robot && !direct_suffix(list)) column(v, list);
     o << "  if (!with_u) return;\n";
+    suffix_loop(VarKind::Uncertainty);
     for (const auto& [v, list] : by_var)
-      if (v.kind == VarKind::Uncertainty) column(v, list);
+      if (v.kind == VarKind::Uncertainty && !direct_suffix(list)) column(v, list);
     o << "}\n\n";
   }
 
@@ -1003,7 +1096,8 @@ class Generator {
        << "/// What all loops share, evaluated once per call: the first " << np_
        << " elementaries of every loop (from the world)\n/// and the last " << ns_
        << " (to the world), their poses and, for the Jacobians, their columns.\n"
-       << "struct Shared {\n  double v[" << std::max(1, shared_.slots) << "];\n};\n"
+       << "struct Shared {\n  double v[" << std::max(1, shared_.slots) << "];\n"
+       << "  double sc[" << std::max<size_t>(1, shared_.scols.size()) << "][6];  // the suffix's columns\n};\n"
        << "void shared_values(" << args_decl() << ", Shared& sh);\n"
        << "void shared_jacobians(" << args_decl() << ", Shared& sh, bool with_u);\n\n";
     for (size_t li = 0; li < s_.loops.size(); ++li)
