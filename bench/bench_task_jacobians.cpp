@@ -40,7 +40,8 @@ namespace {
 using Task = tasc::tasks::rosta::Task;
 /// Today's generator's output before the fast generator, same task (bench/baseline/README.md).
 using Baseline = tasc::bench::rosta_baseline::Task;
-static_assert(std::is_same_v<Task::VectorL, Baseline::VectorL> && std::is_same_v<Task::VectorU, Baseline::VectorU>,
+static_assert(std::is_same_v<Task::VectorL, Baseline::VectorL> &&
+                  std::is_same_v<Task::VectorU, Baseline::VectorU>,
               "the baseline is the same task: same sizes");
 
 constexpr int kVariants = 16;  // the measured inputs cycle through these (power of two)
@@ -247,13 +248,21 @@ void jacobians_case(benchmark::State& state) {
   }
 }
 
-void BM_Values(benchmark::State& state) { values_case<Task>(state); }
-void BM_ValuesBaseline(benchmark::State& state) { values_case<Baseline>(state); }
-void BM_ValuesAndJacobians(benchmark::State& state) { jacobians_case<values_and_jacobians<Task>>(state); }
+void BM_Values(benchmark::State& state) {
+  values_case<Task>(state);
+}
+void BM_ValuesBaseline(benchmark::State& state) {
+  values_case<Baseline>(state);
+}
+void BM_ValuesAndJacobians(benchmark::State& state) {
+  jacobians_case<values_and_jacobians<Task>>(state);
+}
 void BM_ValuesAndJacobiansBaseline(benchmark::State& state) {
   jacobians_case<values_and_jacobians<Baseline>>(state);
 }
-void BM_ValuesAndJacobiansQf(benchmark::State& state) { jacobians_case<values_and_jacobians_qf>(state); }
+void BM_ValuesAndJacobiansQf(benchmark::State& state) {
+  jacobians_case<values_and_jacobians_qf>(state);
+}
 
 void BM_FiniteDifferences(benchmark::State& state) {
   const Setup& s = setup();
@@ -391,9 +400,10 @@ SelfCheck self_check() {
     c.feature_jacobians_mismatch =
         std::max(c.feature_jacobians_mismatch, (Lf[i] - e.J.Lf[i]).cwiseAbs().maxCoeff());
   c.feature_jacobians_mismatch = std::max(c.feature_jacobians_mismatch, (l - e.v.l).cwiseAbs().maxCoeff());
-  c.baseline_mismatch = std::max({max_rel_error(v.l, vb.l), max_rel_error(v.y, vb.y), max_rel_error(v.z, vb.z),
-                                  max_rel_error(e.J.Lq, eb.J.Lq), max_rel_error(e.J.Lu, eb.J.Lu),
-                                  max_rel_error(e.F.dq, eb.F.dq), max_rel_error(e.H.df, eb.H.df)});
+  c.baseline_mismatch =
+      std::max({max_rel_error(v.l, vb.l), max_rel_error(v.y, vb.y), max_rel_error(v.z, vb.z),
+                max_rel_error(e.J.Lq, eb.J.Lq), max_rel_error(e.J.Lu, eb.J.Lu),
+                max_rel_error(e.F.dq, eb.F.dq), max_rel_error(e.H.df, eb.H.df)});
   for (int i = 0; i < Task::nloops; ++i)
     c.baseline_mismatch = std::max(c.baseline_mismatch, max_rel_error(e.J.Lf[i], eb.J.Lf[i]));
   c.qf_mismatch = std::max((eq.v.l - e.v.l).cwiseAbs().maxCoeff(), (eq.J.Lq - e.J.Lq).cwiseAbs().maxCoeff());
@@ -452,7 +462,8 @@ int main(int argc, char** argv) {
   const double load_end = load_average();
 
   std::vector<Ratio> ratios = {
-      {"values_baseline_over_values", "values_baseline / values", "BM_ValuesBaseline", "BM_Values", 2.0, false},
+      {"values_baseline_over_values", "values_baseline / values", "BM_ValuesBaseline", "BM_Values", 2.0,
+       false},
       {"jacobians_over_values", "Jacobians / values", "BM_ValuesAndJacobians", "BM_Values", 1.5, true},
       {"finite_differences_over_jacobians", "finite differences / Jacobians", "BM_FiniteDifferences",
        "BM_ValuesAndJacobians", 20.0, false},
@@ -465,16 +476,17 @@ int main(int argc, char** argv) {
     for (const Ratio& r : ratios) print_ratio(r);
     // For information (no goal): what the Jacobians gained, and the kernel's path without L_u.
     std::vector<Ratio> info = {
-        {"jacobians_baseline_over_jacobians", "Jacobians_baseline / Jacobians", "BM_ValuesAndJacobiansBaseline",
-         "BM_ValuesAndJacobians", 0, false},
-        {"jacobians_qf_over_values", "Jacobians without L_u / values", "BM_ValuesAndJacobiansQf", "BM_Values", 0,
-         false},
+        {"jacobians_baseline_over_jacobians", "Jacobians_baseline / Jacobians",
+         "BM_ValuesAndJacobiansBaseline", "BM_ValuesAndJacobians", 0, false},
+        {"jacobians_qf_over_values", "Jacobians without L_u / values", "BM_ValuesAndJacobiansQf", "BM_Values",
+         0, false},
         {"jacobians_baseline_over_values_baseline", "baseline: Jacobians / values",
          "BM_ValuesAndJacobiansBaseline", "BM_ValuesBaseline", 0, false},
     };
     compute_ratios(reporter, info);
     for (const Ratio& r : info)
-      if (r.measured()) std::printf("  %-31s %11.2fx %11.2fx   (information)\n", r.label, r.value, r.value_min);
+      if (r.measured())
+        std::printf("  %-31s %11.2fx %11.2fx   (information)\n", r.label, r.value, r.value_min);
   }
 
   if (!json_path.empty()) {

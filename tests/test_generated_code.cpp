@@ -130,7 +130,8 @@ TEST(GeneratedSource, ConstantRotationsOfQuarterTurnsAreExact) {
         EXPECT_TRUE(x == 0 || std::abs(x) == 1) << loop.name << ": " << e.origin << " R entry " << x;
       }
       for (int i = 0; i < 3; ++i)
-        EXPECT_TRUE(e.constant.p(i) == 0 || std::abs(e.constant.p(i)) > 1e-9) << loop.name << ": " << e.origin;
+        EXPECT_TRUE(e.constant.p(i) == 0 || std::abs(e.constant.p(i)) > 1e-9)
+            << loop.name << ": " << e.origin;
     }
   EXPECT_GT(constants, 10);
 }
@@ -140,7 +141,8 @@ TEST(GeneratedSource, ConstantsAreLiteralsAndSharedSubChainsAreEvaluatedOnce) {
   // No namespace-scope pose initialised at run time, no near-zero literal.
   EXPECT_EQ(code.source.find("make_pose("), std::string::npos);
   EXPECT_EQ(code.source.find("const tasc::Pose<double> k"), std::string::npos);
-  EXPECT_FALSE(std::regex_search(code.source, std::regex(R"([0-9]e-1[5-9])"))) << "a rounding residue literal";
+  EXPECT_FALSE(std::regex_search(code.source, std::regex(R"([0-9]e-1[5-9])")))
+      << "a rounding residue literal";
   // Each arm joint angle's sine and cosine: once for the values, once for the Jacobians
   // (shared_values, shared_jacobians), in no loop (before: 3 functions x 4 loops).
   for (int j = 0; j < 6; ++j) {
@@ -150,25 +152,30 @@ TEST(GeneratedSource, ConstantsAreLiteralsAndSharedSubChainsAreEvaluatedOnce) {
       ++count;
     EXPECT_EQ(count, 2u) << call;
   }
-  // The files: the public header, the internal one, metadata, kinematics, equations, and
-  // four loop parts with one loop each.
+  // The files: the public header, the internal one, the shared sub-chains, the entry points
+  // and features_direct, four loop parts with one loop each, the equations, the metadata.
+  // The loops and the shared sub-chains include no Eigen (they compile fast).
   std::vector<std::string> names;
   for (const auto& [name, text] : code.files) names.push_back(name);
-  const std::vector<std::string> expected = {"rosta.hpp",          "rosta_internal.hpp", "rosta_kinematics.cpp",
-                                             "rosta_loops_0.cpp",  "rosta_loops_1.cpp",  "rosta_loops_2.cpp",
-                                             "rosta_loops_3.cpp",  "rosta_equations.cpp", "rosta.cpp"};
+  const std::vector<std::string> expected = {
+      "rosta.hpp",           "rosta_internal.hpp", "rosta_shared.cpp",  "rosta_kinematics.cpp",
+      "rosta_loops_0.cpp",   "rosta_loops_1.cpp",  "rosta_loops_2.cpp", "rosta_loops_3.cpp",
+      "rosta_equations.cpp", "rosta.cpp"};
   EXPECT_EQ(names, expected);
   for (const auto& [name, text] : code.files) {
     if (name.rfind("rosta_loops_", 0) != 0) continue;
     const char loop = "abcd"[name[12] - '0'];
     EXPECT_NE(text.find(std::string("void loop_") + loop + "_jacobian("), std::string::npos) << name;
     EXPECT_EQ(text.find("std::cos(q["), std::string::npos) << name << " walks a shared joint";
+    EXPECT_EQ(text.find("Eigen"), std::string::npos) << name;
+    EXPECT_EQ(text.find("#include \"rosta.hpp\""), std::string::npos) << name;
   }
   // The contract the kernel detects: the exact declaration.
-  EXPECT_NE(code.header.find("  /// l, L_q and the L_f blocks of loop_jacobians(); J.Lu is not written.\n"
-                             "  static void loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, "
-                             "const VectorU& u,\n"
-                             "                                VectorL& l, LoopJacobians& J);\n"),
+  EXPECT_NE(code.header.find(
+                "  /// l, L_q and the L_f blocks of loop_jacobians(); J.Lu is not written.\n"
+                "  static void loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, "
+                "const VectorU& u,\n"
+                "                                VectorL& l, LoopJacobians& J);\n"),
             std::string::npos);
 }
 

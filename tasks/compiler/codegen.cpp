@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <set>
-#include <cctype>
 #include <sstream>
 
 namespace tasc::taskc {
@@ -261,7 +261,8 @@ class Generator {
       << "  static void loop_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
       << "                             const VectorU& u, VectorL& l, LoopJacobians& J);\n"
       << "  /// l, L_q and the L_f blocks of loop_jacobians(); J.Lu is not written.\n"
-      << "  static void loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "  static void loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, const "
+         "VectorU& u,\n"
       << "                                VectorL& l, LoopJacobians& J);\n"
       << "  static void feature_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f,\n"
       << "                                const VectorU& u, VectorL& l, FeatureBlocks& Lf);\n"
@@ -476,8 +477,8 @@ class Generator {
   static void compose_into(SPose& out, const SPose& A, const SPose& B, Generator& g) {
     for (int r = 0; r < 3; ++r) {
       for (int c = 0; c < 3; ++c)
-        out.R[r][c] = g.sum({term(1, A.R[r][0], B.R[0][c]), term(1, A.R[r][1], B.R[1][c]),
-                             term(1, A.R[r][2], B.R[2][c])});
+        out.R[r][c] = g.sum(
+            {term(1, A.R[r][0], B.R[0][c]), term(1, A.R[r][1], B.R[1][c]), term(1, A.R[r][2], B.R[2][c])});
       out.p[r] = g.sum({term(1, A.p[r]), term(1, A.R[r][0], B.p[0]), term(1, A.R[r][1], B.p[1]),
                         term(1, A.R[r][2], B.p[2])});
     }
@@ -522,7 +523,8 @@ class Generator {
     }
   }
   std::array<Sym, 3> cross(const Sym a[3], const Sym b[3]) {
-    return {sum({term(1, a[1], b[2]), term(-1, a[2], b[1])}), sum({term(1, a[2], b[0]), term(-1, a[0], b[2])}),
+    return {sum({term(1, a[1], b[2]), term(-1, a[2], b[1])}),
+            sum({term(1, a[2], b[0]), term(-1, a[0], b[2])}),
             sum({term(1, a[0], b[1]), term(-1, a[1], b[0])})};
   }
 
@@ -562,8 +564,8 @@ class Generator {
   /// The shared poses and columns as the per-loop code sees them: known numbers, or
   /// `sh.v[i]` slots that the shared function fills.
   struct SharedSyms {
-    SPose A, B;                      // prefix pose (in the world), suffix pose (in its start)
-    std::vector<Record> pre;         // prefix records, world frame; o holds o x w
+    SPose A, B;               // prefix pose (in the world), suffix pose (in its start)
+    std::vector<Record> pre;  // prefix records, world frame; o holds o x w
     /// The suffix's columns, in the suffix's start frame, in sh.sc[index] as (dp_x, dw_x, dp_y,
     /// dw_y, dp_z, dw_z) (dp of the suffix end); the first n_sq are not uncertainty columns.
     struct Column {
@@ -655,12 +657,10 @@ class Generator {
     std::ostringstream o;
     o << (mode == Mode::Value ? "void loop_" + identifier(s_.loops[li].name) + "_value"
                               : "void loop_" + identifier(s_.loops[li].name) + "_jacobian")
-      << "([[maybe_unused]] const Task::VectorP& P, [[maybe_unused]] const Task::VectorQ& q,\n"
-      << "    [[maybe_unused]] const Task::VectorF& f, [[maybe_unused]] const Task::VectorU& u,\n"
-      << "    [[maybe_unused]] const Shared& sh, Task::VectorL& l";
+      << "(" << args_decl() << ",\n    [[maybe_unused]] const Shared& sh, double* l";
     if (mode == Mode::Jacobian)
-      o << ", [[maybe_unused]] Task::Matrix6& Lf,\n    [[maybe_unused]] Task::LoopJacobians* J, "
-           "[[maybe_unused]] bool with_u";
+      o << ", [[maybe_unused]] double* Lf, [[maybe_unused]] double* Lq,\n    [[maybe_unused]] double* Lu, "
+           "[[maybe_unused]] int what";
     o << ")";
     return o.str();
   }
@@ -698,9 +698,11 @@ class Generator {
     for (int r = 0; r < 3; ++r) write("l[" + std::to_string(row + r) + "]", F.p[r]);
     const Sym h = sum({term(1, F.R[0][0], F.R[0][0]), term(1, F.R[1][0], F.R[1][0])});
     const Sym hs = h.known ? Sym::k(std::sqrt(h.c)) : named("std::sqrt(" + h.n + ")");
-    o << "  l[" << row + 3 << "] = std::atan2(" << sym_text(F.R[2][1]) << ", " << sym_text(F.R[2][2]) << ");\n"
+    o << "  l[" << row + 3 << "] = std::atan2(" << sym_text(F.R[2][1]) << ", " << sym_text(F.R[2][2])
+      << ");\n"
       << "  l[" << row + 4 << "] = std::atan2(-(" << sym_text(F.R[2][0]) << "), " << sym_text(hs) << ");\n"
-      << "  l[" << row + 5 << "] = std::atan2(" << sym_text(F.R[1][0]) << ", " << sym_text(F.R[0][0]) << ");\n";
+      << "  l[" << row + 5 << "] = std::atan2(" << sym_text(F.R[1][0]) << ", " << sym_text(F.R[0][0])
+      << ");\n";
     if (mode == Mode::Value) {
       o << "}\n\n";
       return;
@@ -750,7 +752,8 @@ class Generator {
     };
     collect(0, shared_.pre);
     collect(1, mid);
-    for (const auto& sc : shared_.scols) by_var[sc.v].push_back({2, nullptr, sc.coef ? sc.coef : num(1), sc.index});
+    for (const auto& sc : shared_.scols)
+      by_var[sc.v].push_back({2, nullptr, sc.coef ? sc.coef : num(1), sc.index});
     // The suffix's columns mapped into this loop, one loop over the columns that the compiler
     // vectorizes: mp = R (prefix * middle) sdp, mr = G sdw (G = rate map * R).
     bool suffix_declared = false, suffix_mapped[2] = {false, false};
@@ -769,7 +772,8 @@ class Generator {
           tp.push_back(term(1, T.R[r][i], Sym::v("sh.sc[c][" + std::to_string(2 * i) + "]")));
           tr.push_back(term(1, G[r][i], Sym::v("sh.sc[c][" + std::to_string(2 * i + 1) + "]")));
         }
-        o << "    mp[" << r << "][c] = " << sum_text(tp) << ";\n    mr[" << r << "][c] = " << sum_text(tr) << ";\n";
+        o << "    mp[" << r << "][c] = " << sum_text(tp) << ";\n    mr[" << r << "][c] = " << sum_text(tr)
+          << ";\n";
       }
       o << "  }\n";
     };
@@ -809,7 +813,8 @@ class Generator {
           for (int r = 0; r < 3; ++r) d[r] = sum({term(1, F.p[r]), term(-1, rec.o[r])});
           x = cross(rec.w, d);
         }
-        for (int r = 0; r < 3; ++r) dp[r].push_back(term(1, coef, x[r])), dw[r].push_back(term(1, coef, rec.w[r]));
+        for (int r = 0; r < 3; ++r)
+          dp[r].push_back(term(1, coef, x[r])), dw[r].push_back(term(1, coef, rec.w[r]));
       }
       Sym w[3], p[3];
       for (int r = 0; r < 3; ++r) w[r] = sum(dw[r]), p[r] = sum(dp[r]);
@@ -821,14 +826,15 @@ class Generator {
       }
       std::string target;
       int col = v.index, r0 = row;
-      if (v.kind == VarKind::Robot) target = "J->Lq";
-      if (v.kind == VarKind::Uncertainty) target = "J->Lu";
-      if (v.kind == VarKind::Feature) target = "Lf", col = v.index - feature_offset, r0 = 0;
+      int ld = 6 * static_cast<int>(s_.loops.size());  // rows of L_q and L_u (column-major)
+      if (v.kind == VarKind::Robot) target = "Lq";
+      if (v.kind == VarKind::Uncertainty) target = "Lu";
+      if (v.kind == VarKind::Feature) target = "Lf", col = v.index - feature_offset, r0 = 0, ld = 6;
       o << indent_ << "// d l / d " << s_.var_name(v) << "\n";
       for (int r = 0; r < 6; ++r) {
         const Sym& x = r < 3 ? p[r] : rpy[r - 3];
         if (x.is(0)) continue;  // structurally zero: the zeroed container keeps it
-        write(target + "(" + std::to_string(r0 + r) + ", " + std::to_string(col) + ")", x);
+        write(target + "[" + std::to_string(col * ld + r0 + r) + "]", x);
       }
     };
     o << "  // Columns: each elementary E_k(s) after prefix P_k adds the spatial twist of its axis:\n"
@@ -855,7 +861,7 @@ class Generator {
         << "    static constexpr int sc[] = {" << sc << "}, col[] = {" << col << "};\n"
         << "    for (int k = 0; k < " << std::count(sc.begin(), sc.end(), ',') + 1 << "; ++k) {\n"
         << "      const double* a = sh.sc[sc[k]];\n"
-        << "      double* out = &J->" << m << "(" << row << ", col[k]);\n";
+        << "      double* out = " << m << " + col[k] * " << 6 * s_.loops.size() << " + " << row << ";\n";
       for (int r = 0; r < 6; ++r) {
         std::vector<Term> t;
         for (int i = 0; i < 3; ++i)
@@ -865,11 +871,11 @@ class Generator {
       }
       o << "    }\n  }\n";
     };
-    o << "  if (!J) return;\n";
+    o << "  if (what < 1) return;  // L_f only\n";
     suffix_loop(VarKind::Robot);
     for (const auto& [v, list] : by_var)
       if (v.kind == VarKind::Robot && !direct_suffix(list)) column(v, list);
-    o << "  if (!with_u) return;\n";
+    o << "  if (what < 2) return;  // no L_u\n";
     suffix_loop(VarKind::Uncertainty);
     for (const auto& [v, list] : by_var)
       if (v.kind == VarKind::Uncertainty && !direct_suffix(list)) column(v, list);
@@ -1066,9 +1072,10 @@ class Generator {
     return "// Generated by tasc-taskc from " + comment(s_.source_file) + ": " + what +
            ".\n// Do not edit: edit the task file; the build regenerates this file when it changes.\n";
   }
+  /// The internal functions take the vectors' data (no Eigen in their translation units).
   static std::string args_decl() {
-    return "[[maybe_unused]] const Task::VectorP& P, [[maybe_unused]] const Task::VectorQ& q,\n"
-           "    [[maybe_unused]] const Task::VectorF& f, [[maybe_unused]] const Task::VectorU& u";
+    return "[[maybe_unused]] const double* P, [[maybe_unused]] const double* q,\n"
+           "    [[maybe_unused]] const double* f, [[maybe_unused]] const double* u";
   }
 
   /// The loops of part `k` of kParts (loop i is in part i % kParts).
@@ -1091,13 +1098,15 @@ class Generator {
     // The internal header: the shared slots and the per-loop functions.
     std::ostringstream ih;
     ih << banner("the internal interface of its translation units")
-       << "#pragma once\n\n#include \"" << s_.name << ".hpp\"\n\n"
-       << "namespace " << ns << "::detail {\n\n"
+       << "// Plain double arrays (the Eigen vectors' data, matrices column-major): the translation\n"
+       << "// units of the loops and the shared sub-chains include no Eigen and compile fast.\n"
+       << "#pragma once\n\nnamespace " << ns << "::detail {\n\n"
        << "/// What all loops share, evaluated once per call: the first " << np_
        << " elementaries of every loop (from the world)\n/// and the last " << ns_
        << " (to the world), their poses and, for the Jacobians, their columns.\n"
        << "struct Shared {\n  double v[" << std::max(1, shared_.slots) << "];\n"
-       << "  double sc[" << std::max<size_t>(1, shared_.scols.size()) << "][6];  // the suffix's columns\n};\n"
+       << "  double sc[" << std::max<size_t>(1, shared_.scols.size())
+       << "][6];  // the suffix's columns\n};\n"
        << "void shared_values(" << args_decl() << ", Shared& sh);\n"
        << "void shared_jacobians(" << args_decl() << ", Shared& sh, bool with_u);\n\n";
     for (size_t li = 0; li < s_.loops.size(); ++li)
@@ -1105,16 +1114,22 @@ class Generator {
     ih << "\n}  // namespace " << ns << "::detail\n";
     out.files.push_back({s_.name + "_internal.hpp", ih.str()});
 
-    // The kinematics: shared sub-chains, the public loop functions, features_direct.
+    // The shared sub-chains.
+    std::ostringstream sc;
+    sc << banner("the sub-chains all loops share") << "#include \"" << s_.name
+       << "_internal.hpp\"\n\n#include <cmath>\n\nnamespace " << ns << "::detail {\n\n"
+       << "void shared_values(" << args_decl() << ", [[maybe_unused]] Shared& sh) {\n"
+       << prune(shared_v.str()) << "}\n\n"
+       << "void shared_jacobians(" << args_decl() << ", [[maybe_unused]] Shared& sh,\n"
+       << "    [[maybe_unused]] bool with_u) {\n"
+       << prune(shared_j.str()) << "}\n\n}  // namespace " << ns << "::detail\n";
+    out.files.push_back({s_.name + "_shared.cpp", sc.str()});
+
+    // The kinematics: the public loop functions, features_direct.
     std::ostringstream k;
-    k << banner("shared sub-chains, loop entry points, direct feature resolution") << "#include \""
-      << s_.name << "_internal.hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <Eigen/LU>\n#include <cmath>\n\n"
-      << "namespace " << ns << " {\n\nnamespace detail {\n\n"
-      << "void shared_values(" << args_decl() << ", [[maybe_unused]] Shared& sh) {\n"
-      << prune(shared_v.str()) << "}\n\n"
-      << "void shared_jacobians(" << args_decl()
-      << ", [[maybe_unused]] Shared& sh,\n    [[maybe_unused]] bool with_u) {\n"
-      << prune(shared_j.str()) << "}\n\n}  // namespace detail\n\nnamespace {\n\n"
+    k << banner("loop entry points, direct feature resolution") << "#include \"" << s_.name
+      << ".hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <Eigen/LU>\n#include <cmath>\n\n#include \""
+      << s_.name << "_internal.hpp\"\n\nnamespace " << ns << " {\n\nnamespace {\n\n"
       << "[[maybe_unused]] tasc::Pose<double> constant_pose(const double (&c)[12]) {\n"
       << "  tasc::Pose<double> T;\n  T.R << c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8];\n"
       << "  T.p << c[9], c[10], c[11];\n  return T;\n}\n\n";
@@ -1131,31 +1146,39 @@ class Generator {
       std::string body;
       for (size_t li = 0; li < s_.loops.size(); ++li) {
         const std::string id = identifier(s_.loops[li].name), i = std::to_string(li);
+        const std::string x = "P.data(), q.data(), f.data(), u.data(), sh, l.data()";
         if (std::string(what) == "value")
-          body += "  detail::loop_" + id + "_value(P, q, f, u, sh, l);\n";
+          body += "  detail::loop_" + id + "_value(" + x + ");\n";
         else if (std::string(what) == "full")
-          body += "  detail::loop_" + id + "_jacobian(P, q, f, u, sh, l, J.Lf[" + i + "], &J, true);\n";
+          body += "  detail::loop_" + id + "_jacobian(" + x + ", J.Lf[" + i +
+                  "].data(), J.Lq.data(), J.Lu.data(), 2);\n";
         else if (std::string(what) == "qf")
-          body += "  detail::loop_" + id + "_jacobian(P, q, f, u, sh, l, J.Lf[" + i + "], &J, false);\n";
+          body += "  detail::loop_" + id + "_jacobian(" + x + ", J.Lf[" + i +
+                  "].data(), J.Lq.data(), nullptr, 1);\n";
         else
-          body += "  detail::loop_" + id + "_jacobian(P, q, f, u, sh, l, Lf[" + i + "], nullptr, false);\n";
+          body +=
+              "  detail::loop_" + id + "_jacobian(" + x + ", Lf[" + i + "].data(), nullptr, nullptr, 0);\n";
       }
       return body;
     };
-    k << "void Task::loop_constraints(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
-      << "                            VectorL& l) {\n  detail::Shared sh;\n  detail::shared_values(P, q, f, u, sh);\n"
+    k << "void Task::loop_constraints(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& "
+         "u,\n"
+      << "                            VectorL& l) {\n  detail::Shared sh;\n  detail::shared_values(P.data(), "
+         "q.data(), f.data(), u.data(), sh);\n"
       << each_loop("value") << "}\n\n"
       << "void Task::loop_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
       << "                          VectorL& l, LoopJacobians& J) {\n  detail::Shared sh;\n"
-      << "  detail::shared_jacobians(P, q, f, u, sh, true);\n"
+      << "  detail::shared_jacobians(P.data(), q.data(), f.data(), u.data(), sh, true);\n"
       << each_loop("full") << "}\n\n"
-      << "void Task::loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "void Task::loop_jacobians_qf(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& "
+         "u,\n"
       << "                             VectorL& l, LoopJacobians& J) {\n  detail::Shared sh;\n"
-      << "  detail::shared_jacobians(P, q, f, u, sh, false);\n"
+      << "  detail::shared_jacobians(P.data(), q.data(), f.data(), u.data(), sh, false);\n"
       << each_loop("qf") << "}\n\n"
-      << "void Task::feature_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& u,\n"
+      << "void Task::feature_jacobians(const VectorP& P, const VectorQ& q, const VectorF& f, const VectorU& "
+         "u,\n"
       << "                             VectorL& l, FeatureBlocks& Lf) {\n  detail::Shared sh;\n"
-      << "  detail::shared_values(P, q, f, u, sh);\n"
+      << "  detail::shared_values(P.data(), q.data(), f.data(), u.data(), sh);\n"
       << each_loop("feature") << "}\n\n";
     k << "bool Task::features_direct([[maybe_unused]] const VectorP& P, [[maybe_unused]] const VectorQ& q,\n"
       << "                           [[maybe_unused]] const VectorU& u, [[maybe_unused]] VectorF& f) {\n"
@@ -1217,7 +1240,8 @@ class Generator {
 
     // Parameters and metadata (what a nominal value or a range changes).
     o.str("");
-    o << banner("parameters and metadata") << "#include \"" << s_.name << ".hpp\"\n\nnamespace " << ns << " {\n\n";
+    o << banner("parameters and metadata") << "#include \"" << s_.name << ".hpp\"\n\nnamespace " << ns
+      << " {\n\n";
     o << "Task::VectorP Task::default_parameters() {\n  VectorP P;\n";
     for (const auto& p : s_.parameters)
       if (p.tunable) o << "  P[" << p.index << "] = " << lit(p.value) << ";  // " << p.name << "\n";
