@@ -1032,8 +1032,14 @@ class Generator {
         if (e.kind == Kind::Constant) o << "  c += S.p;  S.p.setZero();\n";
       }
     }
-    o << "  if (!(std::abs(A3.determinant()) > 1e-12)) return false;  // degenerate here\n"
-      << "  const Eigen::Vector3d t = A3.inverse() * (M.p - c);\n";
+    // t = A3^-1 (M.p - c) by Cramer's rule: the rows of A3^-1 are the columns' cross
+    // products over det (no Eigen/LU to compile).
+    o << "  const Eigen::Vector3d x12 = A3.col(1).cross(A3.col(2)), x20 = A3.col(2).cross(A3.col(0)),\n"
+      << "                        x01 = A3.col(0).cross(A3.col(1));\n"
+      << "  const double det = A3.col(0).dot(x12);\n"
+      << "  if (!(std::abs(det) > 1e-12)) return false;  // degenerate here\n"
+      << "  const Eigen::Vector3d b = M.p - c;\n"
+      << "  const Eigen::Vector3d t(x12.dot(b) / det, x20.dot(b) / det, x01.dot(b) / det);\n";
     for (size_t i = 0; i < tvars.size(); ++i) o << "  f[" << tvars[i] << "] = t[" << i << "];\n";
     o << "  return std::isfinite(t.sum()) && std::isfinite(a.sum());\n}\n\n";
   }
@@ -1128,7 +1134,7 @@ class Generator {
     // The kinematics: the public loop functions, features_direct.
     std::ostringstream k;
     k << banner("loop entry points, direct feature resolution") << "#include \"" << s_.name
-      << ".hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <Eigen/LU>\n#include <cmath>\n\n#include \""
+      << ".hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <cmath>\n\n#include \""
       << s_.name << "_internal.hpp\"\n\nnamespace " << ns << " {\n\nnamespace {\n\n"
       << "[[maybe_unused]] tasc::Pose<double> constant_pose(const double (&c)[12]) {\n"
       << "  tasc::Pose<double> T;\n  T.R << c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8];\n"
