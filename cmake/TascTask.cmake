@@ -11,7 +11,8 @@ function(tasc_add_task name file)
   get_filename_component(task_file "${file}" ABSOLUTE)
   set(gen_root "${CMAKE_CURRENT_BINARY_DIR}/tasc_generated")
   set(out "${gen_root}/${name}")
-  set(sources "${out}/${name}.cpp" "${out}/${name}_shared.cpp" "${out}/${name}_kinematics.cpp"
+  set(sources "${out}/${name}.cpp" "${out}/${name}_shared.cpp" "${out}/${name}_direct.cpp"
+              "${out}/${name}_kinematics.cpp"
               "${out}/${name}_equations.cpp")
   foreach(part RANGE 3)  # the generator's kParts loop translation units
     list(APPEND sources "${out}/${name}_loops_${part}.cpp")

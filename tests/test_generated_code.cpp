@@ -152,23 +152,32 @@ TEST(GeneratedSource, ConstantsAreLiteralsAndSharedSubChainsAreEvaluatedOnce) {
       ++count;
     EXPECT_EQ(count, 2u) << call;
   }
-  // The files: the public header, the internal one, the shared sub-chains, the entry points
-  // and features_direct, four loop parts with one loop each, the equations, the metadata.
+  // The files: the public header, the internal one, the shared sub-chains, features_direct,
+  // the entry points, four loop parts with one loop each, the equations, the metadata.
   // The loops and the shared sub-chains include no Eigen (they compile fast).
   std::vector<std::string> names;
   for (const auto& [name, text] : code.files) names.push_back(name);
-  const std::vector<std::string> expected = {
-      "rosta.hpp",           "rosta_internal.hpp", "rosta_shared.cpp",  "rosta_kinematics.cpp",
-      "rosta_loops_0.cpp",   "rosta_loops_1.cpp",  "rosta_loops_2.cpp", "rosta_loops_3.cpp",
-      "rosta_equations.cpp", "rosta.cpp"};
+  const std::vector<std::string> expected = {"rosta.hpp",
+                                             "rosta_internal.hpp",
+                                             "rosta_shared.cpp",
+                                             "rosta_direct.cpp",
+                                             "rosta_kinematics.cpp",
+                                             "rosta_loops_0.cpp",
+                                             "rosta_loops_1.cpp",
+                                             "rosta_loops_2.cpp",
+                                             "rosta_loops_3.cpp",
+                                             "rosta_equations.cpp",
+                                             "rosta.cpp"};
   EXPECT_EQ(names, expected);
   for (const auto& [name, text] : code.files) {
+    if (name == "rosta_shared.cpp" || name == "rosta_direct.cpp" || name.rfind("rosta_loops_", 0) == 0) {
+      EXPECT_EQ(text.find("Eigen"), std::string::npos) << name << " includes no Eigen";
+      EXPECT_EQ(text.find("#include \"rosta.hpp\""), std::string::npos) << name;
+    }
     if (name.rfind("rosta_loops_", 0) != 0) continue;
     const char loop = "abcd"[name[12] - '0'];
     EXPECT_NE(text.find(std::string("void loop_") + loop + "_jacobian("), std::string::npos) << name;
     EXPECT_EQ(text.find("std::cos(q["), std::string::npos) << name << " walks a shared joint";
-    EXPECT_EQ(text.find("Eigen"), std::string::npos) << name;
-    EXPECT_EQ(text.find("#include \"rosta.hpp\""), std::string::npos) << name;
   }
   // The contract the kernel detects: the exact declaration.
   EXPECT_NE(code.header.find(

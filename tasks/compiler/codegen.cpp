@@ -283,29 +283,6 @@ class Generator {
   }
 
   // ----- source ------------------------------------------------------------------------
-  std::string pose_array(const Pose<double>& T) const {
-    std::ostringstream o;
-    o << "{";
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) o << lit(T.R(r, c) == 0 ? 0.0 : T.R(r, c)) << ", ";
-    o << lit(T.p(0) == 0 ? 0.0 : T.p(0)) << ", " << lit(T.p(1) == 0 ? 0.0 : T.p(1)) << ", "
-      << lit(T.p(2) == 0 ? 0.0 : T.p(2)) << "}";
-    return o.str();
-  }
-
-  /// Applies elementary `e` to pose variable `T`, one line of C++ (features_direct).
-  std::string apply(const std::string& T, const Elementary& e) {
-    switch (e.kind) {
-      case Kind::Constant:
-        return "{ static constexpr double c[12] = " + pose_array(e.constant) + "; " + T + " = " + T +
-               " * constant_pose(c); }";
-      case Kind::Rotation: return T + ".rotate_" + axis_name(e.axis) + "(" + code(e.amount) + ");";
-      case Kind::Translation:
-        return T + ".translate_axis(" + std::to_string(e.axis) + ", " + code(e.amount) + ");";
-    }
-    return "";
-  }
-
   std::string describe(const Elementary& e) const {
     switch (e.kind) {
       case Kind::Constant: return "constant";
@@ -985,63 +962,107 @@ class Generator {
     return d;
   }
 
-  void emit_direct(std::ostringstream& o, size_t li, const Direct& d) {
+  std::string direct_signature(size_t li) const {
+    return "bool loop_" + identifier(s_.loops[li].name) +
+           "_direct([[maybe_unused]] const double* P, [[maybe_unused]] const double* q,\n"
+           "    [[maybe_unused]] const double* u, double* f)";
+  }
+  /// Symbolic 3x3 products for features_direct: X^T (tx) or X, times Y^T (ty) or Y.
+  void mat3(Sym out[3][3], const Sym X[3][3], bool tx, const Sym Y[3][3], bool ty) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        std::vector<Term> t;
+        for (int k = 0; k < 3; ++k) t.push_back(term(1, tx ? X[k][r] : X[r][k], ty ? Y[c][k] : Y[k][c]));
+        out[r][c] = sum(t);
+      }
+  }
+  SPose inverse(const SPose& T) {
+    SPose I;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) I.R[r][c] = T.R[c][r];
+    for (int r = 0; r < 3; ++r)
+      I.p[r] = sum({term(-1, I.R[r][0], T.p[0]), term(-1, I.R[r][1], T.p[1]), term(-1, I.R[r][2], T.p[2])});
+    return I;
+  }
+
+  /// Direct feature resolution (see analyse_direct), straight-line like the loops.
+  void emit_direct(std::ostringstream& out, size_t li, const Direct& d) {
     const Loop& loop = s_.loops[li];
     const Chain& ch = loop.chain;
+    std::ostringstream o;
+    out_ = &o;
     o << "// Loop '" << loop.name << "': chi_f directly from the true chain (no iteration).\n"
-      << "bool loop_" << identifier(loop.name) << "_direct([[maybe_unused]] const Task::VectorP& P,\n"
-      << "    [[maybe_unused]] const Task::VectorQ& q, [[maybe_unused]] const Task::VectorU& u, "
-         "Task::VectorF& f) {\n"
-      << "  tasc::Pose<double> pre, post;\n";
-    auto statement = [&](const std::string& line) {
-      flush(o);
-      o << "  " << line << "\n";
-    };
-    for (size_t k = 0; k < d.first; ++k) statement(apply("pre", ch[k]));
-    for (size_t k = d.last + 1; k < ch.size(); ++k) statement(apply("post", ch[k]));
-    o << "  const tasc::Pose<double> M = pre.inverse() * post.inverse();  // = F(chi_f)\n"
-      << "  tasc::Pose<double> A, B;  // rotations around the rpy triple\n";
+      << direct_signature(li) << " {\n";
+    SPose pre, post, A, B;
+    walk(pre, ch, 0, d.first, nullptr);
+    walk(post, ch, d.last + 1, ch.size(), nullptr);
+    o << "  // M = inv(pre) inv(post) = F(chi_f)\n";
+    SPose M;
+    compose_into(M, inverse(pre), inverse(post), *this);
+    o << "  // A, B: the rotations around the rpy triple\n";
     for (size_t k = d.first; k < d.r1; ++k)
-      if (ch[k].kind != Kind::Translation) statement(apply("A", ch[k]));
+      if (ch[k].kind != Kind::Translation) walk(A, ch, k, k + 1, nullptr);
     for (size_t k = d.r3 + 1; k <= d.last; ++k)
-      if (ch[k].kind != Kind::Translation) statement(apply("B", ch[k]));
-    o << "  const Eigen::Matrix3d R_rpy = "
-      << (d.inverted ? "(A.R.transpose() * M.R * B.R.transpose()).transpose()"
-                     : "A.R.transpose() * M.R * B.R.transpose()")
-      << ";\n"
-      << "  const Eigen::Vector3d a = tasc::rpy_from_rotation(R_rpy);\n";
-    for (int i = 0; i < 3; ++i) o << "  f[" << d.angle_var[i] << "] = a[" << i << "];\n";
-    o << "  // Translations are linear once the angles are known: M.p = c + A3 * t.\n"
-      << "  tasc::Pose<double> S;\n  Eigen::Vector3d c = Eigen::Vector3d::Zero();\n"
-      << "  Eigen::Matrix3d A3 = Eigen::Matrix3d::Zero();\n";
+      if (ch[k].kind != Kind::Translation) walk(B, ch, k, k + 1, nullptr);
+    Sym AM[3][3], R[3][3];
+    mat3(AM, A.R, true, M.R, false);  // A^T M.R
+    mat3(R, AM, false, B.R, true);    // A^T M.R B^T
+    if (d.inverted) {
+      Sym T[3][3];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) T[r][c] = R[c][r];
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) R[r][c] = T[r][c];
+    }
+    const Sym h2 = sum({term(1, R[0][0], R[0][0]), term(1, R[1][0], R[1][0])});
+    const Sym a[3] = {named("std::atan2(" + sym_text(R[2][1]) + ", " + sym_text(R[2][2]) + ")"),
+                      named("std::atan2(-(" + sym_text(R[2][0]) + "), std::sqrt(" + sym_text(h2) + "))"),
+                      named("std::atan2(" + sym_text(R[1][0]) + ", " + sym_text(R[0][0]) + ")")};
+    for (int i = 0; i < 3; ++i) o << "  f[" << d.angle_var[i] << "] = " << a[i].n << ";\n";
+    o << "  // Translations are linear once the angles are known: M.p = c + A3 * t.\n";
+    SPose S;
+    Sym c[3] = {Sym::k(0), Sym::k(0), Sym::k(0)}, A3[3][3];
     std::vector<int> tvars;
     for (size_t k = d.first; k <= d.last; ++k) {
       const Elementary& e = ch[k];
       Var v{};
       int sign = 0;
-      bool feature_translation =
+      const bool feature_translation =
           e.kind == Kind::Translation && single_var(e.amount, v, sign) && v.kind == VarKind::Feature;
       if (feature_translation) {
-        int col = static_cast<int>(tvars.size());
+        const int col = static_cast<int>(tvars.size());
         tvars.push_back(v.index);
-        o << "  A3.col(" << col << ") = " << (sign < 0 ? "-" : "") << "S.R.col(" << e.axis << ");\n";
+        for (int r = 0; r < 3; ++r) A3[r][col] = sum({term(sign, S.R[r][e.axis])});
       } else if (e.kind == Kind::Translation) {
-        statement("c += S.R.col(" + std::to_string(e.axis) + ") * (" + code(e.amount) + ");");
+        auto [x, xs] = amount(e.amount);
+        for (int r = 0; r < 3; ++r) c[r] = sum({term(1, c[r]), term(xs, S.R[r][e.axis], x)});
       } else {
-        statement(apply("S", e));
-        if (e.kind == Kind::Constant) o << "  c += S.p;  S.p.setZero();\n";
+        walk(S, ch, k, k + 1, nullptr);
+        if (e.kind == Kind::Constant)
+          for (int r = 0; r < 3; ++r) c[r] = sum({term(1, c[r]), term(1, S.p[r])}), S.p[r] = Sym::k(0);
       }
     }
     // t = A3^-1 (M.p - c) by Cramer's rule: the rows of A3^-1 are the columns' cross
-    // products over det (no Eigen/LU to compile).
-    o << "  const Eigen::Vector3d x12 = A3.col(1).cross(A3.col(2)), x20 = A3.col(2).cross(A3.col(0)),\n"
-      << "                        x01 = A3.col(0).cross(A3.col(1));\n"
-      << "  const double det = A3.col(0).dot(x12);\n"
-      << "  if (!(std::abs(det) > 1e-12)) return false;  // degenerate here\n"
-      << "  const Eigen::Vector3d b = M.p - c;\n"
-      << "  const Eigen::Vector3d t(x12.dot(b) / det, x20.dot(b) / det, x01.dot(b) / det);\n";
-    for (size_t i = 0; i < tvars.size(); ++i) o << "  f[" << tvars[i] << "] = t[" << i << "];\n";
-    o << "  return std::isfinite(t.sum()) && std::isfinite(a.sum());\n}\n\n";
+    // products over det.
+    const Sym c0[3] = {A3[0][0], A3[1][0], A3[2][0]}, c1[3] = {A3[0][1], A3[1][1], A3[2][1]},
+              c2[3] = {A3[0][2], A3[1][2], A3[2][2]};
+    const auto x12 = cross(c1, c2), x20 = cross(c2, c0), x01 = cross(c0, c1);
+    const Sym det = sum({term(1, c0[0], x12[0]), term(1, c0[1], x12[1]), term(1, c0[2], x12[2])});
+    o << "  if (!(std::abs(" << sym_text(det) << ") > 1e-12)) return false;  // degenerate here\n";
+    Sym b[3];
+    for (int r = 0; r < 3; ++r) b[r] = sum({term(1, M.p[r]), term(-1, c[r])});
+    const std::array<Sym, 3>* rows[3] = {&x12, &x20, &x01};
+    std::string finite;
+    for (size_t i = 0; i < tvars.size(); ++i) {
+      const auto& x = *rows[i];
+      const Sym dot = sum({term(1, x[0], b[0]), term(1, x[1], b[1]), term(1, x[2], b[2])});
+      const Sym t = named(sym_text(dot) + " / " + sym_text(det));
+      o << "  f[" << tvars[i] << "] = " << t.n << ";\n";
+      finite += (finite.empty() ? "" : " + ") + t.n;
+    }
+    o << "  return std::isfinite(" << (finite.empty() ? "0.0" : finite) << ") && std::isfinite(" << a[0].n
+      << " + " << a[1].n << " + " << a[2].n << ");\n}\n\n";
+    out << prune(o.str());
   }
 
   void emit_equations(std::ostringstream& o, const std::vector<OutputEquation>& eqs, const char* fn,
@@ -1116,7 +1137,9 @@ class Generator {
        << "void shared_values(" << args_decl() << ", Shared& sh);\n"
        << "void shared_jacobians(" << args_decl() << ", Shared& sh, bool with_u);\n\n";
     for (size_t li = 0; li < s_.loops.size(); ++li)
-      ih << loop_signature(li, Mode::Value) << ";\n" << loop_signature(li, Mode::Jacobian) << ";\n";
+      ih << loop_signature(li, Mode::Value) << ";\n"
+         << loop_signature(li, Mode::Jacobian) << ";\n"
+         << direct_signature(li) << ";\n";
     ih << "\n}  // namespace " << ns << "::detail\n";
     out.files.push_back({s_.name + "_internal.hpp", ih.str()});
 
@@ -1131,23 +1154,26 @@ class Generator {
        << prune(shared_j.str()) << "}\n\n}  // namespace " << ns << "::detail\n";
     out.files.push_back({s_.name + "_shared.cpp", sc.str()});
 
-    // The kinematics: the public loop functions, features_direct.
-    std::ostringstream k;
-    k << banner("loop entry points, direct feature resolution") << "#include \"" << s_.name
-      << ".hpp\"\n\n#include <tasc/spatial.hpp>\n\n#include <cmath>\n\n#include \""
-      << s_.name << "_internal.hpp\"\n\nnamespace " << ns << " {\n\nnamespace {\n\n"
-      << "[[maybe_unused]] tasc::Pose<double> constant_pose(const double (&c)[12]) {\n"
-      << "  tasc::Pose<double> T;\n  T.R << c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8];\n"
-      << "  T.p << c[9], c[10], c[11];\n  return T;\n}\n\n";
+    // Direct feature resolution.
+    std::ostringstream dr;
+    dr << banner("direct feature resolution") << "#include \"" << s_.name
+       << "_internal.hpp\"\n\n#include <cmath>\n\nnamespace " << ns << "::detail {\n\n";
     std::vector<Direct> direct;
     for (size_t li = 0; li < s_.loops.size(); ++li) {
       direct.push_back(analyse_direct(s_.loops[li]));
       if (direct.back().ok)
-        emit_direct(k, li, direct.back());
+        emit_direct(dr, li, direct.back());
       else
-        k << "// Loop '" << s_.loops[li].name << "' has no direct solution: " << direct.back().why << ".\n\n";
+        dr << "// Loop '" << s_.loops[li].name << "' has no direct solution: " << direct.back().why
+           << ".\n\n";
     }
-    k << "}  // namespace\n\n";
+    dr << "}  // namespace " << ns << "::detail\n";
+    out.files.push_back({s_.name + "_direct.cpp", dr.str()});
+
+    // The kinematics: the public loop functions and features_direct, calling the above.
+    std::ostringstream k;
+    k << banner("loop entry points") << "#include \"" << s_.name << ".hpp\"\n\n#include \"" << s_.name
+      << "_internal.hpp\"\n\nnamespace " << ns << " {\n\n";
     auto each_loop = [&](const char* what) {
       std::string body;
       for (size_t li = 0; li < s_.loops.size(); ++li) {
@@ -1191,7 +1217,8 @@ class Generator {
       << "  bool ok = true;\n";
     for (size_t li = 0; li < s_.loops.size(); ++li) {
       if (direct[li].ok)
-        k << "  ok = loop_" << identifier(s_.loops[li].name) << "_direct(P, q, u, f) && ok;\n";
+        k << "  ok = detail::loop_" << identifier(s_.loops[li].name)
+          << "_direct(P.data(), q.data(), u.data(), f.data()) && ok;\n";
       else
         k << "  ok = false;  // loop '" << s_.loops[li].name << "': " << direct[li].why << "\n";
     }
