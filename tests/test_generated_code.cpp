@@ -143,13 +143,16 @@ TEST(GeneratedSource, ConstantsAreLiteralsAndSharedSubChainsAreEvaluatedOnce) {
   EXPECT_EQ(code.source.find("const tasc::Pose<double> k"), std::string::npos);
   EXPECT_FALSE(std::regex_search(code.source, std::regex(R"([0-9]e-1[5-9])")))
       << "a rounding residue literal";
-  // Each arm joint angle's sine and cosine: once for the values, once for the Jacobians
-  // (shared_values, shared_jacobians), in no loop (before: 3 functions x 4 loops).
+  // Each arm joint angle's sine and cosine in the values and Jacobians: once for the values,
+  // once for the Jacobians (shared_values, shared_jacobians), in no loop (before: 3 functions
+  // x 4 loops). (features_direct walks each loop's true chain on its own.)
   for (int j = 0; j < 6; ++j) {
     const std::string call = "std::cos(q[" + std::to_string(j) + "])";
     size_t count = 0;
-    for (size_t at = code.source.find(call); at != std::string::npos; at = code.source.find(call, at + 1))
-      ++count;
+    for (const auto& [name, text] : code.files) {
+      if (name == "rosta_direct.cpp") continue;
+      for (size_t at = text.find(call); at != std::string::npos; at = text.find(call, at + 1)) ++count;
+    }
     EXPECT_EQ(count, 2u) << call;
   }
   // The files: the public header, the internal one, the shared sub-chains, features_direct,
