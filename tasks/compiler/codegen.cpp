@@ -810,7 +810,8 @@ class Generator {
       o << indent_ << "// d l / d " << s_.var_name(v) << "\n";
       for (int r = 0; r < 6; ++r) {
         const Sym& x = r < 3 ? p[r] : rpy[r - 3];
-        if (x.is(0)) continue;  // structurally zero: the zeroed container keeps it
+        // Every row of a column the chain touches is written, also a zero known at generation:
+        // callers may reuse the containers (the kernel transforms them in place).
         write(target + "[" + std::to_string(col * ld + r0 + r) + "]", x);
       }
     };
