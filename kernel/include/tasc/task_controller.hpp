@@ -16,8 +16,10 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 
 #include "differential_drive.hpp"
 
@@ -46,10 +48,18 @@ class TaskController {
   using MatrixQA = Eigen::Matrix<double, nq, na>;
   using MatrixAA = Eigen::Matrix<double, na, na>;
 
+  /// The lowest rank tolerance the normal-matrix solve can resolve: 10 sqrt(na eps).
+  static inline const double kRankFloor = 10 * std::sqrt(na * std::numeric_limits<double>::epsilon());
+
   struct Settings {
     double singular_threshold = 0.05;  // epsilon: damping starts when sigma_min < epsilon
     double max_damping = 0.05;         // lambda at sigma_min = 0
-    double rank_tolerance = 1e-10;     // sigma below rank_tolerance * sigma_max is null space
+    /// sigma below rank_tolerance * sigma_max is null space. The singular values come from the
+    /// eigenvalues of the normal matrix, whose rounding error is about na eps lambda_max: a
+    /// singular value below sqrt(na eps) sigma_max (4e-8 for 8 actuators) is noise, and a
+    /// tolerance under kRankFloor is raised to it (else the rank of a rank-deficient system, e.g.
+    /// with the camera's outputs off, is decided by rounding, and with it the damping).
+    double rank_tolerance = 1e-6;
   };
 
   explicit TaskController(const Settings& s = {}) : settings_(s) {
@@ -121,7 +131,7 @@ class TaskController {
     const auto& lambda = eig_.eigenvalues();  // ascending, sigma_i^2
     const double smax2 = std::max(lambda[na - 1], 0.0);
     info.sigma_max = std::sqrt(smax2);
-    const double cut = settings_.rank_tolerance * info.sigma_max;
+    const double cut = std::max(settings_.rank_tolerance, kRankFloor) * info.sigma_max;
     info.sigma_min = info.sigma_max;
     for (int i = 0; i < na; ++i) {
       const double s = std::sqrt(std::max(lambda[i], 0.0));
