@@ -214,7 +214,7 @@ set(health_out ${CMAKE_CURRENT_BINARY_DIR}/health)
 # A blackout of the laser from 2 s to 3 s: its interval, the share of valid cycles, the line for all.
 tasc_cli_test(run_measurement_blackout zero
   MATCH "^measurement d\\.range \\(world\\.d\\.range\\): invalid 2\\.000-3\\.000 s; valid 83\\.3 % of cycles, max age 0\\.000 s$"
-        "^measurement b\\.u \\(world\\.b\\.u\\): invalid 0\\.000-0\\.137 s; valid 97\\.7 % of cycles"
+        "^measurement b\\.u \\(world\\.b\\.u\\): invalid 0\\.000-0\\.154 s; valid 97\\.4 % of cycles"
         "^measurements: 11 bound \\(a\\.force_z <- world\\.a\\.force_z, a\\.torque_x <- world\\.a\\.torque_x, .*, d\\.range <- world\\.d\\.range, .*\\), 3 invalid at times \\(b\\.u, b\\.v, d\\.range\\)$"
   COMMAND ${tasc} run --fast --no-plots --seconds 6 --blackout d:2:3 --out ${health_out}/blackout)
 tasc_cli_test(run_measurement_blackout_json zero

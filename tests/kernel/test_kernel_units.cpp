@@ -4,6 +4,7 @@
 #include <tasc/differential_drive.hpp>
 #include <tasc/feature_resolver.hpp>
 #include <tasc/reference_generator.hpp>
+#include <tasc/task_controller.hpp>
 
 #include <cmath>
 #include <random>
@@ -184,6 +185,57 @@ TEST(Actuation, CartRowsAreEq15) {
   for (int j = 0; j < 6; ++j) EXPECT_EQ(c.S()(j, j), 1.0);
   EXPECT_DOUBLE_EQ(Rosta::wheel_radius(P), 0.1);
   EXPECT_DOUBLE_EQ(Rosta::track(P), 0.5);
+}
+
+// A rank-deficient system (two outputs off, as with the camera out of view at RoSta's start)
+// has the same rank, damping and command under rounding-level changes of A: the normal
+// matrix's eigenvalues resolve singular values only to about sqrt(na eps) sigma_max, so the
+// rank tolerance has a floor above that (with the old 1e-10 the null direction's rounding
+// noise, ~3e-9 sigma_max here, decided the rank and with it the damping: commands 1e-3 apart).
+TEST(ControllerSolve, TheRankOfADeficientSystemIsNotDecidedByRounding) {
+  using C = TaskController<Rosta>;
+  constexpr int ny = Rosta::ny, nq = Rosta::nq;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  // A = L R: rank 7 of 9, singular values spread over 1e3 .. 1e-1 like RoSta's.
+  Eigen::Matrix<double, ny, 7> L;
+  Eigen::Matrix<double, 7, nq> R;
+  for (int i = 0; i < ny; ++i)
+    for (int k = 0; k < 7; ++k) L(i, k) = uni(rng) * std::pow(10.0, 3 - 0.6 * k);
+  for (int k = 0; k < 7; ++k)
+    for (int j = 0; j < nq; ++j) R(k, j) = uni(rng);
+  Rosta::OutputJacobians F;
+  F.dq = L * R;  // F.df = 0: A = F_q
+  Rosta::VectorQ q = Rosta::VectorQ::Zero();
+  q[Rosta::drive_x] = 1.6;
+  Rosta::VectorY rhs, wy = Rosta::VectorY::Ones();
+  for (int i = 0; i < ny; ++i) rhs[i] = uni(rng);
+  wy[3] = wy[4] = 0;  // b.u, b.v off
+  const C::VectorA wa = C::VectorA::Ones();
+  const auto solve = [&](const Rosta::OutputJacobians& Fk, C::VectorA& qa) {
+    C c;
+    c.settings().rank_tolerance = 1e-10;  // below the floor: raised to it
+    c.update_actuation(Rosta::default_parameters(), q);
+    typename Rosta::LoopJacobians J;
+    for (auto& b : J.Lf) b.setIdentity();
+    EXPECT_TRUE(c.factor_loops(J));
+    c.linearize(Fk);
+    return c.solve(rhs, wy, wa, qa);
+  };
+  C::VectorA qa0;
+  const ControllerSolveInfo info0 = solve(F, qa0);
+  EXPECT_EQ(info0.rank, 7);
+  EXPECT_GT(C::kRankFloor, 1e-8);
+  for (int trial = 0; trial < 200; ++trial) {
+    Rosta::OutputJacobians Fk = F;
+    for (int i = 0; i < ny; ++i)
+      for (int j = 0; j < nq; ++j) Fk.dq(i, j) *= 1 + 4e-16 * uni(rng);
+    C::VectorA qa;
+    const ControllerSolveInfo info = solve(Fk, qa);
+    ASSERT_EQ(info.rank, info0.rank) << "trial " << trial;
+    ASSERT_EQ(info.damping, info0.damping) << "trial " << trial;
+    ASSERT_LE((qa - qa0).norm(), 1e-6 * qa0.norm()) << "trial " << trial;
+  }
 }
 
 }  // namespace
