@@ -248,34 +248,43 @@ TEST(KernelSafety, VelocityLimitsScaleUniformly) {
 }
 
 TEST(KernelSafety, SingularTaskGivesBoundedVelocities) {
-  // Controller on a synthetic, exactly singular and then nearly singular system: the
-  // damping must keep the solution bounded while a plain pseudo-inverse would explode.
-  TaskController<Rosta> c;
-  Rosta::LoopJacobians J;
-  for (auto& b : J.Lf) b.setIdentity();
-  Rosta::OutputJacobians F;
-  F.dq.setZero();
-  F.df.setZero();
-  // Two outputs that are almost the same function of the first two joints.
-  const double eps = 1e-7;
-  F.dq(0, 0) = 1;
-  F.dq(0, 1) = 1;
-  F.dq(1, 0) = 1;
-  F.dq(1, 1) = 1 + eps;
-  ASSERT_TRUE(c.factor_loops(J));
-  c.linearize(F);
-  c.update_actuation(Rosta::default_parameters(), Rosta::VectorQ::Zero());
-  Rosta::VectorY rhs = Rosta::VectorY::Zero(), w = Rosta::VectorY::Zero();
-  rhs[0] = 0.1;
-  rhs[1] = -0.1;  // conflicting demands on an almost singular pair
-  w[0] = w[1] = 1;
-  TaskController<Rosta>::VectorA qa, wq = TaskController<Rosta>::VectorA::Ones();
-  const auto info = c.solve(rhs, w, wq, qa);
-  EXPECT_GT(info.damping, 0.0);
-  EXPECT_LT(qa.norm(), 100.0) << "the undamped solution would be ~2e6";
-  EXPECT_TRUE(std::isfinite(qa.sum()));
-  // Minimum norm: the joints that no active output depends on do not move.
-  for (int j = 2; j < Rosta::na; ++j) EXPECT_NEAR(qa[j], 0.0, 1e-12) << j;
+  // Controller on a synthetic, nearly singular system: two outputs that are almost the same
+  // function of the first two joints, with conflicting demands. Near singular (sigma_min 5e-5
+  // of sigma_max, resolvable): the damping keeps the solution bounded while a plain
+  // pseudo-inverse would explode. Closer (1e-7: below what the normal matrix resolves,
+  // TaskController::kRankFloor): the direction is null space, bounded without damping.
+  for (const double eps : {1e-4, 1e-7}) {
+    TaskController<Rosta> c;
+    Rosta::LoopJacobians J;
+    for (auto& b : J.Lf) b.setIdentity();
+    Rosta::OutputJacobians F;
+    F.dq.setZero();
+    F.df.setZero();
+    F.dq(0, 0) = 1;
+    F.dq(0, 1) = 1;
+    F.dq(1, 0) = 1;
+    F.dq(1, 1) = 1 + eps;
+    ASSERT_TRUE(c.factor_loops(J));
+    c.linearize(F);
+    c.update_actuation(Rosta::default_parameters(), Rosta::VectorQ::Zero());
+    Rosta::VectorY rhs = Rosta::VectorY::Zero(), w = Rosta::VectorY::Zero();
+    rhs[0] = 0.1;
+    rhs[1] = -0.1;
+    w[0] = w[1] = 1;
+    TaskController<Rosta>::VectorA qa, wq = TaskController<Rosta>::VectorA::Ones();
+    const auto info = c.solve(rhs, w, wq, qa);
+    if (eps > 1e-6) {
+      EXPECT_EQ(info.rank, 2);
+      EXPECT_GT(info.damping, 0.0);
+    } else {
+      EXPECT_EQ(info.rank, 1);
+      EXPECT_EQ(info.damping, 0.0);
+    }
+    EXPECT_LT(qa.norm(), 100.0) << "eps " << eps << ": the undamped solution would be ~" << 0.2 / eps;
+    EXPECT_TRUE(std::isfinite(qa.sum()));
+    // Minimum norm: the joints that no active output depends on do not move.
+    for (int j = 2; j < Rosta::na; ++j) EXPECT_NEAR(qa[j], 0.0, 1e-12) << j;
+  }
 }
 
 TEST(KernelSafety, WellConditionedSolveIsExactAndMinimumNorm) {
