@@ -108,7 +108,8 @@ TEST(CellConfig, InlineHardwareAtTheCellFilesLines) {
       cells +
           "/bad/inline-hal-unknown-key.yaml:5:54: error: field 'hal.drives[0].speed': unknown field (known: "
           "name, coordinate, wheel, kind, node_id, encoder_counts, gear_ratio, max_velocity, rpdo1_cob_id, "
-          "tpdo1_cob_id, tpdo2_cob_id, mode, torque_gain, rated_torque, max_torque, eds, dcf, sdo, rpdo, tpdo) "
+          "tpdo1_cob_id, tpdo2_cob_id, mode, torque_gain, rated_torque, max_torque, eds, dcf, sdo, rpdo, "
+          "tpdo) "
           "(value 'speed')");
   // A binding error found after parsing names the inline field at its line.
   EXPECT_EQ(
