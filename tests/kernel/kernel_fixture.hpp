@@ -18,6 +18,16 @@ using Rosta = tasc::tasks::rosta::Task;
 using RostaKernel = TaskKernel<Rosta>;
 
 /// The kernel tests' world: no disturbance, the arm `offset` away from the taught pose.
+/// Linearizes `c` on the outputs' Jacobians alone (every L_f block the identity, so A = F_q -
+/// F_f L_q = F_q for F_f = 0) at chi_q = q: a synthetic system for the controller's solve.
+inline void linearize_on(TaskController<Rosta>& c, const Rosta::OutputJacobians& F, const Rosta::VectorQ& q) {
+  Rosta::LoopJacobians J;
+  for (auto& b : J.Lf) b.setIdentity();
+  if (!c.factor_loops(J)) throw std::logic_error("identity L_f blocks did not factor");
+  c.linearize(F);
+  c.update_actuation(Rosta::default_parameters(), q);
+}
+
 inline sim::WorldSettings rosta_scene_world(double offset) {
   sim::WorldSettings w;
   w.disturbance = 0;

@@ -255,8 +255,6 @@ TEST(KernelSafety, SingularTaskGivesBoundedVelocities) {
   // TaskController::kRankFloor): the direction is null space, bounded without damping.
   for (const double eps : {1e-4, 1e-7}) {
     TaskController<Rosta> c;
-    Rosta::LoopJacobians J;
-    for (auto& b : J.Lf) b.setIdentity();
     Rosta::OutputJacobians F;
     F.dq.setZero();
     F.df.setZero();
@@ -264,9 +262,7 @@ TEST(KernelSafety, SingularTaskGivesBoundedVelocities) {
     F.dq(0, 1) = 1;
     F.dq(1, 0) = 1;
     F.dq(1, 1) = 1 + eps;
-    ASSERT_TRUE(c.factor_loops(J));
-    c.linearize(F);
-    c.update_actuation(Rosta::default_parameters(), Rosta::VectorQ::Zero());
+    linearize_on(c, F, Rosta::VectorQ::Zero());
     Rosta::VectorY rhs = Rosta::VectorY::Zero(), w = Rosta::VectorY::Zero();
     rhs[0] = 0.1;
     rhs[1] = -0.1;

@@ -215,11 +215,7 @@ TEST(ControllerSolve, TheRankOfADeficientSystemIsNotDecidedByRounding) {
   const auto solve = [&](const Rosta::OutputJacobians& Fk, C::VectorA& qa) {
     C c;
     c.settings().rank_tolerance = 1e-10;  // below the floor: raised to it
-    c.update_actuation(Rosta::default_parameters(), q);
-    typename Rosta::LoopJacobians J;
-    for (auto& b : J.Lf) b.setIdentity();
-    EXPECT_TRUE(c.factor_loops(J));
-    c.linearize(Fk);
+    linearize_on(c, Fk, q);
     return c.solve(rhs, wy, wa, qa);
   };
   C::VectorA qa0;
